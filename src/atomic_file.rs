@@ -1,0 +1,72 @@
+//! Writing files so that an interrupted write never leaves a half-written file: the content goes
+//! to a temporary file in the same folder, is flushed and synced, then renamed over the target.
+
+use std::io::{BufWriter, Write};
+use std::path::Path;
+
+use crate::error::{Error, Result};
+
+/// Whether an existing file may be replaced.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Overwrite {
+    /// Replace an existing file.
+    Allow,
+    /// Refuse with an error if the file exists.
+    Refuse,
+}
+
+/// Write `path` atomically with the bytes produced by `fill`.
+pub fn write_atomically(
+    path: &Path,
+    overwrite: Overwrite,
+    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<()> {
+    if overwrite == Overwrite::Refuse && path.exists() {
+        return Err(Error::file(
+            path,
+            "already exists; refusing to overwrite it (use --force to replace it)",
+        ));
+    }
+    let dir = match path.parent() {
+        Some(p) if !p.as_os_str().is_empty() => p,
+        _ => Path::new("."),
+    };
+    let temp = tempfile::NamedTempFile::new_in(dir).map_err(|e| Error::io(path, e))?;
+    {
+        let mut writer = BufWriter::new(temp.as_file());
+        fill(&mut writer).map_err(|e| Error::io(path, e))?;
+        writer.flush().map_err(|e| Error::io(path, e))?;
+    }
+    temp.as_file().sync_all().map_err(|e| Error::io(path, e))?;
+    temp.persist(path).map_err(|e| Error::io(path, e.error))?;
+    Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn failed_fill_leaves_the_old_file() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("x.txt");
+        std::fs::write(&path, "old").unwrap();
+        let err = write_atomically(&path, Overwrite::Allow, |w| {
+            w.write_all(b"partial")?;
+            Err(std::io::Error::other("interrupted"))
+        });
+        assert!(err.is_err());
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "old");
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    #[test]
+    fn refuses_to_overwrite_when_asked() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("x.txt");
+        write_atomically(&path, Overwrite::Refuse, |w| w.write_all(b"new")).unwrap();
+        let err = write_atomically(&path, Overwrite::Refuse, |w| w.write_all(b"newer"));
+        assert!(err.unwrap_err().to_string().contains("already exists"));
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "new");
+    }
+}

@@ -1,0 +1,51 @@
+//! Command-line interface: one subcommand per pipeline product, all thin layers over the
+//! library's pipeline.
+
+mod common;
+mod curve;
+mod power_law;
+mod surface;
+
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+/// Explore how the contact between a seismic vibrator's base plate and rough soil shapes the
+/// vibrator's dynamics (after Noorlandt & Drijkoningen, Geophysics 81(3), 2016).
+#[derive(Debug, Parser)]
+#[command(name = "vibrocontact", version, about, long_about = None)]
+pub struct Cli {
+    /// Replace output files that already exist (otherwise they are never overwritten).
+    #[arg(long, global = true)]
+    force: bool,
+    #[command(subcommand)]
+    command: Option<Command>,
+}
+
+#[derive(Debug, Subcommand)]
+enum Command {
+    /// Quasistatic force-displacement curve of the plate on the surface (Fig. 4), as CSV.
+    Curve(curve::CurveArgs),
+    /// Analytic and numeric force-displacement of power-law bodies (Fig. 2), as CSV.
+    PowerLaw(power_law::PowerLawArgs),
+    /// Build a surface (Fig. 3), print its statistics and write it as .npy or .csv.
+    Surface(surface::SurfaceCommandArgs),
+}
+
+/// Parse the command line, run it, and turn any error into a message and exit code 1.
+pub fn main() -> ExitCode {
+    let cli = Cli::parse();
+    let outcome = match cli.command {
+        None => curve::default_summary(),
+        Some(Command::Curve(args)) => curve::run(&args, cli.force),
+        Some(Command::PowerLaw(args)) => power_law::run(&args, cli.force),
+        Some(Command::Surface(args)) => surface::run(&args, cli.force),
+    };
+    match outcome {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(error) => {
+            eprintln!("error: {error:#}");
+            ExitCode::FAILURE
+        }
+    }
+}

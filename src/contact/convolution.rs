@@ -1,0 +1,480 @@
+//! Deflection u = K * p of the half-space under the plate by FFT convolution, laid out for a
+//! finite plate ("DC-FFT"): the grid is zero-padded to at least 2N × 2M, the kernel is stored at
+//! wrapped offsets and the pressure is zero in the padding, so no periodic images take part.
+//!
+//! The kernel is even in both axes, so its transform is real; it is computed once per grid and
+//! shared (read-only) by every solver on that grid. Only the N physical rows carry pressure, so
+//! the forward row transforms skip the padding rows and the inverse ones skip the rows that
+//! are not needed. Rows and column groups are split across rayon's threads (on grids large
+//! enough to pay for it) with one scratch set per thread, allocated once.
+
+use std::sync::Arc;
+
+use rayon::prelude::*;
+use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
+use rustfft::num_complex::Complex;
+use rustfft::{Fft, FftPlanner};
+
+use super::kernel::square_cell_influence_m;
+
+/// Grids with fewer cells than this are convolved on one thread: below it rayon's overhead
+/// costs more than the second core gives (measured: 100 × 180 runs no faster on two threads).
+const PARALLEL_MIN_CELLS: usize = 40_000;
+/// Rows or columns moved together in the transposes, to keep reads and writes in cache lines.
+const TILE: usize = 8;
+
+/// Smallest even number ≥ `n` whose only prime factors are 2, 3, 5 and 7 (fast FFT lengths).
+pub fn fast_fft_length(n: usize) -> usize {
+    let mut m = n.max(2);
+    loop {
+        if m % 2 == 0 {
+            let mut r = m;
+            for p in [2, 3, 5, 7] {
+                while r % p == 0 {
+                    r /= p;
+                }
+            }
+            if r == 1 {
+                return m;
+            }
+        }
+        m += 1;
+    }
+}
+
+/// The influence kernel of one grid and its transforms, shared by all solvers on that grid.
+pub struct HalfSpaceKernel {
+    rows: usize,
+    cols: usize,
+    padded_rows: usize,
+    spectrum_cols: usize,
+    /// Real transform of the wrapped kernel, scaled by 1/(padded size), `[column][padded row]`.
+    spectrum: Vec<f64>,
+    /// Deflection per unit scaled pressure at offset (|Δi|, |Δj|), `[|Δi|][|Δj|]`, covering
+    /// every offset of the padded grid (so at least rows × cols).
+    quarter: Vec<f64>,
+    quarter_cols: usize,
+    stencil: [f64; 9],
+    row_forward: Arc<dyn RealToComplex<f64>>,
+    row_inverse: Arc<dyn ComplexToReal<f64>>,
+    column_forward: Arc<dyn Fft<f64>>,
+    column_inverse: Arc<dyn Fft<f64>>,
+}
+
+impl HalfSpaceKernel {
+    /// Kernel of a `rows × cols` grid of square cells of side `spacing_m`.
+    pub fn new(rows: usize, cols: usize, spacing_m: f64) -> Arc<Self> {
+        let padded_rows = fast_fft_length(2 * rows);
+        let padded_cols = fast_fft_length(2 * cols);
+        let mut real_planner = RealFftPlanner::<f64>::new();
+        let mut planner = FftPlanner::<f64>::new();
+        let (quarter_rows, quarter_cols) = (padded_rows / 2 + 1, padded_cols / 2 + 1);
+        let quarter = (0..quarter_rows * quarter_cols)
+            .map(|k| {
+                let (a, b) = ((k / quarter_cols) as f64, (k % quarter_cols) as f64);
+                square_cell_influence_m(b * spacing_m, a * spacing_m, spacing_m)
+            })
+            .collect();
+        let mut kernel = HalfSpaceKernel {
+            rows,
+            cols,
+            padded_rows,
+            spectrum_cols: padded_cols / 2 + 1,
+            spectrum: Vec::new(),
+            quarter,
+            quarter_cols,
+            stencil: [0.0; 9],
+            row_forward: real_planner.plan_fft_forward(padded_cols),
+            row_inverse: real_planner.plan_fft_inverse(padded_cols),
+            column_forward: planner.plan_fft_forward(padded_rows),
+            column_inverse: planner.plan_fft_inverse(padded_rows),
+        };
+        kernel.spectrum = kernel.wrapped_spectrum();
+        kernel.stencil = kernel.inverse_stencil_3x3();
+        Arc::new(kernel)
+    }
+
+    /// Bytes a kernel and one operator hold for a `rows × cols` grid.
+    pub fn memory_estimate_bytes(rows: usize, cols: usize) -> u64 {
+        let pr = fast_fft_length(2 * rows) as u64;
+        let sc = (fast_fft_length(2 * cols) / 2 + 1) as u64;
+        // Spectrum (f64) + quarter table (f64) + column spectra (complex) + row spectra.
+        pr * sc * 8 + (pr / 2 + 1) * sc * 8 + pr * sc * 16 + rows as u64 * sc * 16
+    }
+
+    /// Grid rows.
+    pub fn rows(&self) -> usize {
+        self.rows
+    }
+
+    /// Grid columns.
+    pub fn cols(&self) -> usize {
+        self.cols
+    }
+
+    /// Influence coefficient (deflection per unit scaled pressure) at offset (di, dj) cells.
+    pub fn influence(&self, di: usize, dj: usize) -> f64 {
+        self.quarter[di * self.quarter_cols + dj]
+    }
+
+    /// The row of influence coefficients at row offset `di`, for column offsets 0..cols.
+    pub fn influence_row(&self, di: usize) -> &[f64] {
+        &self.quarter[di * self.quarter_cols..di * self.quarter_cols + self.cols]
+    }
+
+    /// The 3 × 3 core of the approximate inverse K⁻¹, row-major (see [`Self::inverse_stencil_3x3`]).
+    pub fn inverse_stencil(&self) -> [f64; 9] {
+        self.stencil
+    }
+
+    fn wrapped_spectrum(&self) -> Vec<f64> {
+        let (pr, pc, sc) = (self.padded_rows, self.row_forward.len(), self.spectrum_cols);
+        let wrapped = |k: usize, n: usize| k.min(n - k);
+        let mut scratch = Scratch::new(self);
+        let mut transposed = vec![Complex::default(); sc * pr];
+        for i in 0..pr {
+            let a = wrapped(i, pr);
+            for (j, v) in scratch.real.iter_mut().enumerate() {
+                *v = self.quarter[a * self.quarter_cols + wrapped(j, pc)];
+            }
+            self.row_forward
+                .process_with_scratch(
+                    &mut scratch.real,
+                    &mut scratch.spectrum_rows[..sc],
+                    &mut scratch.fft,
+                )
+                .expect("buffer lengths are fixed at construction");
+            for (c, v) in scratch.spectrum_rows[..sc].iter().enumerate() {
+                transposed[c * pr + i] = *v;
+            }
+        }
+        self.column_forward
+            .process_with_scratch(&mut transposed, &mut scratch.fft);
+        let scale = 1.0 / (pr * pc) as f64;
+        transposed.iter().map(|z| z.re * scale).collect()
+    }
+
+    /// The 3 × 3 core of the inverse operator K⁻¹ around the grid centre, row-major: the
+    /// response of the reciprocal kernel spectrum (Vollebregt's FFT-based approximate inverse)
+    /// to a unit value at the centre cell. Offsets outside a tiny grid are zero.
+    fn inverse_stencil_3x3(&self) -> [f64; 9] {
+        let size2 = ((self.padded_rows * self.row_forward.len()) as f64).powi(2);
+        let floor = self.spectrum.iter().copied().fold(0.0, f64::max) * 1e-9;
+        let reciprocal: Vec<f64> = self
+            .spectrum
+            .iter()
+            .map(|k| 1.0 / (k.max(floor) * size2))
+            .collect();
+        let (rows, cols) = (self.rows, self.cols);
+        let (ci, cj) = (rows / 2, cols / 2);
+        let mut delta = vec![0.0; rows * cols];
+        delta[ci * cols + cj] = 1.0;
+        let mut response = vec![0.0; rows * cols];
+        ConvolutionBuffers::new(self, Threads::Auto).convolve(
+            self,
+            &reciprocal,
+            &delta,
+            &mut response,
+        );
+        let mut stencil = [0.0; 9];
+        for (k, v) in stencil.iter_mut().enumerate() {
+            let (i, j) = ((ci + k / 3).checked_sub(1), (cj + k % 3).checked_sub(1));
+            if let (Some(i), Some(j)) = (i, j)
+                && i < rows
+                && j < cols
+            {
+                *v = response[i * cols + j];
+            }
+        }
+        stencil
+    }
+}
+
+/// Per-thread scratch: a padded real row, a tile of spectrum rows and the FFT scratch.
+struct Scratch {
+    real: Vec<f64>,
+    spectrum_rows: Vec<Complex<f64>>,
+    fft: Vec<Complex<f64>>,
+}
+
+impl Scratch {
+    fn new(kernel: &HalfSpaceKernel) -> Self {
+        let fft_len = [
+            kernel.row_forward.get_scratch_len(),
+            kernel.row_inverse.get_scratch_len(),
+            kernel.column_forward.get_inplace_scratch_len(),
+            kernel.column_inverse.get_inplace_scratch_len(),
+        ]
+        .into_iter()
+        .max()
+        .unwrap_or(0);
+        Scratch {
+            real: vec![0.0; kernel.row_forward.len()],
+            spectrum_rows: vec![Complex::default(); TILE * kernel.spectrum_cols],
+            fft: vec![Complex::default(); fft_len],
+        }
+    }
+}
+
+/// How many threads one operator spreads its transforms over.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Threads {
+    /// All of rayon's threads on grids large enough to pay for it, one below.
+    Auto,
+    /// One thread (when the caller already runs several operators in parallel).
+    One,
+}
+
+/// The work arrays of one convolution pipeline.
+struct ConvolutionBuffers {
+    row_spectra: Vec<Complex<f64>>,
+    column_spectra: Vec<Complex<f64>>,
+    scratch: Vec<Scratch>,
+}
+
+impl ConvolutionBuffers {
+    fn new(kernel: &HalfSpaceKernel, threads: Threads) -> Self {
+        let threads = match threads {
+            Threads::Auto if kernel.rows * kernel.cols >= PARALLEL_MIN_CELLS => {
+                rayon::current_num_threads().max(1)
+            }
+            _ => 1,
+        };
+        ConvolutionBuffers {
+            row_spectra: vec![Complex::default(); kernel.rows * kernel.spectrum_cols],
+            column_spectra: vec![Complex::default(); kernel.spectrum_cols * kernel.padded_rows],
+            scratch: (0..threads).map(|_| Scratch::new(kernel)).collect(),
+        }
+    }
+
+    /// out = IFFT(FFT(input) · spectrum) on the padded grid, first rows × cols kept.
+    fn convolve(
+        &mut self,
+        kernel: &HalfSpaceKernel,
+        spectrum: &[f64],
+        input: &[f64],
+        out: &mut [f64],
+    ) {
+        assert_eq!(input.len(), kernel.rows * kernel.cols);
+        assert_eq!(out.len(), kernel.rows * kernel.cols);
+        self.forward_rows(kernel, input);
+        self.columns_multiply(kernel, spectrum);
+        self.inverse_rows(kernel, out);
+    }
+
+    fn rows_per_chunk(&self, kernel: &HalfSpaceKernel) -> usize {
+        kernel.rows.div_ceil(self.scratch.len()).div_ceil(TILE) * TILE
+    }
+
+    fn forward_rows(&mut self, kernel: &HalfSpaceKernel, input: &[f64]) {
+        let (cols, sc, rpc) = (
+            kernel.cols,
+            kernel.spectrum_cols,
+            self.rows_per_chunk(kernel),
+        );
+        let fwd = &kernel.row_forward;
+        self.row_spectra
+            .par_chunks_mut(sc * rpc)
+            .zip(input.par_chunks(cols * rpc))
+            .zip(self.scratch.par_iter_mut())
+            .for_each(|((spectra, rows_in), s)| {
+                for (spectrum, row) in spectra.chunks_mut(sc).zip(rows_in.chunks(cols)) {
+                    s.real[..cols].copy_from_slice(row);
+                    s.real[cols..].fill(0.0);
+                    fwd.process_with_scratch(&mut s.real, spectrum, &mut s.fft)
+                        .expect("buffer lengths are fixed at construction");
+                }
+            });
+    }
+
+    fn columns_multiply(&mut self, kernel: &HalfSpaceKernel, spectrum: &[f64]) {
+        let (rows, pr, sc) = (kernel.rows, kernel.padded_rows, kernel.spectrum_cols);
+        let cols_per_chunk = sc.div_ceil(self.scratch.len());
+        let row_spectra = &self.row_spectra;
+        let (fwd, inv) = (&kernel.column_forward, &kernel.column_inverse);
+        self.column_spectra
+            .par_chunks_mut(pr * cols_per_chunk)
+            .enumerate()
+            .zip(self.scratch.par_iter_mut())
+            .for_each(|((chunk_index, columns), s)| {
+                let c0 = chunk_index * cols_per_chunk;
+                let width = columns.len() / pr;
+                for r0 in (0..rows).step_by(TILE) {
+                    for k in 0..width {
+                        let column = &mut columns[k * pr..];
+                        for r in r0..(r0 + TILE).min(rows) {
+                            column[r] = row_spectra[r * sc + c0 + k];
+                        }
+                    }
+                }
+                for column in columns.chunks_mut(pr) {
+                    column[rows..].fill(Complex::default());
+                }
+                fwd.process_with_scratch(columns, &mut s.fft);
+                for (v, k) in columns.iter_mut().zip(&spectrum[c0 * pr..]) {
+                    *v *= *k;
+                }
+                inv.process_with_scratch(columns, &mut s.fft);
+            });
+    }
+
+    fn inverse_rows(&mut self, kernel: &HalfSpaceKernel, out: &mut [f64]) {
+        let (cols, pr, sc) = (kernel.cols, kernel.padded_rows, kernel.spectrum_cols);
+        let rpc = self.rows_per_chunk(kernel);
+        let nyquist_is_real = kernel.row_inverse.len() % 2 == 0;
+        let inv = &kernel.row_inverse;
+        let columns = &self.column_spectra;
+        out.par_chunks_mut(cols * rpc)
+            .enumerate()
+            .zip(self.scratch.par_iter_mut())
+            .for_each(|((chunk_index, out_rows), s)| {
+                for (tile_index, out_tile) in out_rows.chunks_mut(cols * TILE).enumerate() {
+                    let r0 = chunk_index * rpc + tile_index * TILE;
+                    let tile_rows = out_tile.len() / cols;
+                    for c in 0..sc {
+                        let column = &columns[c * pr + r0..c * pr + r0 + tile_rows];
+                        for (t, v) in column.iter().enumerate() {
+                            s.spectrum_rows[t * sc + c] = *v;
+                        }
+                    }
+                    for (t, out_row) in out_tile.chunks_mut(cols).enumerate() {
+                        let spectrum = &mut s.spectrum_rows[t * sc..(t + 1) * sc];
+                        // The kernel and input are real: these bins are real up to rounding.
+                        spectrum[0].im = 0.0;
+                        if nyquist_is_real {
+                            spectrum[sc - 1].im = 0.0;
+                        }
+                        inv.process_with_scratch(spectrum, &mut s.real, &mut s.fft)
+                            .expect("buffer lengths are fixed at construction");
+                        out_row.copy_from_slice(&s.real[..cols]);
+                    }
+                }
+            });
+    }
+}
+
+/// The influence operator of the half-space on one grid, for a unit contact modulus: apply it
+/// to a pressure p (Pa) and divide by E* to get the deflection in m.
+pub struct HalfSpaceOperator {
+    kernel: Arc<HalfSpaceKernel>,
+    buffers: ConvolutionBuffers,
+}
+
+impl HalfSpaceOperator {
+    /// An operator with its own work arrays on a shared kernel.
+    pub fn new(kernel: Arc<HalfSpaceKernel>, threads: Threads) -> Self {
+        let buffers = ConvolutionBuffers::new(&kernel, threads);
+        HalfSpaceOperator { kernel, buffers }
+    }
+
+    /// The shared kernel.
+    pub fn kernel(&self) -> &Arc<HalfSpaceKernel> {
+        &self.kernel
+    }
+
+    /// u = K * p for a unit contact modulus: `pressure` and `deflection` are row-major
+    /// `rows × cols`; `deflection` is overwritten.
+    pub fn apply(&mut self, pressure: &[f64], deflection: &mut [f64]) {
+        let kernel = &self.kernel;
+        self.buffers
+            .convolve(kernel, &kernel.spectrum, pressure, deflection);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Direct O(N²) sum of the same influence coefficients: the reference for the FFT path.
+    fn direct(pressure: &[f64], rows: usize, cols: usize, spacing: f64) -> Vec<f64> {
+        let mut u = vec![0.0; rows * cols];
+        for i in 0..rows {
+            for j in 0..cols {
+                let mut sum = 0.0;
+                for k in 0..rows {
+                    for l in 0..cols {
+                        let dx = (j as f64 - l as f64) * spacing;
+                        let dy = (i as f64 - k as f64) * spacing;
+                        sum += square_cell_influence_m(dx, dy, spacing) * pressure[k * cols + l];
+                    }
+                }
+                u[i * cols + j] = sum;
+            }
+        }
+        u
+    }
+
+    fn pseudo_random_pressure(rows: usize, cols: usize) -> Vec<f64> {
+        (0..rows * cols)
+            .map(|k| ((k * 7919) % 101) as f64 / 101.0)
+            .collect()
+    }
+
+    fn check_against_direct(rows: usize, cols: usize) {
+        let spacing = 0.003;
+        let pressure = pseudo_random_pressure(rows, cols);
+        let mut op =
+            HalfSpaceOperator::new(HalfSpaceKernel::new(rows, cols, spacing), Threads::Auto);
+        let mut u = vec![0.0; rows * cols];
+        op.apply(&pressure, &mut u);
+        let reference = direct(&pressure, rows, cols, spacing);
+        let scale = reference.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        for (a, b) in u.iter().zip(&reference) {
+            assert!((a - b).abs() < 1e-12 * scale, "{a} vs {b}");
+        }
+    }
+
+    #[test]
+    fn fft_convolution_equals_direct_sum() {
+        check_against_direct(1, 1);
+        check_against_direct(7, 11);
+        check_against_direct(16, 9);
+        check_against_direct(33, 40);
+    }
+
+    #[test]
+    fn multithreaded_path_equals_direct_sum_at_sampled_cells() {
+        let (rows, cols, spacing) = (201, 203, 0.002);
+        assert!(rows * cols >= PARALLEL_MIN_CELLS);
+        let pressure = pseudo_random_pressure(rows, cols);
+        let mut op =
+            HalfSpaceOperator::new(HalfSpaceKernel::new(rows, cols, spacing), Threads::Auto);
+        let mut u = vec![0.0; rows * cols];
+        op.apply(&pressure, &mut u);
+        for &(i, j) in &[(0, 0), (200, 202), (100, 3), (7, 150), (199, 1)] {
+            let mut sum = 0.0;
+            for k in 0..rows {
+                for l in 0..cols {
+                    let dx = (j as f64 - l as f64) * spacing;
+                    let dy = (i as f64 - k as f64) * spacing;
+                    sum += square_cell_influence_m(dx, dy, spacing) * pressure[k * cols + l];
+                }
+            }
+            assert!(
+                (u[i * cols + j] - sum).abs() < 1e-12 * sum,
+                "({i},{j}): {} {sum}",
+                u[i * cols + j]
+            );
+        }
+    }
+
+    #[test]
+    fn fast_lengths_are_smooth_and_even() {
+        assert_eq!(fast_fft_length(910), 960);
+        assert_eq!(fast_fft_length(1636), 1680);
+        assert_eq!(fast_fft_length(2), 2);
+        assert_eq!(fast_fft_length(11), 12);
+    }
+
+    #[test]
+    fn inverse_stencil_is_a_positive_high_pass() {
+        let kernel = HalfSpaceKernel::new(64, 64, 0.01);
+        let s = kernel.inverse_stencil();
+        assert!(s[4] > 0.0);
+        assert!(s[1] < 0.0 && s[3] < 0.0);
+        // Symbol at zero frequency positive and smaller than at the highest frequency.
+        let low: f64 = s.iter().sum();
+        let high = s[4] - s[1] - s[3] - s[5] - s[7] + s[0] + s[2] + s[6] + s[8];
+        assert!(low > 0.0 && high > low, "{low} {high}");
+    }
+}

@@ -1,0 +1,12 @@
+//! The quasistatic contact of a rigid flat plate on a rough elastic half-space (MODEL.md §4).
+
+pub mod convolution;
+mod curve;
+mod force_displacement;
+pub mod kernel;
+pub mod power_law;
+mod solver;
+
+pub use curve::{CurveOptions, CurveRun, LevelStats, compute_curve, forces_at_displacements};
+pub use force_displacement::ForceDisplacement;
+pub use solver::{ContactSolver, Preconditioner, SolveReport, Tolerance};

@@ -1,0 +1,520 @@
+//! Displacement-controlled normal contact of a rigid flat plate on an elastic half-space by a
+//! bound-constrained conjugate gradient (MODEL.md §4).
+//!
+//! Unknown: the pressure p ≥ 0 on every cell. With the plate pressed a depth d past first
+//! contact, the gap g = g0 − d + K p / E* must satisfy g ≥ 0, p ≥ 0, p g = 0. This is the
+//! minimum of ½ pᵀKp + pᵀ(g0 − d) over p ≥ 0, whose gradient is the gap. The iteration works
+//! on the scaled pressure p̃ = p / E*, so the operator K does not depend on E*.
+//!
+//! The method is Polonsky & Keer's conjugate gradient on the contact set (Wear 231, 1999) in
+//! the form of Vollebregt's BCCG (J. Optim. Theory Appl. 162, 2014): the free set is every cell
+//! in contact plus every cell that overlaps, cells that would go negative are truncated to zero
+//! and the iteration continues with the Polak–Ribière β instead of restarting. It is
+//! preconditioned with Vollebregt's FFT-based approximate inverse (J. Comput. Phys. 257, 2014),
+//! the reciprocal of the kernel spectrum, truncated to its 3 × 3 core: on this problem the core
+//! gives the same iteration counts as the full FFT inverse at a tiny fraction of its cost, and
+//! keeps the count almost independent of the grid (measured: 82 → 43 iterations at 2.2 mm).
+//!
+//! Convergence criterion (both must hold, on an exactly recomputed deflection):
+//! - the rms of the last pressure update is at most `pressure_change` × rms pressure, and
+//! - the rms gap over the contact set, and any overlap outside it, are at most `gap` × d.
+
+use rayon::prelude::*;
+
+use std::sync::Arc;
+
+use super::convolution::{HalfSpaceKernel, HalfSpaceOperator, Threads};
+use crate::error::{Error, Result};
+use crate::monitor::Monitor;
+use crate::surface::Surface;
+
+/// Which preconditioner the conjugate gradient uses.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Preconditioner {
+    /// None: Polonsky–Keer's plain iteration (kept as the reference the fast path is checked
+    /// against).
+    None,
+    /// The 3 × 3 core of the FFT-based approximate inverse of the influence kernel.
+    InverseStencil,
+}
+
+/// Convergence settings of the contact solver.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Tolerance {
+    /// Bound on rms(Δp) / rms(p) of the last update.
+    pub pressure_change: f64,
+    /// Bound on the rms contact-set gap and the largest overlap, relative to d.
+    pub gap: f64,
+    /// Iterations allowed per solve before it is reported as not converged.
+    pub max_iterations: usize,
+    /// Preconditioner.
+    pub preconditioner: Preconditioner,
+}
+
+impl Default for Tolerance {
+    /// 1e-6 on both criteria: forces then agree with a 1e-8 solve to about 1e-7 relative
+    /// (measured on the paper-reference surface), at two thirds of the iterations.
+    fn default() -> Self {
+        Tolerance {
+            pressure_change: 1e-6,
+            gap: 1e-6,
+            max_iterations: 5000,
+            preconditioner: Preconditioner::InverseStencil,
+        }
+    }
+}
+
+impl Tolerance {
+    /// The same settings with both criteria at least `bound` (never tighter than before).
+    pub fn loosened_to(&self, bound: f64) -> Tolerance {
+        Tolerance {
+            pressure_change: self.pressure_change.max(bound),
+            gap: self.gap.max(bound),
+            ..*self
+        }
+    }
+}
+
+/// How a solve ended.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SolveReport {
+    /// Total force F = Σ p ΔxΔy in N.
+    pub force_n: f64,
+    /// Share of cells with p > 0.
+    pub contact_fraction: f64,
+    /// Conjugate-gradient iterations.
+    pub iterations: usize,
+    /// Operator applications by FFT.
+    pub convolutions: usize,
+    /// Final rms contact-set gap relative to d.
+    pub gap_residual: f64,
+    /// Final rms(Δp)/rms(p).
+    pub pressure_change: f64,
+}
+
+/// Recompute the deflection by FFT at least this often, so rounding in the incremental
+/// update u ← u − τ K t cannot accumulate.
+const EXACT_DEFLECTION_EVERY: usize = 50;
+/// Up to this many truncated cells are corrected by adding their influence columns directly;
+/// more cost less as one FFT convolution.
+const MAX_DIRECT_CORRECTIONS: usize = 24;
+/// Grids with at least this many cells spread direct corrections over rayon's threads.
+const PARALLEL_CORRECTION_CELLS: usize = 128 * 128;
+
+/// A contact problem on one grid: the surface's initial gap, the half-space operator and the
+/// work buffers of the iteration, allocated once.
+pub struct ContactSolver {
+    gap0_m: Vec<f64>,
+    cell_area_m2: f64,
+    operator: HalfSpaceOperator,
+    stencil: [f64; 9],
+    deflection: Vec<f64>,
+    /// Cells in contact or overlapping: the set the iteration works on. Every per-cell array
+    /// below except the deflection is zero outside it, so most passes visit only these cells.
+    free: Vec<usize>,
+    previous_free: Vec<usize>,
+    is_free: Vec<bool>,
+    gap: Vec<f64>,
+    residual: Vec<f64>,
+    previous_residual: Vec<f64>,
+    preconditioned: Vec<f64>,
+    direction: Vec<f64>,
+    response: Vec<f64>,
+    truncated: Vec<(usize, f64)>,
+}
+
+impl ContactSolver {
+    /// Set up the solver for a surface (the plate covers the whole grid).
+    pub fn new(surface: &Surface) -> Self {
+        let kernel = HalfSpaceKernel::new(surface.rows(), surface.cols(), surface.spacing_m());
+        Self::with_kernel(surface, kernel, Threads::Auto)
+    }
+
+    /// Set up a solver on a kernel already built for this surface's grid (shared between
+    /// solvers that run in parallel on the same grid).
+    pub fn with_kernel(surface: &Surface, kernel: Arc<HalfSpaceKernel>, threads: Threads) -> Self {
+        assert_eq!(
+            (kernel.rows(), kernel.cols()),
+            (surface.rows(), surface.cols())
+        );
+        let n = surface.rows() * surface.cols();
+        let stencil = kernel.inverse_stencil();
+        ContactSolver {
+            gap0_m: surface.initial_gap_m(),
+            cell_area_m2: surface.cell_area_m2(),
+            operator: HalfSpaceOperator::new(kernel, threads),
+            stencil,
+            deflection: vec![0.0; n],
+            free: Vec::new(),
+            previous_free: Vec::new(),
+            is_free: vec![false; n],
+            gap: vec![0.0; n],
+            residual: vec![0.0; n],
+            previous_residual: vec![0.0; n],
+            preconditioned: vec![0.0; n],
+            direction: vec![0.0; n],
+            response: vec![0.0; n],
+            truncated: Vec::new(),
+        }
+    }
+
+    /// Memory the solver needs for a `rows × cols` grid, in bytes.
+    pub fn memory_estimate_bytes(rows: usize, cols: usize) -> u64 {
+        HalfSpaceKernel::memory_estimate_bytes(rows, cols) + (rows * cols) as u64 * (9 * 8 + 1)
+    }
+
+    /// The largest initial gap max(h) − min(h), in m.
+    pub fn max_initial_gap_m(&self) -> f64 {
+        self.gap0_m.iter().copied().fold(0.0, f64::max)
+    }
+
+    /// Number of cells.
+    pub fn cells(&self) -> usize {
+        self.gap0_m.len()
+    }
+
+    /// Grid rows.
+    pub fn rows(&self) -> usize {
+        self.operator.kernel().rows()
+    }
+
+    /// Grid columns.
+    pub fn cols(&self) -> usize {
+        self.operator.kernel().cols()
+    }
+
+    /// The shared kernel of this solver's grid.
+    pub fn kernel(&self) -> &Arc<HalfSpaceKernel> {
+        self.operator.kernel()
+    }
+
+    /// Solve at displacement `d_m`. `scaled_pressure` (p / E*) holds the start on entry
+    /// (negative entries are treated as 0; all zero is a cold start) and the solution on exit.
+    /// `contact_modulus_pa` only scales the reported force.
+    pub fn solve(
+        &mut self,
+        d_m: f64,
+        scaled_pressure: &mut [f64],
+        contact_modulus_pa: f64,
+        tolerance: &Tolerance,
+        monitor: &Monitor,
+    ) -> Result<SolveReport> {
+        assert_eq!(scaled_pressure.len(), self.cells());
+        let p = scaled_pressure;
+        p.iter_mut().for_each(|v| *v = v.max(0.0));
+        if d_m <= 0.0 {
+            p.fill(0.0);
+            return Ok(self.report(p, contact_modulus_pa, 0, 0, 0.0, 0.0));
+        }
+        let mut convolutions = 0;
+        if p.iter().all(|&v| v == 0.0) {
+            convolutions += self.cold_start(d_m, p);
+        }
+        self.operator.apply(p, &mut self.deflection);
+        convolutions += 1;
+        let (mut exact, mut since_exact) = (true, 0);
+        let mut rz_old = 0.0;
+        let mut change = f64::INFINITY;
+        let mut gap_residual = f64::INFINITY;
+        for iteration in 0..=tolerance.max_iterations {
+            monitor.check()?;
+            let state = self.gap_and_residual(d_m, p);
+            gap_residual = state.rms_contact_gap / d_m;
+            let converged = change <= tolerance.pressure_change
+                && gap_residual <= tolerance.gap
+                && -state.worst_overlap <= tolerance.gap * d_m;
+            if converged || state.free_cells == 0 {
+                if exact {
+                    return Ok(self.report(
+                        p,
+                        contact_modulus_pa,
+                        iteration,
+                        convolutions,
+                        gap_residual,
+                        change,
+                    ));
+                }
+                self.operator.apply(p, &mut self.deflection);
+                convolutions += 1;
+                (exact, since_exact) = (true, 0);
+                continue;
+            }
+            if iteration == tolerance.max_iterations {
+                break;
+            }
+            self.precondition(tolerance.preconditioner);
+            let rz = self.search_direction(p, &mut rz_old);
+            self.operator.apply(&self.direction, &mut self.response);
+            convolutions += 1;
+            let qt: f64 = self
+                .free
+                .iter()
+                .map(|&k| self.response[k] * self.direction[k])
+                .sum();
+            let step = if qt > 0.0 { rz / qt } else { 0.0 };
+            change = self.update_pressure(p, step);
+            since_exact += 1;
+            if self.truncated.len() > MAX_DIRECT_CORRECTIONS
+                || since_exact >= EXACT_DEFLECTION_EVERY
+            {
+                self.operator.apply(p, &mut self.deflection);
+                convolutions += 1;
+                (exact, since_exact) = (true, 0);
+            } else {
+                for (u, q) in self.deflection.iter_mut().zip(&self.response) {
+                    *u -= step * q;
+                }
+                self.add_truncation_corrections();
+                exact = false;
+            }
+        }
+        Err(Error::NotConverged {
+            solver: "contact solver (bound-constrained CG)",
+            iterations: tolerance.max_iterations,
+            residual: gap_residual.max(change),
+            tolerance: tolerance.gap.min(tolerance.pressure_change),
+            context: format!(" at displacement {d_m:.6e} m"),
+        })
+    }
+
+    /// Start from the rigid overlap w = max(0, d − g0), scaled by s = (w·w)/(w·Kw) so that it
+    /// minimises the elastic energy along w. Returns the convolutions used.
+    fn cold_start(&mut self, d_m: f64, scaled_pressure: &mut [f64]) -> usize {
+        for (p, g0) in scaled_pressure.iter_mut().zip(&self.gap0_m) {
+            *p = (d_m - g0).max(0.0);
+        }
+        self.operator.apply(scaled_pressure, &mut self.deflection);
+        let ww: f64 = scaled_pressure.iter().map(|w| w * w).sum();
+        let wkw: f64 = scaled_pressure
+            .iter()
+            .zip(&self.deflection)
+            .map(|(w, k)| w * k)
+            .sum();
+        let s = if wkw > 0.0 { ww / wkw } else { 0.0 };
+        scaled_pressure.iter_mut().for_each(|p| *p *= s);
+        1
+    }
+
+    /// Gap g = g0 − d + u over the whole grid; free set = contact or overlap; residual r = g
+    /// on the free set (and zero where the previous-but-one free set left values behind).
+    fn gap_and_residual(&mut self, d_m: f64, p: &[f64]) -> GapState {
+        std::mem::swap(&mut self.residual, &mut self.previous_residual);
+        std::mem::swap(&mut self.free, &mut self.previous_free);
+        for &k in &self.free {
+            self.residual[k] = 0.0;
+        }
+        self.free.clear();
+        let (mut contact_norm, mut contact_cells) = (0.0, 0usize);
+        let mut worst_overlap = 0.0f64;
+        for (k, ((g, &g0), &u)) in self
+            .gap
+            .iter_mut()
+            .zip(&self.gap0_m)
+            .zip(&self.deflection)
+            .enumerate()
+        {
+            *g = g0 - d_m + u;
+            let free = if p[k] > 0.0 {
+                contact_norm += *g * *g;
+                contact_cells += 1;
+                true
+            } else {
+                worst_overlap = worst_overlap.min(*g);
+                *g < 0.0
+            };
+            self.is_free[k] = free;
+            if free {
+                self.free.push(k);
+            }
+        }
+        for &k in &self.free {
+            self.residual[k] = self.gap[k];
+        }
+        GapState {
+            rms_contact_gap: if contact_cells > 0 {
+                (contact_norm / contact_cells as f64).sqrt()
+            } else {
+                0.0
+            },
+            worst_overlap,
+            free_cells: self.free.len(),
+        }
+    }
+
+    /// z = M r on the free set.
+    fn precondition(&mut self, kind: Preconditioner) {
+        if kind == Preconditioner::None {
+            for &k in &self.free {
+                self.preconditioned[k] = self.residual[k];
+            }
+            return;
+        }
+        let (rows, cols) = (self.rows(), self.cols());
+        let s = &self.stencil;
+        let r = &self.residual;
+        for &k in &self.free {
+            let (i, j) = (k / cols, k % cols);
+            self.preconditioned[k] = if i > 0 && j > 0 && i + 1 < rows && j + 1 < cols {
+                let (up, down) = (k - cols, k + cols);
+                s[0] * r[up - 1]
+                    + s[1] * r[up]
+                    + s[2] * r[up + 1]
+                    + s[3] * r[k - 1]
+                    + s[4] * r[k]
+                    + s[5] * r[k + 1]
+                    + s[6] * r[down - 1]
+                    + s[7] * r[down]
+                    + s[8] * r[down + 1]
+            } else {
+                let mut acc = 0.0;
+                for (t, w) in s.iter().enumerate() {
+                    let (ii, jj) = ((i + t / 3).checked_sub(1), (j + t % 3).checked_sub(1));
+                    if let (Some(ii), Some(jj)) = (ii, jj)
+                        && ii < rows
+                        && jj < cols
+                    {
+                        acc += w * r[ii * cols + jj];
+                    }
+                }
+                acc
+            };
+        }
+    }
+
+    /// t = z + β t with the Polak–Ribière β ≥ 0, projected so that no cell at p = 0 is pushed
+    /// below zero; falls back to steepest descent if t is not a descent direction. Returns r·t.
+    fn search_direction(&mut self, p: &[f64], rz_old: &mut f64) -> f64 {
+        for &k in &self.previous_free {
+            if !self.is_free[k] {
+                self.direction[k] = 0.0;
+            }
+        }
+        let (mut rz, mut z_rold) = (0.0, 0.0);
+        for &k in &self.free {
+            let z = self.preconditioned[k];
+            rz += z * self.residual[k];
+            z_rold += z * self.previous_residual[k];
+        }
+        let beta = if *rz_old > 0.0 {
+            ((rz - z_rold) / *rz_old).max(0.0)
+        } else {
+            0.0
+        };
+        *rz_old = rz;
+        let mut rt = self.combine_direction(p, beta);
+        if rt <= 0.0 {
+            rt = self.combine_direction(p, 0.0);
+        }
+        rt
+    }
+
+    /// t = z + β t on the free set, zero where p = 0 and t > 0. Returns r·t.
+    fn combine_direction(&mut self, p: &[f64], beta: f64) -> f64 {
+        let mut rt = 0.0;
+        for &k in &self.free {
+            let mut t = self.preconditioned[k] + beta * self.direction[k];
+            if p[k] == 0.0 && t > 0.0 {
+                t = 0.0;
+            }
+            self.direction[k] = t;
+            rt += self.residual[k] * t;
+        }
+        rt
+    }
+
+    /// p ← max(0, p − τ t), remembering how much each truncated cell was lifted. Returns
+    /// rms(Δp)/rms(p).
+    fn update_pressure(&mut self, p: &mut [f64], step: f64) -> f64 {
+        self.truncated.clear();
+        let mut change2 = 0.0;
+        for &k in &self.free {
+            let t = self.direction[k];
+            if t == 0.0 {
+                continue;
+            }
+            let target = p[k] - step * t;
+            let new = if target < 0.0 {
+                self.truncated.push((k, -target));
+                0.0
+            } else {
+                target
+            };
+            change2 += (new - p[k]) * (new - p[k]);
+            p[k] = new;
+        }
+        let norm2: f64 = self.free.iter().map(|&k| p[k] * p[k]).sum();
+        if norm2 > 0.0 {
+            (change2 / norm2).sqrt()
+        } else {
+            0.0
+        }
+    }
+
+    /// u += K δ for the truncated cells, by adding their influence columns directly.
+    fn add_truncation_corrections(&mut self) {
+        if self.truncated.is_empty() {
+            return;
+        }
+        let cols = self.cols();
+        let kernel = self.operator.kernel();
+        let truncated = &self.truncated;
+        let add_row = |i: usize, u_row: &mut [f64]| {
+            for &(k, lift) in truncated {
+                let (i0, j0) = (k / cols, k % cols);
+                let row = kernel.influence_row(i.abs_diff(i0));
+                for (j, u) in u_row.iter_mut().enumerate() {
+                    *u += lift * row[j.abs_diff(j0)];
+                }
+            }
+        };
+        if self.cells() >= PARALLEL_CORRECTION_CELLS {
+            self.deflection
+                .par_chunks_mut(cols)
+                .enumerate()
+                .for_each(|(i, u_row)| add_row(i, u_row));
+        } else {
+            self.deflection
+                .chunks_mut(cols)
+                .enumerate()
+                .for_each(|(i, u_row)| add_row(i, u_row));
+        }
+    }
+
+    fn report(
+        &self,
+        scaled_pressure: &[f64],
+        contact_modulus_pa: f64,
+        iterations: usize,
+        convolutions: usize,
+        gap_residual: f64,
+        pressure_change: f64,
+    ) -> SolveReport {
+        let sum: f64 = scaled_pressure.iter().sum();
+        let in_contact = scaled_pressure.iter().filter(|&&p| p > 0.0).count();
+        SolveReport {
+            force_n: sum * contact_modulus_pa * self.cell_area_m2,
+            contact_fraction: in_contact as f64 / self.cells() as f64,
+            iterations,
+            convolutions,
+            gap_residual,
+            pressure_change,
+        }
+    }
+
+    /// The gap g0 − d + K p / E* for a solved scaled pressure (for checks and maps).
+    pub fn gap_after(&mut self, d_m: f64, scaled_pressure: &[f64]) -> Vec<f64> {
+        let mut u = vec![0.0; self.cells()];
+        self.operator.apply(scaled_pressure, &mut u);
+        self.gap0_m
+            .iter()
+            .zip(&u)
+            .map(|(g0, u)| g0 - d_m + u)
+            .collect()
+    }
+}
+
+struct GapState {
+    rms_contact_gap: f64,
+    worst_overlap: f64,
+    free_cells: usize,
+}

@@ -1,0 +1,7 @@
+//! The `vibrocontact` binary: a command line over the physics library.
+
+mod cli;
+
+fn main() -> std::process::ExitCode {
+    cli::main()
+}

@@ -1,0 +1,240 @@
+//! Height maps from and to files: `.npy` (float64 or float32, C or Fortran order, metres, shape
+//! rows × cols) and CSV (a grid of comma-separated numbers, `#` starts a comment line).
+
+use std::io::Write;
+use std::path::Path;
+
+use super::Surface;
+use crate::atomic_file::{Overwrite, write_atomically};
+use crate::error::{Error, Result};
+
+/// The largest surface accepted from a file, in cells (about 50 million: 400 MB of heights).
+pub const MAX_IMPORT_CELLS: usize = 50_000_000;
+
+/// Read a surface from `.npy` or `.csv` (chosen by extension) with the given spacing.
+pub fn read_surface(path: &Path, spacing_m: f64) -> Result<Surface> {
+    let (rows, cols, heights) = match extension(path).as_deref() {
+        Some("npy") => read_npy(path)?,
+        Some("csv") | Some("txt") => read_csv_grid(path)?,
+        _ => {
+            return Err(Error::file(
+                path,
+                "unknown surface format: expected a .npy or .csv file",
+            ));
+        }
+    };
+    Surface::new(rows, cols, spacing_m, heights).map_err(|e| Error::file(path, e.to_string()))
+}
+
+/// Write a surface to `.npy` (float64, C order) or `.csv`, chosen by extension.
+pub fn write_surface(surface: &Surface, path: &Path, overwrite: Overwrite) -> Result<()> {
+    match extension(path).as_deref() {
+        Some("npy") => write_npy(surface, path, overwrite),
+        Some("csv") => write_csv_grid(surface, path, overwrite),
+        _ => Err(Error::file(
+            path,
+            "unknown surface format: expected a .npy or .csv file name",
+        )),
+    }
+}
+
+fn extension(path: &Path) -> Option<String> {
+    path.extension()
+        .and_then(|e| e.to_str())
+        .map(|e| e.to_ascii_lowercase())
+}
+
+fn read_npy(path: &Path) -> Result<(usize, usize, Vec<f64>)> {
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    if bytes.is_empty() {
+        return Err(Error::file(path, "the file is empty"));
+    }
+    let npy = npyz::NpyFile::new(&bytes[..])
+        .map_err(|e| Error::file(path, format!("not a valid .npy file: {e}")))?;
+    let shape = npy.shape().to_vec();
+    let (rows, cols) = match shape[..] {
+        [r, c] => (r as usize, c as usize),
+        _ => {
+            return Err(Error::file(
+                path,
+                format!("array has shape {shape:?}; expected two dimensions (rows, cols)"),
+            ));
+        }
+    };
+    check_cell_count(path, rows, cols)?;
+    let type_str = match npy.dtype() {
+        npyz::DType::Plain(t) => t.to_string(),
+        other => {
+            return Err(Error::file(
+                path,
+                format!(
+                    "dtype {} is not supported; expected float64 or float32",
+                    other.descr()
+                ),
+            ));
+        }
+    };
+    let item_bytes = match &type_str[1..] {
+        "f8" => 8,
+        "f4" => 4,
+        _ => {
+            return Err(Error::file(
+                path,
+                format!("dtype {type_str} is not supported; expected float64 or float32"),
+            ));
+        }
+    };
+    let expected = rows * cols * item_bytes;
+    let available = bytes.len().saturating_sub(header_length(&bytes));
+    if available < expected {
+        return Err(Error::file(
+            path,
+            format!(
+                "truncated: shape {rows} x {cols} needs {expected} data bytes, the file holds {available}"
+            ),
+        ));
+    }
+    let fortran = npy.order() == npyz::Order::Fortran;
+    let values: Vec<f64> = if item_bytes == 8 {
+        npy.into_vec::<f64>()
+    } else {
+        npy.into_vec::<f32>()
+            .map(|v| v.into_iter().map(f64::from).collect())
+    }
+    .map_err(|e| Error::file(path, format!("could not read the data: {e}")))?;
+    let values = if fortran {
+        (0..rows * cols)
+            .map(|k| values[(k % cols) * rows + k / cols])
+            .collect()
+    } else {
+        values
+    };
+    Ok((rows, cols, values))
+}
+
+/// Length of the .npy magic + header, from the version and header-length fields.
+fn header_length(bytes: &[u8]) -> usize {
+    match bytes.get(6) {
+        Some(1) if bytes.len() >= 10 => 10 + u16::from_le_bytes([bytes[8], bytes[9]]) as usize,
+        Some(_) if bytes.len() >= 12 => {
+            12 + u32::from_le_bytes([bytes[8], bytes[9], bytes[10], bytes[11]]) as usize
+        }
+        _ => bytes.len(),
+    }
+}
+
+fn check_cell_count(path: &Path, rows: usize, cols: usize) -> Result<()> {
+    match rows.checked_mul(cols) {
+        Some(0) => Err(Error::file(
+            path,
+            format!("the grid is empty ({rows} x {cols})"),
+        )),
+        Some(n) if n <= MAX_IMPORT_CELLS => Ok(()),
+        _ => Err(Error::file(
+            path,
+            format!("grid {rows} x {cols} is larger than the {MAX_IMPORT_CELLS} cells accepted"),
+        )),
+    }
+}
+
+fn read_csv_grid(path: &Path) -> Result<(usize, usize, Vec<f64>)> {
+    let mut reader = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .flexible(true)
+        .comment(Some(b'#'))
+        .trim(csv::Trim::All)
+        .from_path(path)
+        .map_err(|e| csv_error(path, e))?;
+    let mut values = Vec::new();
+    let mut cols = 0;
+    let mut rows = 0;
+    for record in reader.records() {
+        let record = record.map_err(|e| csv_error(path, e))?;
+        let line = record.position().map_or(rows + 1, |p| p.line() as usize);
+        if record.len() == 1 && record[0].is_empty() {
+            continue;
+        }
+        if rows == 0 {
+            cols = record.len();
+        } else if record.len() != cols {
+            return Err(Error::file_at(
+                path,
+                line,
+                None,
+                format!("row has {} values; the first row has {cols}", record.len()),
+            ));
+        }
+        for (k, field) in record.iter().enumerate() {
+            let v: f64 = field.parse().map_err(|_| {
+                Error::file_at(
+                    path,
+                    line,
+                    Some(k + 1),
+                    format!("'{field}' is not a number"),
+                )
+            })?;
+            if !v.is_finite() {
+                return Err(Error::file_at(
+                    path,
+                    line,
+                    Some(k + 1),
+                    format!("height {field} is not finite"),
+                ));
+            }
+            values.push(v);
+        }
+        rows += 1;
+        check_cell_count_growing(path, rows, cols)?;
+    }
+    if rows == 0 {
+        return Err(Error::file(path, "the file holds no numbers"));
+    }
+    Ok((rows, cols, values))
+}
+
+fn check_cell_count_growing(path: &Path, rows: usize, cols: usize) -> Result<()> {
+    if rows.saturating_mul(cols) > MAX_IMPORT_CELLS {
+        return Err(Error::file(
+            path,
+            format!("grid is larger than the {MAX_IMPORT_CELLS} cells accepted"),
+        ));
+    }
+    Ok(())
+}
+
+fn csv_error(path: &Path, e: csv::Error) -> Error {
+    match e.position() {
+        Some(p) => Error::file_at(path, p.line() as usize, None, e.to_string()),
+        None => Error::file(path, e.to_string()),
+    }
+}
+
+fn write_npy(surface: &Surface, path: &Path, overwrite: Overwrite) -> Result<()> {
+    use npyz::WriterBuilder;
+    write_atomically(path, overwrite, |w| {
+        let mut writer = npyz::WriteOptions::new()
+            .default_dtype()
+            .shape(&[surface.rows() as u64, surface.cols() as u64])
+            .writer(w)
+            .begin_nd()?;
+        writer.extend(surface.heights_m().iter().copied())?;
+        writer.finish()
+    })
+}
+
+fn write_csv_grid(surface: &Surface, path: &Path, overwrite: Overwrite) -> Result<()> {
+    write_atomically(path, overwrite, |w: &mut dyn Write| {
+        writeln!(
+            w,
+            "# heights in m, {} rows x {} columns, spacing {} m",
+            surface.rows(),
+            surface.cols(),
+            surface.spacing_m()
+        )?;
+        for row in surface.heights_m().chunks(surface.cols()) {
+            let line: Vec<String> = row.iter().map(|h| format!("{h:e}")).collect();
+            writeln!(w, "{}", line.join(","))?;
+        }
+        Ok(())
+    })
+}

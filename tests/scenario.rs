@@ -1,0 +1,56 @@
+//! The scenario schema and the shipped presets.
+
+use std::path::Path;
+
+use vibrocontact::scenario::{PAPER_REFERENCE_RON, Scenario, SurfaceKind};
+
+#[test]
+fn the_shipped_default_is_the_paper_reference() {
+    let from_file = Scenario::load(Path::new("presets/paper-reference.ron")).unwrap();
+    assert_eq!(from_file, Scenario::paper_reference());
+    assert_eq!(std::fs::read_to_string("presets/paper-reference.ron").unwrap(), PAPER_REFERENCE_RON);
+    let s = &from_file;
+    assert_eq!(s.version, 1);
+    assert_eq!(s.surface.kind, SurfaceKind::ProfileC);
+    assert_eq!((s.surface.seed, s.surface.max_height_m), (1, 1e-3));
+    assert_eq!((s.surface.length_x_m, s.surface.length_y_m), (1.8, 1.0));
+    assert_eq!((s.soil.shear_modulus_pa, s.soil.poisson_ratio), (100e6, 0.45));
+    assert_eq!((s.plate.shear_modulus_pa, s.plate.poisson_ratio), (80e9, 0.3));
+    assert_eq!(s.curve.max_force_n, 600e3);
+}
+
+#[test]
+fn a_scenario_survives_a_ron_round_trip() {
+    let s = Scenario::paper_reference();
+    let back = Scenario::from_ron(&s.to_ron(), Path::new("round-trip.ron")).unwrap();
+    assert_eq!(back, s);
+}
+
+#[test]
+fn parse_errors_name_file_line_and_column() {
+    let text = PAPER_REFERENCE_RON.replace("seed: 1,", "seed: 1,\n        colour: 3,");
+    let err = Scenario::from_ron(&text, Path::new("my.ron")).unwrap_err().to_string();
+    assert!(err.starts_with("my.ron:"), "{err}");
+    assert!(err.contains("colour"), "{err}");
+    let line: usize = err.split(':').nth(1).unwrap().parse().unwrap();
+    assert_eq!(text.lines().nth(line - 1).map(str::trim), Some("colour: 3,"));
+}
+
+#[test]
+fn out_of_range_values_name_the_parameter() {
+    let cases = [
+        ("poisson_ratio: 0.45", "poisson_ratio: 0.55", "soil.poisson_ratio"),
+        ("max_height_m: 0.001", "max_height_m: -0.001", "surface.max_height_m"),
+        ("end_hz: 80.0", "end_hz: 6.0", "sweep.end_hz"),
+        ("taper_s: 0.25", "taper_s: 7.0", "sweep.taper_s"),
+        ("version: 1", "version: 2", "version"),
+        ("[10.0, 20.0,", "[0.0, 20.0,", "drive_levels_pct[0]"),
+        ("plate_mass_kg: 2200.0", "plate_mass_kg: 0.0", "vibrator.plate_mass_kg"),
+    ];
+    for (from, to, name) in cases {
+        let text = PAPER_REFERENCE_RON.replacen(from, to, 1);
+        assert_ne!(text, PAPER_REFERENCE_RON, "{from}");
+        let err = Scenario::from_ron(&text, Path::new("p.ron")).unwrap_err().to_string();
+        assert!(err.contains(name), "{name}: {err}");
+    }
+}
