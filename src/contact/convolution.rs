@@ -406,7 +406,7 @@ mod tests {
 
     fn pseudo_random_pressure(rows: usize, cols: usize) -> Vec<f64> {
         (0..rows * cols)
-            .map(|k| ((k * 7919) % 101) as f64 / 101.0)
+            .map(|k| ((k * 7919) % 101 + 1) as f64 / 101.0)
             .collect()
     }
 
