@@ -462,8 +462,12 @@ impl ContactSolver {
             for &(k, lift) in truncated {
                 let (i0, j0) = (k / cols, k % cols);
                 let row = kernel.influence_row(i.abs_diff(i0));
-                for (j, u) in u_row.iter_mut().enumerate() {
-                    *u += lift * row[j.abs_diff(j0)];
+                let (left, right) = u_row.split_at_mut(j0);
+                for (u, k) in right.iter_mut().zip(row) {
+                    *u += lift * k;
+                }
+                for (u, k) in left.iter_mut().rev().zip(&row[1..]) {
+                    *u += lift * k;
                 }
             }
         };
