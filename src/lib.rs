@@ -11,6 +11,7 @@ pub mod error;
 pub mod interp;
 pub mod material;
 pub mod monitor;
+pub mod params;
 pub mod pipeline;
 pub mod resources;
 pub mod scenario;

@@ -1,0 +1,784 @@
+//! The adjustable parameters of a scenario, described once for every front end: what each is
+//! physically, its display unit, valid range and nudge step, and how to read and write it.
+//!
+//! The terminal explorer lists these as sliders; values are shown and typed in display units
+//! (mm, MPa, kN, Hz) and stored in SI.
+
+use crate::error::{Error, Result};
+use crate::scenario::{Damping, ModelKind, Scenario, SurfaceKind};
+
+/// How a parameter's value is edited.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum ParamKind {
+    /// A real number in `[min, max]` (display units).
+    Continuous,
+    /// A whole number in `[min, max]`.
+    Integer,
+    /// One of a few named options; the value is the option's index.
+    Choice(&'static [&'static str]),
+}
+
+/// One adjustable parameter.
+#[derive(Clone, Copy)]
+pub struct ParamSpec {
+    /// Stable key, e.g. `surface.max_height_m`.
+    pub key: &'static str,
+    /// Group heading in the parameter pane.
+    pub group: &'static str,
+    /// Short label.
+    pub label: &'static str,
+    /// Display unit (empty for dimensionless).
+    pub unit: &'static str,
+    /// SI value = display value × scale.
+    pub scale: f64,
+    /// Smallest valid display value.
+    pub min: f64,
+    /// Largest valid display value.
+    pub max: f64,
+    /// Nudge step in display units (Shift ×10, Alt ×0.1).
+    pub step: f64,
+    /// How it is edited.
+    pub kind: ParamKind,
+    /// What it means physically and what to watch when it changes.
+    pub help: &'static str,
+    get: fn(&Scenario) -> f64,
+    set: fn(&mut Scenario, f64),
+    applies: fn(&Scenario) -> bool,
+}
+
+impl std::fmt::Debug for ParamSpec {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("ParamSpec").field("key", &self.key).finish()
+    }
+}
+
+impl ParamSpec {
+    /// The value in display units.
+    pub fn display_value(&self, scenario: &Scenario) -> f64 {
+        (self.get)(scenario) / self.scale
+    }
+
+    /// Whether the parameter matters for this scenario (e.g. the power-law exponent only for a
+    /// power-law surface); others are shown dimmed.
+    pub fn applies(&self, scenario: &Scenario) -> bool {
+        (self.applies)(scenario)
+    }
+
+    /// Set from a display value, refusing values outside the range (never clamping).
+    pub fn set_display_value(&self, scenario: &mut Scenario, value: f64) -> Result<()> {
+        let valid = value.is_finite()
+            && value >= self.min
+            && value <= self.max
+            && (!matches!(self.kind, ParamKind::Integer | ParamKind::Choice(_))
+                || value.fract() == 0.0);
+        if !valid {
+            return Err(Error::invalid(self.label, value, &self.range_text()));
+        }
+        (self.set)(scenario, value * self.scale);
+        Ok(())
+    }
+
+    /// The valid range in words, e.g. `0.001 to 50 mm`.
+    pub fn range_text(&self) -> String {
+        match self.kind {
+            ParamKind::Choice(options) => format!("one of {}", options.join(", ")),
+            ParamKind::Integer => format!("a whole number from {} to {}", self.min, self.max),
+            ParamKind::Continuous => format!("{} to {} {}", self.min, self.max, self.unit)
+                .trim_end()
+                .to_string(),
+        }
+    }
+
+    /// Parse typed text (display units; for a choice, its name or index) and set it.
+    pub fn set_from_text(&self, scenario: &mut Scenario, text: &str) -> Result<()> {
+        let text = text.trim();
+        let value = match self.kind {
+            ParamKind::Choice(options) => options
+                .iter()
+                .position(|o| o.eq_ignore_ascii_case(text))
+                .map(|i| i as f64)
+                .or_else(|| text.parse::<f64>().ok()),
+            _ => text.parse::<f64>().ok(),
+        };
+        match value {
+            Some(v) => self.set_display_value(scenario, v),
+            None => Err(Error::invalid(
+                self.label,
+                format!("'{text}'"),
+                &self.range_text(),
+            )),
+        }
+    }
+
+    /// Nudge by `steps` steps (negative: down); a step beyond the range stops at the end of
+    /// the range, and choices wrap around.
+    pub fn nudge(&self, scenario: &mut Scenario, steps: f64) {
+        let current = self.display_value(scenario);
+        let next = match self.kind {
+            ParamKind::Choice(options) => {
+                let n = options.len() as f64;
+                (current + steps.signum()).rem_euclid(n)
+            }
+            ParamKind::Integer => (current + (steps * self.step).round()).clamp(self.min, self.max),
+            ParamKind::Continuous => {
+                let raw = current + steps * self.step;
+                // Keep values on a tidy grid of the step so repeated nudges do not drift.
+                let tidy = (raw / (self.step * 0.1)).round() * self.step * 0.1;
+                tidy.clamp(self.min, self.max)
+            }
+        };
+        (self.set)(scenario, next * self.scale);
+    }
+
+    /// The value as shown, e.g. `1.00 mm`, `Winkler`.
+    pub fn format_value(&self, scenario: &Scenario) -> String {
+        let v = self.display_value(scenario);
+        match self.kind {
+            ParamKind::Choice(options) => {
+                options.get(v as usize).copied().unwrap_or("?").to_string()
+            }
+            ParamKind::Integer => format!("{v:.0}"),
+            ParamKind::Continuous => format!("{} {}", format_number(v), self.unit)
+                .trim_end()
+                .to_string(),
+        }
+    }
+}
+
+/// A number with about four significant digits, without a trailing zero run.
+pub fn format_number(v: f64) -> String {
+    if v == 0.0 {
+        return "0".to_string();
+    }
+    let digits = (3 - v.abs().log10().floor() as i32).clamp(0, 6) as usize;
+    let s = format!("{v:.digits$}");
+    if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.').to_string()
+    } else {
+        s
+    }
+}
+
+const SURFACE_KINDS: &[&str] = &["a", "b", "c", "flat", "power-law", "imported"];
+const MODEL_KINDS: &[&str] = &["single spring", "Winkler"];
+const DAMPING_MODES: &[&str] = &["auto", "value"];
+
+fn surface_kind_index(kind: SurfaceKind) -> f64 {
+    match kind {
+        SurfaceKind::ProfileA => 0.0,
+        SurfaceKind::ProfileB => 1.0,
+        SurfaceKind::ProfileC => 2.0,
+        SurfaceKind::Flat => 3.0,
+        SurfaceKind::PowerLaw => 4.0,
+        SurfaceKind::Imported => 5.0,
+    }
+}
+
+fn surface_kind_from_index(s: &mut Scenario, v: f64) {
+    let kind = match v as usize {
+        0 => SurfaceKind::ProfileA,
+        1 => SurfaceKind::ProfileB,
+        2 => SurfaceKind::ProfileC,
+        3 => SurfaceKind::Flat,
+        4 => SurfaceKind::PowerLaw,
+        _ => SurfaceKind::Imported,
+    };
+    s.surface.kind = kind;
+}
+
+fn is_paper_profile(s: &Scenario) -> bool {
+    s.surface.kind.paper_profile().is_some()
+}
+
+fn is_power_law(s: &Scenario) -> bool {
+    s.surface.kind == SurfaceKind::PowerLaw
+}
+
+fn is_footprint(s: &Scenario) -> bool {
+    matches!(s.surface.kind, SurfaceKind::Flat) || is_paper_profile(s)
+}
+
+fn always(_: &Scenario) -> bool {
+    true
+}
+
+fn is_winkler(s: &Scenario) -> bool {
+    s.model.kind == ModelKind::Winkler
+}
+
+fn is_single_spring(s: &Scenario) -> bool {
+    s.model.kind == ModelKind::SingleSpring
+}
+
+fn damping_value(d: Damping, fallback: f64) -> f64 {
+    match d {
+        Damping::Value(v) => v,
+        Damping::Auto => fallback,
+    }
+}
+
+/// Ground damping ratio shown while in auto mode (the paper-reference calibration's value).
+const AUTO_RATIO_SHOWN: f64 = 0.18;
+/// Single-spring damping shown while in auto mode, in N s/m.
+const AUTO_SPRING_DAMPING_SHOWN: f64 = 5e4;
+
+static REGISTRY: &[ParamSpec] = &[
+    ParamSpec {
+        key: "surface.kind",
+        group: "Surface",
+        label: "surface",
+        unit: "",
+        scale: 1.0,
+        min: 0.0,
+        max: 5.0,
+        step: 1.0,
+        kind: ParamKind::Choice(SURFACE_KINDS),
+        help: "What the plate is pressed onto: the paper's rough profiles a, b, c (more lateral detail from a to c), a flat surface (the flat-punch reference), a power-law body (Fig. 2) or an imported height map. Flat is stiffest; rough profiles are soft at low load and stiffen as contact spots multiply.",
+        get: |s| surface_kind_index(s.surface.kind),
+        set: surface_kind_from_index,
+        applies: always,
+    },
+    ParamSpec {
+        key: "surface.max_height_m",
+        group: "Surface",
+        label: "max height",
+        unit: "mm",
+        scale: 1e-3,
+        min: 0.001,
+        max: 50.0,
+        step: 0.1,
+        kind: ParamKind::Continuous,
+        help: "Peak-to-valley height of the rough profile. Raise it: the low-load part of the force-displacement curve softens and stretches, the resonance at low drive falls and at high drive drops further. It matters far more than which profile (a, b, c) is used.",
+        get: |s| s.surface.max_height_m,
+        set: |s, v| s.surface.max_height_m = v,
+        applies: is_paper_profile,
+    },
+    ParamSpec {
+        key: "surface.seed",
+        group: "Surface",
+        label: "seed",
+        unit: "",
+        scale: 1.0,
+        min: 0.0,
+        max: 4_294_967_295.0,
+        step: 1.0,
+        kind: ParamKind::Integer,
+        help: "Seed of the random lattices. Another seed is another field of the same statistics: the curve barely changes (the paper's 20 seeds give nearly one curve), while the contact map shows entirely different spots.",
+        get: |s| s.surface.seed as f64,
+        set: |s, v| s.surface.seed = v as u64,
+        applies: is_paper_profile,
+    },
+    ParamSpec {
+        key: "surface.grid_spacing_m",
+        group: "Surface",
+        label: "grid spacing",
+        unit: "mm",
+        scale: 1e-3,
+        min: 1.0,
+        max: 50.0,
+        step: 0.5,
+        kind: ParamKind::Continuous,
+        help: "Cell size of the contact grid (the paper uses 2.2 mm). Finer grids resolve the contact spots better but cost more; because of the 10 mm low-pass a 5 mm grid already carries almost all of the surface.",
+        get: |s| s.surface.grid_spacing_m,
+        set: |s, v| s.surface.grid_spacing_m = v,
+        applies: always,
+    },
+    ParamSpec {
+        key: "surface.lowpass_cutoff_m",
+        group: "Surface",
+        label: "low-pass cutoff",
+        unit: "mm",
+        scale: 1e-3,
+        min: 2.0,
+        max: 200.0,
+        step: 1.0,
+        kind: ParamKind::Continuous,
+        help: "Wavelengths shorter than this are removed from the rough profile. A longer cutoff smooths the asperities: contact spots become broader and fewer, and the curve stiffens earlier.",
+        get: |s| s.surface.lowpass_cutoff_m,
+        set: |s, v| s.surface.lowpass_cutoff_m = v,
+        applies: is_paper_profile,
+    },
+    ParamSpec {
+        key: "surface.length_x_m",
+        group: "Surface",
+        label: "plate length",
+        unit: "m",
+        scale: 1.0,
+        min: 0.1,
+        max: 5.0,
+        step: 0.1,
+        kind: ParamKind::Continuous,
+        help: "Length of the base plate (the paper's is 1.8 m). A larger plate is stiffer in proportion to the square root of its area once in full contact.",
+        get: |s| s.surface.length_x_m,
+        set: |s, v| s.surface.length_x_m = v,
+        applies: is_footprint,
+    },
+    ParamSpec {
+        key: "surface.length_y_m",
+        group: "Surface",
+        label: "plate width",
+        unit: "m",
+        scale: 1.0,
+        min: 0.1,
+        max: 5.0,
+        step: 0.1,
+        kind: ParamKind::Continuous,
+        help: "Width of the base plate (the paper's is 1.0 m).",
+        get: |s| s.surface.length_y_m,
+        set: |s, v| s.surface.length_y_m = v,
+        applies: is_footprint,
+    },
+    ParamSpec {
+        key: "surface.power_law_exponent",
+        group: "Surface",
+        label: "power-law n",
+        unit: "",
+        scale: 1.0,
+        min: 1.0,
+        max: 20.0,
+        step: 0.5,
+        kind: ParamKind::Continuous,
+        help: "Exponent of the body h(r) = alpha^(1-n) r^n: 1 is a cone, 2 a paraboloid (Hertz), large n approaches a flat punch. Flatter bodies are stiffer; force grows as displacement^((n+1)/n).",
+        get: |s| s.surface.power_law_exponent,
+        set: |s, v| s.surface.power_law_exponent = v,
+        applies: is_power_law,
+    },
+    ParamSpec {
+        key: "surface.power_law_alpha_m",
+        group: "Surface",
+        label: "power-law alpha",
+        unit: "mm",
+        scale: 1e-3,
+        min: 10.0,
+        max: 1000.0,
+        step: 10.0,
+        kind: ParamKind::Continuous,
+        help: "Radius of the power-law body, and its height at that radius (the paper uses 250 mm).",
+        get: |s| s.surface.power_law_alpha_m,
+        set: |s, v| s.surface.power_law_alpha_m = v,
+        applies: is_power_law,
+    },
+    ParamSpec {
+        key: "soil.shear_modulus_pa",
+        group: "Materials",
+        label: "soil G",
+        unit: "MPa",
+        scale: 1e6,
+        min: 1.0,
+        max: 100_000.0,
+        step: 10.0,
+        kind: ParamKind::Continuous,
+        help: "Shear modulus of the soil. The soil dominates the contact modulus E*: doubling G nearly doubles every force on the curve and raises the resonance by about the square root of two.",
+        get: |s| s.soil.shear_modulus_pa,
+        set: |s, v| s.soil.shear_modulus_pa = v,
+        applies: always,
+    },
+    ParamSpec {
+        key: "soil.poisson_ratio",
+        group: "Materials",
+        label: "soil nu",
+        unit: "",
+        scale: 1.0,
+        min: 0.0,
+        max: 0.5,
+        step: 0.01,
+        kind: ParamKind::Continuous,
+        help: "Poisson ratio of the soil (0.5 is incompressible). It enters E* through (1 - nu)/(2G) and matters little: the curves for 0.3 and 0.45 nearly coincide.",
+        get: |s| s.soil.poisson_ratio,
+        set: |s, v| s.soil.poisson_ratio = v,
+        applies: always,
+    },
+    ParamSpec {
+        key: "plate.shear_modulus_pa",
+        group: "Materials",
+        label: "plate G",
+        unit: "MPa",
+        scale: 1e6,
+        min: 1.0,
+        max: 1_000_000.0,
+        step: 1000.0,
+        kind: ParamKind::Continuous,
+        help: "Shear modulus of the base plate (steel: 80 GPa). Far stiffer than soil, so it hardly changes anything unless you make it soil-like.",
+        get: |s| s.plate.shear_modulus_pa,
+        set: |s, v| s.plate.shear_modulus_pa = v,
+        applies: always,
+    },
+    ParamSpec {
+        key: "plate.poisson_ratio",
+        group: "Materials",
+        label: "plate nu",
+        unit: "",
+        scale: 1.0,
+        min: 0.0,
+        max: 0.5,
+        step: 0.01,
+        kind: ParamKind::Continuous,
+        help: "Poisson ratio of the base plate (steel: 0.3).",
+        get: |s| s.plate.poisson_ratio,
+        set: |s, v| s.plate.poisson_ratio = v,
+        applies: always,
+    },
+    ParamSpec {
+        key: "loads.static_force_n",
+        group: "Loads",
+        label: "static force",
+        unit: "kN",
+        scale: 1e3,
+        min: 1.0,
+        max: 2000.0,
+        step: 10.0,
+        kind: ParamKind::Continuous,
+        help: "Hold-down weight on the base plate. It sets the working point on the curve: more static force sits on a stiffer part of the curve, raising the resonance and keeping the plate in contact at higher drive.",
+        get: |s| s.loads.static_force_n,
+        set: |s, v| s.loads.static_force_n = v,
+        applies: always,
+    },
+    ParamSpec {
+        key: "loads.max_drive_force_n",
+        group: "Loads",
+        label: "max drive force",
+        unit: "kN",
+        scale: 1e3,
+        min: 1.0,
+        max: 2000.0,
+        step: 10.0,
+        kind: ParamKind::Continuous,
+        help: "Peak driving force at 100 % drive (the paper's vibrator: 275 kN). The sweep visits static force +/- drive level x this; watch the band on the force-displacement curve.",
+        get: |s| s.loads.max_drive_force_n,
+        set: |s, v| s.loads.max_drive_force_n = v,
+        applies: always,
+    },
+    ParamSpec {
+        key: "curve.max_force_n",
+        group: "Loads",
+        label: "curve max force",
+        unit: "kN",
+        scale: 1e3,
+        min: 10.0,
+        max: 5000.0,
+        step: 50.0,
+        kind: ParamKind::Continuous,
+        help: "How far the quasistatic curve is computed. It should exceed static force + max drive force; beyond the last point the curve continues linearly.",
+        get: |s| s.curve.max_force_n,
+        set: |s, v| s.curve.max_force_n = v,
+        applies: always,
+    },
+    ParamSpec {
+        key: "vibrator.plate_mass_kg",
+        group: "Vibrator",
+        label: "plate mass",
+        unit: "kg",
+        scale: 1.0,
+        min: 100.0,
+        max: 10_000.0,
+        step: 100.0,
+        kind: ParamKind::Continuous,
+        help: "Mass of the base plate. The resonance scales as 1/sqrt(mass): a heavier plate rings lower at every drive level.",
+        get: |s| s.vibrator.plate_mass_kg,
+        set: |s, v| s.vibrator.plate_mass_kg = v,
+        applies: always,
+    },
+    ParamSpec {
+        key: "model.kind",
+        group: "Model",
+        label: "model",
+        unit: "",
+        scale: 1.0,
+        min: 0.0,
+        max: 1.0,
+        step: 1.0,
+        kind: ParamKind::Choice(MODEL_KINDS),
+        help: "Single spring: the plate on one nonlinear contact spring (Fig. 5). Winkler: about 50 unilateral contact units, each on its own ground mass (Figs 6-7); its resonance falls much more with drive level, as in the field.",
+        get: |s| {
+            if s.model.kind == ModelKind::Winkler {
+                1.0
+            } else {
+                0.0
+            }
+        },
+        set: |s, v| {
+            s.model.kind = if v >= 0.5 {
+                ModelKind::Winkler
+            } else {
+                ModelKind::SingleSpring
+            }
+        },
+        applies: always,
+    },
+    ParamSpec {
+        key: "model.unit_stiffness_fraction",
+        group: "Model",
+        label: "unit stiffness",
+        unit: "",
+        scale: 1.0,
+        min: 0.001,
+        max: 1.0,
+        step: 0.005,
+        kind: ParamKind::Continuous,
+        help: "Static stiffness of one Winkler unit as a fraction of the curve's smallest tangent stiffness over the visited loads. Smaller means more units and a finer fit of the curve.",
+        get: |s| s.model.unit_stiffness_fraction,
+        set: |s, v| s.model.unit_stiffness_fraction = v,
+        applies: is_winkler,
+    },
+    ParamSpec {
+        key: "model.contact_to_ground_stiffness_ratio",
+        group: "Model",
+        label: "kc : kg",
+        unit: "",
+        scale: 1.0,
+        min: 0.1,
+        max: 100.0,
+        step: 0.5,
+        kind: ParamKind::Continuous,
+        help: "Split of each unit's stiffness between its contact spring and its ground spring. A stiffer contact spring makes detachment sharper and the harmonics stronger.",
+        get: |s| s.model.contact_to_ground_stiffness_ratio,
+        set: |s, v| s.model.contact_to_ground_stiffness_ratio = v,
+        applies: is_winkler,
+    },
+    ParamSpec {
+        key: "model.ground_damping_mode",
+        group: "Model",
+        label: "ground damping",
+        unit: "",
+        scale: 1.0,
+        min: 0.0,
+        max: 1.0,
+        step: 1.0,
+        kind: ParamKind::Choice(DAMPING_MODES),
+        help: "auto: just enough damping that at least one unit stays in contact at the highest drive level (the paper's rule). value: the damping ratio below.",
+        get: |s| {
+            if matches!(s.model.ground_damping_ratio, Damping::Auto) {
+                0.0
+            } else {
+                1.0
+            }
+        },
+        set: |s, v| {
+            s.model.ground_damping_ratio = if v < 0.5 {
+                Damping::Auto
+            } else {
+                Damping::Value(damping_value(
+                    s.model.ground_damping_ratio,
+                    AUTO_RATIO_SHOWN,
+                ))
+            }
+        },
+        applies: is_winkler,
+    },
+    ParamSpec {
+        key: "model.ground_damping_ratio",
+        group: "Model",
+        label: "damping ratio",
+        unit: "",
+        scale: 1.0,
+        min: 0.0,
+        max: 2.0,
+        step: 0.01,
+        kind: ParamKind::Continuous,
+        help: "Damping ratio of each ground unit. More damping widens and lowers the resonance peak and keeps units in contact longer.",
+        get: |s| damping_value(s.model.ground_damping_ratio, AUTO_RATIO_SHOWN),
+        set: |s, v| s.model.ground_damping_ratio = Damping::Value(v),
+        applies: |s| is_winkler(s) && matches!(s.model.ground_damping_ratio, Damping::Value(_)),
+    },
+    ParamSpec {
+        key: "model.spring_damping_mode",
+        group: "Model",
+        label: "spring damping",
+        unit: "",
+        scale: 1.0,
+        min: 0.0,
+        max: 1.0,
+        step: 1.0,
+        kind: ParamKind::Choice(DAMPING_MODES),
+        help: "auto: the smallest damping for which the plate never fully lifts off at 100 % drive, found by bisection (the paper's rule). value: the damping below.",
+        get: |s| {
+            if matches!(s.model.spring_damping_ns_per_m, Damping::Auto) {
+                0.0
+            } else {
+                1.0
+            }
+        },
+        set: |s, v| {
+            s.model.spring_damping_ns_per_m = if v < 0.5 {
+                Damping::Auto
+            } else {
+                Damping::Value(damping_value(
+                    s.model.spring_damping_ns_per_m,
+                    AUTO_SPRING_DAMPING_SHOWN,
+                ))
+            }
+        },
+        applies: is_single_spring,
+    },
+    ParamSpec {
+        key: "model.spring_damping_ns_per_m",
+        group: "Model",
+        label: "damping",
+        unit: "kN s/m",
+        scale: 1e3,
+        min: 0.0,
+        max: 10_000.0,
+        step: 5.0,
+        kind: ParamKind::Continuous,
+        help: "Viscous damping of the single contact spring. Less damping: a sharper, higher resonance peak and earlier lift-off at high drive.",
+        get: |s| damping_value(s.model.spring_damping_ns_per_m, AUTO_SPRING_DAMPING_SHOWN),
+        set: |s, v| s.model.spring_damping_ns_per_m = Damping::Value(v),
+        applies: |s| {
+            is_single_spring(s) && matches!(s.model.spring_damping_ns_per_m, Damping::Value(_))
+        },
+    },
+    ParamSpec {
+        key: "sweep.start_hz",
+        group: "Sweep",
+        label: "start frequency",
+        unit: "Hz",
+        scale: 1.0,
+        min: 1.0,
+        max: 200.0,
+        step: 1.0,
+        kind: ParamKind::Continuous,
+        help: "Frequency at the start of the linear up-sweep (the paper: 8 Hz). The transfer spectra are shown only inside the swept band.",
+        get: |s| s.sweep.start_hz,
+        set: |s, v| s.sweep.start_hz = v,
+        applies: always,
+    },
+    ParamSpec {
+        key: "sweep.end_hz",
+        group: "Sweep",
+        label: "end frequency",
+        unit: "Hz",
+        scale: 1.0,
+        min: 2.0,
+        max: 400.0,
+        step: 1.0,
+        kind: ParamKind::Continuous,
+        help: "Frequency at the end of the sweep (the paper: 80 Hz). It must stay above the resonance for the peak to be seen.",
+        get: |s| s.sweep.end_hz,
+        set: |s, v| s.sweep.end_hz = v,
+        applies: always,
+    },
+    ParamSpec {
+        key: "sweep.duration_s",
+        group: "Sweep",
+        label: "sweep length",
+        unit: "s",
+        scale: 1.0,
+        min: 1.0,
+        max: 60.0,
+        step: 1.0,
+        kind: ParamKind::Continuous,
+        help: "Length of the sweep (the paper: 12 s). A slower sweep gives the response more time at each frequency: sharper, slightly higher peaks.",
+        get: |s| s.sweep.duration_s,
+        set: |s, v| s.sweep.duration_s = v,
+        applies: always,
+    },
+    ParamSpec {
+        key: "sweep.taper_s",
+        group: "Sweep",
+        label: "taper",
+        unit: "s",
+        scale: 1.0,
+        min: 0.0,
+        max: 30.0,
+        step: 0.05,
+        kind: ParamKind::Continuous,
+        help: "Length of the cosine taper at each end of the sweep (the paper: 0.25 s). At most half the sweep.",
+        get: |s| s.sweep.taper_s,
+        set: |s, v| s.sweep.taper_s = v,
+        applies: always,
+    },
+];
+
+/// Every adjustable parameter, in display order.
+pub fn registry() -> &'static [ParamSpec] {
+    REGISTRY
+}
+
+/// The parameter with this key.
+pub fn find(key: &str) -> Option<&'static ParamSpec> {
+    REGISTRY.iter().find(|p| p.key == key)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_parameter_reads_back_what_it_writes_and_the_preset_is_in_range() {
+        let base = Scenario::paper_reference();
+        for p in registry() {
+            let v = p.display_value(&base);
+            assert!(
+                v >= p.min && v <= p.max,
+                "{}: {v} outside [{}, {}]",
+                p.key,
+                p.min,
+                p.max
+            );
+            let mut s = base.clone();
+            let target = match p.kind {
+                ParamKind::Continuous => 0.5 * (p.min + p.max),
+                _ => p.max,
+            };
+            p.set_display_value(&mut s, target).unwrap();
+            assert!(
+                (p.display_value(&s) - target).abs() <= 1e-9 * target.abs().max(1.0),
+                "{}",
+                p.key
+            );
+        }
+    }
+
+    #[test]
+    fn out_of_range_and_garbage_are_refused_and_leave_the_value() {
+        let p = find("surface.max_height_m").unwrap();
+        let mut s = Scenario::paper_reference();
+        let err = p.set_from_text(&mut s, "60").unwrap_err().to_string();
+        assert!(
+            err.contains("max height") && err.contains("0.001 to 50 mm"),
+            "{err}"
+        );
+        assert!(p.set_from_text(&mut s, "abc").is_err());
+        assert!(p.set_from_text(&mut s, "nan").is_err());
+        assert_eq!(s.surface.max_height_m, 1e-3);
+        p.set_from_text(&mut s, " 2.5 ").unwrap();
+        assert!((s.surface.max_height_m - 2.5e-3).abs() < 1e-15);
+    }
+
+    #[test]
+    fn nudges_step_and_stop_at_the_range() {
+        let p = find("soil.poisson_ratio").unwrap();
+        let mut s = Scenario::paper_reference();
+        p.nudge(&mut s, 1.0);
+        assert!((s.soil.poisson_ratio - 0.46).abs() < 1e-12);
+        p.nudge(&mut s, 100.0);
+        assert_eq!(s.soil.poisson_ratio, 0.5);
+        let kind = find("surface.kind").unwrap();
+        kind.nudge(&mut s, 1.0);
+        assert_eq!(s.surface.kind, SurfaceKind::Flat);
+        kind.nudge(&mut s, -1.0);
+        kind.nudge(&mut s, -1.0);
+        kind.nudge(&mut s, -1.0);
+        assert_eq!(s.surface.kind, SurfaceKind::ProfileA);
+        kind.nudge(&mut s, -1.0);
+        assert_eq!(s.surface.kind, SurfaceKind::Imported);
+    }
+
+    #[test]
+    fn choices_accept_names() {
+        let p = find("model.kind").unwrap();
+        let mut s = Scenario::paper_reference();
+        p.set_from_text(&mut s, "single spring").unwrap();
+        assert_eq!(s.model.kind, ModelKind::SingleSpring);
+        assert_eq!(p.format_value(&s), "single spring");
+    }
+
+    #[test]
+    fn numbers_are_formatted_tidily() {
+        assert_eq!(format_number(1.0), "1");
+        assert_eq!(format_number(0.45), "0.45");
+        assert_eq!(format_number(320.0), "320");
+        assert_eq!(format_number(2.2), "2.2");
+        assert_eq!(format_number(100_000.0), "100000");
+    }
+}
