@@ -7,6 +7,7 @@
 
 pub mod atomic_file;
 pub mod contact;
+pub mod dynamics;
 pub mod error;
 pub mod interp;
 pub mod material;
@@ -15,6 +16,7 @@ pub mod params;
 pub mod pipeline;
 pub mod resources;
 pub mod scenario;
+pub mod spectra;
 pub mod surface;
 
 pub use error::{Error, Result};

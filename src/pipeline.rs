@@ -1,12 +1,22 @@
 //! The one pipeline the TUI and the CLI both drive: scenario → surface → quasistatic curve
-//! (→ dynamic model → spectra, in the dynamics modules).
+//! → dynamic model → drive-level runs → spectra.
 
-use crate::contact::{ContactSolver, CurveOptions, CurveRun, Tolerance, compute_curve};
-use crate::error::{Error, Result};
+use rayon::prelude::*;
+
+use crate::contact::{
+    ContactSolver, CurveOptions, CurveRun, ForceDisplacement, Tolerance, compute_curve,
+};
+use crate::dynamics::winkler::fit_units;
+use crate::dynamics::{
+    self, AutoDamping, Drive, LevelRun, RunOptions, SingleSpring, Sweep, Unit, Winkler, WinklerFit,
+    WinklerFitOptions,
+};
+use crate::error::{Error, Result, require_positive};
 use crate::material::contact_modulus_pa;
 use crate::monitor::Monitor;
 use crate::resources::ensure_fits;
-use crate::scenario::{Scenario, SurfaceKind, SurfaceSpec};
+use crate::scenario::{Damping, ModelKind, Scenario, SurfaceKind, SurfaceSpec, validate_levels};
+use crate::spectra::{LevelSpectra, SpectraOptions, level_spectra};
 use crate::surface::{Surface, io::read_surface, paper_profile};
 
 /// Refuse a grid whose surface and solver would not fit in memory, before building it.
@@ -91,4 +101,328 @@ pub fn surface_and_curve(scenario: &Scenario, monitor: &Monitor) -> Result<(Surf
     let surface = build_surface(&scenario.surface)?;
     let run = compute_curve(&surface, e_star, &curve_options(scenario), monitor)?;
     Ok((surface, run))
+}
+
+// ---- The dynamics stage (MODEL.md §5–§8): curve → model → drive levels → spectra. ----
+//
+// Split so that each change redoes only what it must: a new curve refits the model
+// ([`fit_model`]); new damping, sweep or highest drive level re-resolves the damping
+// ([`damp_model`]); new drive levels rerun only those levels ([`run_levels`]); the spectra of
+// a run ([`spectra_of_runs`]) depend on the run alone.
+
+/// The dynamic model of a scenario.
+#[derive(Debug, Clone, PartialEq)]
+pub enum DynamicModel {
+    /// The plate on one nonlinear spring (§6).
+    SingleSpring(SingleSpring),
+    /// The plate on a Winkler unit set (§7).
+    Winkler(Winkler),
+}
+
+impl DynamicModel {
+    /// Static displacement x_s in m.
+    pub fn static_displacement_m(&self) -> f64 {
+        match self {
+            DynamicModel::SingleSpring(m) => m.static_displacement_m(),
+            DynamicModel::Winkler(m) => m.static_displacement_m(),
+        }
+    }
+
+    /// Number of contact units (1 for the single spring).
+    pub fn unit_count(&self) -> usize {
+        match self {
+            DynamicModel::SingleSpring(_) => 1,
+            DynamicModel::Winkler(m) => m.unit_count(),
+        }
+    }
+
+    /// The model's name as the command line spells it.
+    pub fn name(&self) -> &'static str {
+        match self {
+            DynamicModel::SingleSpring(_) => "spring",
+            DynamicModel::Winkler(_) => "winkler",
+        }
+    }
+}
+
+/// A model with its masses, loads and contact springs set, before its damping is resolved.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FittedModel {
+    /// The model (damping as given; zero for an automatic damping still to be found).
+    pub model: DynamicModel,
+    /// The Winkler fit, when the units were fitted to a curve.
+    pub fit: Option<WinklerFit>,
+}
+
+/// Fit the scenario's model to a curve: the single spring stands on the curve itself; the
+/// Winkler units are fitted to it (§7) over the loads F_s ± F_max.
+pub fn fit_model(scenario: &Scenario, curve: &ForceDisplacement) -> Result<FittedModel> {
+    let loads = &scenario.loads;
+    let plate_mass_kg = scenario.vibrator.plate_mass_kg;
+    match scenario.model.kind {
+        ModelKind::SingleSpring => Ok(FittedModel {
+            model: DynamicModel::SingleSpring(SingleSpring::new(
+                curve.clone(),
+                plate_mass_kg,
+                loads.static_force_n,
+                0.0,
+            )?),
+            fit: None,
+        }),
+        ModelKind::Winkler => {
+            let options = WinklerFitOptions::new(
+                scenario.model.unit_stiffness_fraction,
+                scenario.model.contact_to_ground_stiffness_ratio,
+                plate_mass_kg,
+                loads.static_force_n,
+                loads.max_drive_force_n,
+            );
+            let fit = fit_units(curve, &options)?;
+            let model = Winkler::new(plate_mass_kg, loads.static_force_n, &fit.units)?;
+            Ok(FittedModel {
+                model: DynamicModel::Winkler(model),
+                fit: Some(fit),
+            })
+        }
+    }
+}
+
+/// A Winkler model on a given unit set (e.g. read with `--springs`), keeping its dampers.
+pub fn model_from_units(scenario: &Scenario, units: &[Unit]) -> Result<FittedModel> {
+    Ok(FittedModel {
+        model: DynamicModel::Winkler(Winkler::new(
+            scenario.vibrator.plate_mass_kg,
+            scenario.loads.static_force_n,
+            units,
+        )?),
+        fit: None,
+    })
+}
+
+/// How the damping of a model is set.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum DampingRule {
+    /// Found automatically (§6: at 100 % drive; §7: at the highest drive level).
+    Auto,
+    /// This value: N s/m for the single spring, a ground damping ratio for Winkler.
+    Value(f64),
+    /// Keep the dampers the model already has (a given unit set).
+    Keep,
+}
+
+impl DampingRule {
+    /// The rule a scenario states for its model kind.
+    pub fn of(scenario: &Scenario) -> Self {
+        let damping = match scenario.model.kind {
+            ModelKind::SingleSpring => scenario.model.spring_damping_ns_per_m,
+            ModelKind::Winkler => scenario.model.ground_damping_ratio,
+        };
+        match damping {
+            Damping::Auto => DampingRule::Auto,
+            Damping::Value(v) => DampingRule::Value(v),
+        }
+    }
+}
+
+/// The damping a model ended up with.
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct DampingReport {
+    /// What the value is: `spring_damping_ns_per_m` or `ground_damping_ratio`.
+    pub quantity: &'static str,
+    /// The value (for a given unit set, the mean of its units' ratios).
+    pub value: f64,
+    /// Whether it was found automatically.
+    pub automatic: bool,
+    /// The drive level the automatic search used, in %.
+    pub search_level_pct: Option<f64>,
+    /// The automatic search (contact kept or not, runs).
+    pub search: Option<AutoDamping>,
+}
+
+/// A model ready to run, with its damping.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DampedModel {
+    /// The model.
+    pub model: DynamicModel,
+    /// Its damping.
+    pub damping: DampingReport,
+}
+
+/// The sweep, drive and integrator settings of a scenario.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DriveSettings {
+    /// The sweep.
+    pub sweep: Sweep,
+    /// Peak driving force at 100 %, in N.
+    pub max_drive_force_n: f64,
+    /// Integrator settings.
+    pub run: RunOptions,
+}
+
+impl DriveSettings {
+    /// The settings a scenario states.
+    pub fn of(scenario: &Scenario) -> Result<Self> {
+        let run = scenario.model.run_options();
+        run.validate()?;
+        Ok(DriveSettings {
+            sweep: Sweep::new(&scenario.sweep)?,
+            max_drive_force_n: require_positive(
+                "loads.max_drive_force_n",
+                scenario.loads.max_drive_force_n,
+            )?,
+            run,
+        })
+    }
+
+    /// The drive at `level_pct`.
+    pub fn drive(&self, level_pct: f64) -> Result<Drive> {
+        Drive::new(self.sweep, level_pct, self.max_drive_force_n)
+    }
+}
+
+/// Resolve the damping of a fitted model by `rule`; `levels_pct` are the drive levels that
+/// will be run (the Winkler search uses the highest).
+pub fn damp_model(
+    fitted: &FittedModel,
+    rule: DampingRule,
+    settings: &DriveSettings,
+    levels_pct: &[f64],
+    monitor: &Monitor,
+) -> Result<DampedModel> {
+    match &fitted.model {
+        DynamicModel::SingleSpring(m) => {
+            let (value, search) = match rule {
+                DampingRule::Value(c) => (c, None),
+                DampingRule::Keep => (m.damping_ns_per_m(), None),
+                DampingRule::Auto => {
+                    let found = m.auto_damping(&settings.drive(100.0)?, &settings.run, monitor)?;
+                    (found.value, Some(found))
+                }
+            };
+            Ok(DampedModel {
+                model: DynamicModel::SingleSpring(m.with_damping(value)?),
+                damping: DampingReport {
+                    quantity: "spring_damping_ns_per_m",
+                    value,
+                    automatic: search.is_some(),
+                    search_level_pct: search.map(|_| 100.0),
+                    search,
+                },
+            })
+        }
+        DynamicModel::Winkler(m) => {
+            let highest = highest_level(levels_pct)?;
+            let (model, value, search) = match rule {
+                DampingRule::Value(z) => (m.with_damping_ratio(z)?, z, None),
+                DampingRule::Keep => {
+                    let units = m.units();
+                    let mean_ratio =
+                        units.iter().map(Unit::damping_ratio).sum::<f64>() / units.len() as f64;
+                    (m.clone(), mean_ratio, None)
+                }
+                DampingRule::Auto => {
+                    let found =
+                        m.auto_damping_ratio(&settings.drive(highest)?, &settings.run, monitor)?;
+                    (m.with_damping_ratio(found.value)?, found.value, Some(found))
+                }
+            };
+            Ok(DampedModel {
+                model: DynamicModel::Winkler(model),
+                damping: DampingReport {
+                    quantity: "ground_damping_ratio",
+                    value,
+                    automatic: search.is_some(),
+                    search_level_pct: search.map(|_| highest),
+                    search,
+                },
+            })
+        }
+    }
+}
+
+fn highest_level(levels_pct: &[f64]) -> Result<f64> {
+    validate_levels(levels_pct)?;
+    Ok(levels_pct.iter().copied().fold(0.0, f64::max))
+}
+
+/// Run one drive level of a model.
+pub fn run_level(
+    model: &DynamicModel,
+    settings: &DriveSettings,
+    level_pct: f64,
+    monitor: &Monitor,
+) -> Result<LevelRun> {
+    let drive = settings.drive(level_pct)?;
+    match model {
+        DynamicModel::SingleSpring(m) => dynamics::run_level(m, &drive, &settings.run, monitor),
+        DynamicModel::Winkler(m) => dynamics::run_level(m, &drive, &settings.run, monitor),
+    }
+}
+
+/// Run every drive level, in parallel.
+pub fn run_levels(
+    model: &DynamicModel,
+    settings: &DriveSettings,
+    levels_pct: &[f64],
+    monitor: &Monitor,
+) -> Result<Vec<LevelRun>> {
+    validate_levels(levels_pct)?;
+    levels_pct
+        .par_iter()
+        .map(|&level| run_level(model, settings, level, monitor))
+        .collect()
+}
+
+/// The spectra of every run, in parallel.
+pub fn spectra_of_runs(
+    runs: &[LevelRun],
+    settings: &DriveSettings,
+    options: &SpectraOptions,
+) -> Result<Vec<LevelSpectra>> {
+    runs.par_iter()
+        .map(|run| level_spectra(run, &settings.sweep, options))
+        .collect()
+}
+
+/// Everything the dynamics stage produces for a scenario on a curve.
+#[derive(Debug, Clone)]
+pub struct DynamicsRun {
+    /// The fitted model (and its fit).
+    pub fitted: FittedModel,
+    /// The model as run, with its damping.
+    pub damped: DampedModel,
+    /// One run per drive level, in the scenario's order.
+    pub runs: Vec<LevelRun>,
+    /// Their spectra.
+    pub spectra: Vec<LevelSpectra>,
+}
+
+/// The whole dynamics stage of a scenario on `curve` with the default spectral options.
+pub fn run_dynamics(
+    scenario: &Scenario,
+    curve: &ForceDisplacement,
+    monitor: &Monitor,
+) -> Result<DynamicsRun> {
+    let settings = DriveSettings::of(scenario)?;
+    let fitted = fit_model(scenario, curve)?;
+    let damped = damp_model(
+        &fitted,
+        DampingRule::of(scenario),
+        &settings,
+        &scenario.drive_levels_pct,
+        monitor,
+    )?;
+    let runs = run_levels(
+        &damped.model,
+        &settings,
+        &scenario.drive_levels_pct,
+        monitor,
+    )?;
+    let spectra = spectra_of_runs(&runs, &settings, &SpectraOptions::default())?;
+    Ok(DynamicsRun {
+        fitted,
+        damped,
+        runs,
+        spectra,
+    })
 }

@@ -138,6 +138,14 @@ pub struct ModelSpec {
     pub ground_damping_ratio: Damping,
     /// Single spring: viscous damping c in N s/m.
     pub spring_damping_ns_per_m: Damping,
+    /// RK4 steps per output sample: the integration step is 1 / (sample rate × this)
+    /// (MODEL.md §7 "Numerics"; docs/dynamics.md has the step study).
+    #[serde(default = "default_steps_per_sample")]
+    pub integration_steps_per_sample: usize,
+}
+
+fn default_steps_per_sample() -> usize {
+    crate::dynamics::DEFAULT_STEPS_PER_SAMPLE
 }
 
 /// The drive sweep (MODEL.md §5).
@@ -352,12 +360,20 @@ impl ModelSpec {
         if let Damping::Value(c) = self.spring_damping_ns_per_m {
             require_non_negative("model.spring_damping_ns_per_m", c)?;
         }
-        Ok(())
+        self.run_options().validate()
+    }
+
+    /// The integrator settings of this model.
+    pub fn run_options(&self) -> crate::dynamics::RunOptions {
+        crate::dynamics::RunOptions {
+            steps_per_sample: self.integration_steps_per_sample,
+        }
     }
 }
 
 impl SweepSpec {
-    fn validate(&self) -> Result<()> {
+    /// Check the sweep: f2 > f1 > 0, T > 0, 0 ≤ τ ≤ T/2, tail ≥ 0, f_s ≥ 4 f2.
+    pub fn validate(&self) -> Result<()> {
         require_positive("sweep.start_hz", self.start_hz)?;
         require_positive("sweep.end_hz", self.end_hz)?;
         if self.end_hz <= self.start_hz {

@@ -5,6 +5,8 @@ mod common;
 mod curve;
 mod power_law;
 mod surface;
+mod sweep;
+mod winkler;
 
 use std::process::ExitCode;
 
@@ -30,6 +32,11 @@ enum Command {
     PowerLaw(power_law::PowerLawArgs),
     /// Build a surface (Fig. 3), print its statistics and write it as .npy or .csv.
     Surface(surface::SurfaceCommandArgs),
+    /// Drive the plate through the sweep at each drive level (Figs 5-7): transfer spectra,
+    /// resonance per level, distortion and loss of contact.
+    Sweep(sweep::SweepArgs),
+    /// Fit the Winkler multispring unit set to the curve (Fig. 6) and write it as CSV.
+    Winkler(winkler::WinklerArgs),
 }
 
 /// Parse the command line, run it, and turn any error into a message and exit code 1.
@@ -40,6 +47,8 @@ pub fn main() -> ExitCode {
         Some(Command::Curve(args)) => curve::run(&args, cli.force),
         Some(Command::PowerLaw(args)) => power_law::run(&args, cli.force),
         Some(Command::Surface(args)) => surface::run(&args, cli.force),
+        Some(Command::Sweep(args)) => sweep::run(&args, cli.force),
+        Some(Command::Winkler(args)) => winkler::run(&args, cli.force),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

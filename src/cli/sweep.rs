@@ -1,0 +1,474 @@
+//! `vibrocontact sweep`: drive the plate through the sweep at each drive level on the single
+//! spring or the Winkler model, and write the transfer spectra, a JSON summary and the time
+//! series.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use anyhow::{Result, bail};
+use clap::{Args, ValueEnum};
+use serde::Serialize;
+use vibrocontact::contact::ForceDisplacement;
+use vibrocontact::dynamics::files::{read_curve_csv, read_units_csv};
+use vibrocontact::dynamics::{Decoupling, LevelRun};
+use vibrocontact::monitor::Monitor;
+use vibrocontact::pipeline::{
+    DampedModel, DampingReport, DampingRule, DriveSettings, FittedModel, damp_model, fit_model,
+    model_from_units, run_levels, spectra_of_runs, surface_and_curve,
+};
+use vibrocontact::scenario::{Damping, ModelKind, Scenario};
+use vibrocontact::spectra::{LevelSpectra, SpectraOptions};
+
+use super::common::{positive_option, timing_line, write_output};
+
+/// The dynamic models, as the command line names them.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ModelArg {
+    /// One nonlinear contact spring under the plate (Fig. 5).
+    Spring,
+    /// The fitted Winkler multispring model (Figs 6-7).
+    Winkler,
+}
+
+/// A damping given as a number or `auto`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DampingArg(Damping);
+
+fn parse_damping(text: &str) -> std::result::Result<DampingArg, String> {
+    if text.eq_ignore_ascii_case("auto") {
+        return Ok(DampingArg(Damping::Auto));
+    }
+    text.parse::<f64>()
+        .map(|v| DampingArg(Damping::Value(v)))
+        .map_err(|_| format!("'{text}' is neither a number nor 'auto'"))
+}
+
+/// Options shared by `sweep` and `winkler`: the scenario, the curve and the loads.
+#[derive(Debug, Clone, Args)]
+pub struct DynamicsArgs {
+    /// Scenario preset (RON) to start from [default: the shipped paper-reference]
+    #[arg(long, value_name = "FILE")]
+    pub preset: Option<PathBuf>,
+    /// Use this force-displacement curve (CSV: displacement_m,force_n[,contact_fraction])
+    /// instead of solving the contact
+    #[arg(long, value_name = "FILE.csv")]
+    pub curve: Option<PathBuf>,
+    /// Drive levels in % of the maximum drive force, each in (0, 100], comma separated
+    #[arg(long, value_name = "PCT,...", value_delimiter = ',')]
+    pub levels: Option<Vec<f64>>,
+    /// Base-plate mass, in kg
+    #[arg(long, value_name = "M")]
+    pub plate_mass_kg: Option<f64>,
+    /// Static hold-down force on the plate, in kN
+    #[arg(long, value_name = "F")]
+    pub static_force_kn: Option<f64>,
+    /// Peak driving force at 100 % drive, in kN
+    #[arg(long, value_name = "F")]
+    pub max_drive_kn: Option<f64>,
+    /// Damping ratio of the Winkler ground units (a number >= 0, or auto)
+    #[arg(long, value_name = "ZETA|auto", value_parser = parse_damping)]
+    pub damping_ratio: Option<DampingArg>,
+}
+
+impl DynamicsArgs {
+    /// The preset (or the default) with these options applied, validated.
+    pub fn scenario(&self) -> Result<Scenario> {
+        let mut scenario = match &self.preset {
+            Some(path) => Scenario::load(path)?,
+            None => Scenario::paper_reference(),
+        };
+        if let Some(levels) = &self.levels {
+            scenario.drive_levels_pct = levels.clone();
+        }
+        if let Some(m) = self.plate_mass_kg {
+            scenario.vibrator.plate_mass_kg = positive_option("--plate-mass-kg", m, "kg")?;
+        }
+        if let Some(f) = self.static_force_kn {
+            scenario.loads.static_force_n = positive_option("--static-force-kn", f, "kN")? * 1e3;
+        }
+        if let Some(f) = self.max_drive_kn {
+            scenario.loads.max_drive_force_n = positive_option("--max-drive-kn", f, "kN")? * 1e3;
+        }
+        if let Some(DampingArg(d)) = self.damping_ratio {
+            scenario.model.ground_damping_ratio = d;
+        }
+        scenario
+            .validate()
+            .map_err(|e| anyhow::anyhow!(command_line_names(&e.to_string())))?;
+        Ok(scenario)
+    }
+
+    /// The force-displacement curve: read from `--curve`, or solved for the scenario.
+    pub fn curve(&self, scenario: &Scenario) -> Result<ForceDisplacement> {
+        match &self.curve {
+            Some(path) => Ok(read_curve_csv(path)?),
+            None => Ok(surface_and_curve(scenario, &Monitor::none())?.1.curve),
+        }
+    }
+}
+
+/// Translate the scenario's parameter names in an error into the options that set them.
+fn command_line_names(message: &str) -> String {
+    const NAMES: [(&str, &str); 5] = [
+        ("drive_levels_pct", "--levels"),
+        ("model.ground_damping_ratio", "--damping-ratio"),
+        ("model.spring_damping_ns_per_m", "--damping-ns-per-m"),
+        ("vibrator.plate_mass_kg", "--plate-mass-kg"),
+        (
+            "loads.static_force_n",
+            "--static-force-kn (given in N here)",
+        ),
+    ];
+    NAMES
+        .iter()
+        .fold(message.to_string(), |m, (from, to)| m.replace(from, to))
+}
+
+/// Options of `vibrocontact sweep`.
+#[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
+pub struct SweepArgs {
+    #[command(flatten)]
+    dynamics: DynamicsArgs,
+    /// Dynamic model [default: the preset's]
+    #[arg(long, value_enum)]
+    model: Option<ModelArg>,
+    /// Use this Winkler unit set (CSV as written by `vibrocontact winkler`) instead of
+    /// fitting one; its dampers are kept unless --damping-ratio is given
+    #[arg(long, value_name = "FILE.csv", conflicts_with = "curve")]
+    springs: Option<PathBuf>,
+    /// Viscous damping of the single spring, in N s/m (a number >= 0, or auto)
+    #[arg(long, value_name = "C|auto", value_parser = parse_damping)]
+    damping_ns_per_m: Option<DampingArg>,
+    /// Write the transfer spectra here (CSV) instead of standard output
+    #[arg(long, value_name = "FILE.csv")]
+    out: Option<PathBuf>,
+    /// Write a JSON summary of every level here
+    #[arg(long, value_name = "FILE.json")]
+    summary: Option<PathBuf>,
+    /// Write the time series of every level here (CSV)
+    #[arg(long, value_name = "FILE.csv")]
+    timeseries: Option<PathBuf>,
+    /// Print each stage's wall time to standard error
+    #[arg(long)]
+    timing: bool,
+}
+
+/// Wall time of each stage.
+#[derive(Debug, Default, Serialize)]
+struct Timings {
+    curve_s: f64,
+    fit_s: f64,
+    damping_s: f64,
+    runs_s: f64,
+    spectra_s: f64,
+    total_s: f64,
+}
+
+/// How well the Winkler units reproduce the curve.
+#[derive(Debug, Serialize)]
+struct FitSummary {
+    unit_static_stiffness_n_per_m: f64,
+    min_tangent_stiffness_n_per_m: f64,
+    load_range_n: [f64; 2],
+    rms_relative_error: f64,
+    max_relative_error: f64,
+}
+
+/// One level of the JSON summary.
+#[derive(Debug, Serialize)]
+struct LevelSummary {
+    level_pct: f64,
+    resonance_hz: f64,
+    peak_amplitude_m_per_n: f64,
+    resonance_at_band_edge: bool,
+    harmonic_distortion: f64,
+    acceleration_asymmetry: f64,
+    min_contact_force_n: f64,
+    decoupling: Decoupling,
+}
+
+/// The JSON summary of a run.
+#[derive(Debug, Serialize)]
+struct Summary<'a> {
+    scenario: &'a str,
+    model: &'static str,
+    units: usize,
+    plate_mass_kg: f64,
+    static_force_n: f64,
+    max_drive_force_n: f64,
+    static_displacement_m: f64,
+    integration_step_s: f64,
+    damping: DampingReport,
+    fit: Option<FitSummary>,
+    levels: Vec<LevelSummary>,
+    timings: Timings,
+}
+
+/// The scenario of a `sweep` run, checking that the options fit the model.
+fn scenario(args: &SweepArgs) -> Result<Scenario> {
+    let mut scenario = args.dynamics.scenario()?;
+    match args.model {
+        Some(ModelArg::Spring) => scenario.model.kind = ModelKind::SingleSpring,
+        Some(ModelArg::Winkler) => scenario.model.kind = ModelKind::Winkler,
+        None if args.springs.is_some() => scenario.model.kind = ModelKind::Winkler,
+        None => {}
+    }
+    let spring = scenario.model.kind == ModelKind::SingleSpring;
+    if spring && args.springs.is_some() {
+        bail!("--springs gives a Winkler unit set; it cannot be used with --model spring");
+    }
+    if spring && args.dynamics.damping_ratio.is_some() {
+        bail!(
+            "--damping-ratio damps the Winkler ground units; for --model spring use --damping-ns-per-m"
+        );
+    }
+    if !spring && args.damping_ns_per_m.is_some() {
+        bail!(
+            "--damping-ns-per-m damps the single spring (--model spring); for the Winkler model use --damping-ratio"
+        );
+    }
+    if let Some(DampingArg(d)) = args.damping_ns_per_m {
+        scenario.model.spring_damping_ns_per_m = d;
+    }
+    scenario
+        .validate()
+        .map_err(|e| anyhow::anyhow!(command_line_names(&e.to_string())))?;
+    Ok(scenario)
+}
+
+/// The model before damping, and the damping rule: from `--springs`, or fitted to the curve.
+fn fitted_model(
+    args: &SweepArgs,
+    scenario: &Scenario,
+    timings: &mut Timings,
+) -> Result<(FittedModel, DampingRule)> {
+    if let Some(path) = &args.springs {
+        let started = Instant::now();
+        let units = read_units_csv(path)?;
+        let fitted = model_from_units(scenario, &units)?;
+        timings.fit_s = started.elapsed().as_secs_f64();
+        let rule = match args.dynamics.damping_ratio {
+            Some(_) => DampingRule::of(scenario),
+            None => DampingRule::Keep,
+        };
+        return Ok((fitted, rule));
+    }
+    let started = Instant::now();
+    let curve = args.dynamics.curve(scenario)?;
+    timings.curve_s = started.elapsed().as_secs_f64();
+    let started = Instant::now();
+    let fitted = fit_model(scenario, &curve)?;
+    timings.fit_s = started.elapsed().as_secs_f64();
+    Ok((fitted, DampingRule::of(scenario)))
+}
+
+/// Run `vibrocontact sweep`.
+pub fn run(args: &SweepArgs, force: bool) -> Result<()> {
+    let started = Instant::now();
+    let scenario = scenario(args)?;
+    let settings = DriveSettings::of(&scenario)?;
+    let levels = &scenario.drive_levels_pct;
+    let mut timings = Timings::default();
+    let (fitted, rule) = fitted_model(args, &scenario, &mut timings)?;
+    let clock = Instant::now();
+    let damped = damp_model(&fitted, rule, &settings, levels, &Monitor::none())?;
+    timings.damping_s = clock.elapsed().as_secs_f64();
+    let clock = Instant::now();
+    let runs = run_levels(&damped.model, &settings, levels, &Monitor::none())?;
+    timings.runs_s = clock.elapsed().as_secs_f64();
+    let clock = Instant::now();
+    let spectra = spectra_of_runs(&runs, &settings, &SpectraOptions::default())?;
+    timings.spectra_s = clock.elapsed().as_secs_f64();
+    write_transfer(args.out.as_deref(), force, &spectra)?;
+    if let Some(path) = &args.timeseries {
+        write_timeseries(path, force, &runs)?;
+    }
+    timings.total_s = started.elapsed().as_secs_f64();
+    report_levels(&damped, &runs, &spectra);
+    if args.timing {
+        report_timing(&timings, &damped, &settings, runs.len());
+    }
+    if let Some(path) = &args.summary {
+        let summary = summary(
+            &scenario, &fitted, &damped, &settings, &runs, &spectra, timings,
+        );
+        write_output(Some(path), force, |w: &mut dyn Write| {
+            serde_json::to_writer_pretty(&mut *w, &summary).map_err(std::io::Error::other)?;
+            writeln!(w)
+        })?;
+    }
+    Ok(())
+}
+
+fn summary<'a>(
+    scenario: &'a Scenario,
+    fitted: &FittedModel,
+    damped: &DampedModel,
+    settings: &DriveSettings,
+    runs: &[LevelRun],
+    spectra: &[LevelSpectra],
+    timings: Timings,
+) -> Summary<'a> {
+    let fit = fitted.fit.as_ref().map(|f| FitSummary {
+        unit_static_stiffness_n_per_m: f.unit_static_stiffness_n_per_m,
+        min_tangent_stiffness_n_per_m: f.min_tangent_stiffness_n_per_m,
+        load_range_n: f.load_range_n,
+        rms_relative_error: f.rms_relative_error,
+        max_relative_error: f.max_relative_error,
+    });
+    let levels = runs
+        .iter()
+        .zip(spectra)
+        .map(|(run, s)| LevelSummary {
+            level_pct: run.level_pct,
+            resonance_hz: s.resonance.frequency_hz,
+            peak_amplitude_m_per_n: s.resonance.peak_amplitude_m_per_n,
+            resonance_at_band_edge: s.resonance.at_band_edge,
+            harmonic_distortion: s.distortion.overall,
+            acceleration_asymmetry: s.window.asymmetry,
+            min_contact_force_n: run.decoupling.min_contact_force_n,
+            decoupling: run.decoupling,
+        })
+        .collect();
+    Summary {
+        scenario: &scenario.name,
+        model: damped.model.name(),
+        units: damped.model.unit_count(),
+        plate_mass_kg: scenario.vibrator.plate_mass_kg,
+        static_force_n: scenario.loads.static_force_n,
+        max_drive_force_n: settings.max_drive_force_n,
+        static_displacement_m: damped.model.static_displacement_m(),
+        integration_step_s: settings.run.step_s(&settings.sweep),
+        damping: damped.damping,
+        fit,
+        levels,
+        timings,
+    }
+}
+
+fn write_transfer(path: Option<&Path>, force: bool, spectra: &[LevelSpectra]) -> Result<()> {
+    write_output(path, force, |w: &mut dyn Write| {
+        writeln!(w, "level_pct,frequency_hz,amplitude_m_per_n,phase_deg")?;
+        for s in spectra {
+            let t = &s.transfer;
+            for k in 0..t.frequency_hz.len() {
+                writeln!(
+                    w,
+                    "{},{:e},{:e},{:e}",
+                    s.level_pct, t.frequency_hz[k], t.amplitude_m_per_n[k], t.phase_deg[k]
+                )?;
+            }
+        }
+        Ok(())
+    })
+}
+
+fn write_timeseries(path: &Path, force: bool, runs: &[LevelRun]) -> Result<()> {
+    write_output(Some(path), force, |w: &mut dyn Write| {
+        writeln!(
+            w,
+            "time_s,level_pct,drive_force_n,displacement_m,velocity_m_per_s,acceleration_m_per_s2,contact_force_n"
+        )?;
+        for run in runs {
+            for k in 0..run.len() {
+                writeln!(
+                    w,
+                    "{:e},{},{:e},{:e},{:e},{:e},{:e}",
+                    run.time_s(k),
+                    run.level_pct,
+                    run.drive_force_n[k],
+                    run.displacement_m[k],
+                    run.velocity_m_per_s[k],
+                    run.acceleration_m_per_s2[k],
+                    run.contact_force_n[k]
+                )?;
+            }
+        }
+        Ok(())
+    })
+}
+
+/// One line per level on standard error: resonance, distortion and loss of contact.
+fn report_levels(damped: &DampedModel, runs: &[LevelRun], spectra: &[LevelSpectra]) {
+    let d = &damped.damping;
+    let how = match d.search {
+        Some(s) if !s.contact_kept => format!(
+            "automatic, but contact is lost at {} % even at this limit",
+            d.search_level_pct.unwrap_or(100.0)
+        ),
+        Some(s) => format!(
+            "automatic: just keeps contact at {} % ({} sweeps)",
+            d.search_level_pct.unwrap_or(100.0),
+            s.runs
+        ),
+        None => "given".to_string(),
+    };
+    eprintln!(
+        "{} model, {} unit(s), {} = {:.4} ({how})",
+        damped.model.name(),
+        damped.model.unit_count(),
+        d.quantity,
+        d.value
+    );
+    for (run, s) in runs.iter().zip(spectra) {
+        let c = &run.decoupling;
+        let contact = match (c.first_decoupled_s, c.first_decoupled_frequency_hz) {
+            (Some(t), Some(f)) => format!(
+                "decoupled for {:.3} s in {} episodes from t = {:.2} s ({:.1} Hz), up to {:.3} mm clear",
+                c.decoupled_time_s,
+                c.episodes,
+                t,
+                f,
+                c.max_separation_m * 1e3
+            ),
+            _ => format!(
+                "always in contact (min contact force {:.1} kN)",
+                c.min_contact_force_n / 1e3
+            ),
+        };
+        eprintln!(
+            "  {:>5.1} %  resonance {:6.2} Hz  peak {:.3e} m/N  distortion {:5.1} %  {contact}",
+            run.level_pct,
+            s.resonance.frequency_hz,
+            s.resonance.peak_amplitude_m_per_n,
+            100.0 * s.distortion.overall
+        );
+    }
+}
+
+fn report_timing(t: &Timings, damped: &DampedModel, settings: &DriveSettings, levels: usize) {
+    let secs = Duration::from_secs_f64;
+    eprintln!("timing:");
+    timing_line(
+        "curve",
+        "quasistatic contact (or --curve file)",
+        secs(t.curve_s),
+    );
+    timing_line(
+        "fit",
+        &format!("{} unit(s)", damped.model.unit_count()),
+        secs(t.fit_s),
+    );
+    let searches = damped.damping.search.map_or(0, |s| s.runs);
+    timing_line(
+        "damping",
+        &format!("{searches} search sweep(s)"),
+        secs(t.damping_s),
+    );
+    timing_line(
+        "levels",
+        &format!(
+            "{levels} level(s), RK4 step {:.3} ms",
+            settings.run.step_s(&settings.sweep) * 1e3
+        ),
+        secs(t.runs_s),
+    );
+    timing_line(
+        "spectra",
+        "transfer, resonance, distortion",
+        secs(t.spectra_s),
+    );
+    timing_line("total", "", secs(t.total_s));
+}
