@@ -1,5 +1,8 @@
 //! Writing files so that an interrupted write never leaves a half-written file: the content goes
 //! to a temporary file in the same folder, is flushed and synced, then renamed over the target.
+//!
+//! A target that exists and is not a regular file (`/dev/null`, `/dev/stdout`, a named pipe)
+//! is written to directly: renaming over it would replace the device with a file.
 
 use std::io::{BufWriter, Write};
 use std::path::Path;
@@ -21,6 +24,12 @@ pub fn write_atomically(
     overwrite: Overwrite,
     fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
 ) -> Result<()> {
+    if let Ok(meta) = std::fs::metadata(path)
+        && !meta.is_file()
+        && !meta.is_dir()
+    {
+        return write_in_place(path, fill);
+    }
     if overwrite == Overwrite::Refuse && path.exists() {
         return Err(Error::file(
             path,
@@ -42,6 +51,20 @@ pub fn write_atomically(
     Ok(())
 }
 
+/// Write straight into an existing special file (device or pipe).
+fn write_in_place(
+    path: &Path,
+    fill: impl FnOnce(&mut dyn Write) -> std::io::Result<()>,
+) -> Result<()> {
+    let file = std::fs::OpenOptions::new()
+        .write(true)
+        .open(path)
+        .map_err(|e| Error::io(path, e))?;
+    let mut writer = BufWriter::new(file);
+    fill(&mut writer).map_err(|e| Error::io(path, e))?;
+    writer.flush().map_err(|e| Error::io(path, e))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -58,6 +81,15 @@ mod tests {
         assert!(err.is_err());
         assert_eq!(std::fs::read_to_string(&path).unwrap(), "old");
         assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 1);
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn devices_are_written_to_not_replaced() {
+        let null = Path::new("/dev/null");
+        write_atomically(null, Overwrite::Refuse, |w| w.write_all(b"discarded")).unwrap();
+        let meta = std::fs::metadata(null).unwrap();
+        assert!(!meta.is_file(), "/dev/null must stay a device");
     }
 
     #[test]
