@@ -23,15 +23,15 @@ fn axisymmetric(half: usize, spacing: f64, f: impl Fn(f64) -> f64) -> Surface {
 }
 
 fn solve_at(surface: &Surface, d: f64) -> SolveReport {
-    let (reports, _) = forces_at_displacements(
+    forces_at_displacements(
         surface,
         E_STAR,
         &[d],
         &Tolerance::default(),
         &Monitor::none(),
     )
-    .unwrap();
-    reports[0]
+    .unwrap()
+    .reports[0]
 }
 
 fn relative_error(got: f64, exact: f64) -> f64 {

@@ -123,7 +123,7 @@ pub fn run(args: &PowerLawArgs, force: bool) -> Result<()> {
             let numeric_n = if args.numeric {
                 let t = Instant::now();
                 let surface = Surface::power_law(n, alpha_m, spacing_m)?;
-                let (reports, levels) = forces_at_displacements(
+                let run = forces_at_displacements(
                     &surface,
                     e_star,
                     &displacement_m,
@@ -136,9 +136,9 @@ pub fn run(args: &PowerLawArgs, force: bool) -> Result<()> {
                         &format!("{} displacements", displacement_m.len()),
                         t.elapsed(),
                     );
-                    timing_levels(&levels);
+                    timing_levels(&run.levels);
                 }
-                Some(reports.iter().map(|r| r.force_n).collect())
+                Some(run.reports.iter().map(|r| r.force_n).collect())
             } else {
                 None
             };

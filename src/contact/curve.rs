@@ -445,6 +445,17 @@ fn balanced_ranges(plan_reports: &[SolveReport], chains: usize) -> Vec<std::ops:
     ranges
 }
 
+/// Solves at given displacements.
+#[derive(Debug, Clone)]
+pub struct DisplacementRun {
+    /// One report per displacement.
+    pub reports: Vec<SolveReport>,
+    /// Per-grid statistics, coarse start first.
+    pub levels: Vec<LevelStats>,
+    /// Scaled pressure p / E* at the last displacement.
+    pub final_scaled_pressure: Vec<f64>,
+}
+
 /// Forces on `surface` at the given increasing displacements, solved in sequence with warm
 /// starts; the first solve starts from a coarse-grid solution when the grid is large enough.
 pub fn forces_at_displacements(
@@ -453,7 +464,7 @@ pub fn forces_at_displacements(
     displacements_m: &[f64],
     tolerance: &Tolerance,
     monitor: &Monitor,
-) -> Result<(Vec<SolveReport>, Vec<LevelStats>)> {
+) -> Result<DisplacementRun> {
     require_positive("contact modulus E* (Pa)", contact_modulus_pa)?;
     if displacements_m.is_empty() || displacements_m.windows(2).any(|w| w[1] <= w[0]) {
         return Err(Error::invalid(
@@ -525,7 +536,11 @@ pub fn forces_at_displacements(
     }
     chain.stats.elapsed = started.elapsed();
     levels.push(chain.stats);
-    Ok((reports, levels))
+    Ok(DisplacementRun {
+        reports,
+        levels,
+        final_scaled_pressure: chain.current,
+    })
 }
 
 /// The planning grid's pass: displacements, pressures and reports at every planned step.

@@ -7,6 +7,8 @@ pub mod kernel;
 pub mod power_law;
 mod solver;
 
-pub use curve::{CurveOptions, CurveRun, LevelStats, compute_curve, forces_at_displacements};
+pub use curve::{
+    CurveOptions, CurveRun, DisplacementRun, LevelStats, compute_curve, forces_at_displacements,
+};
 pub use force_displacement::ForceDisplacement;
 pub use solver::{ContactSolver, Preconditioner, SolveReport, Tolerance};
