@@ -26,6 +26,8 @@ pub struct Cli {
 
 #[derive(Debug, Subcommand)]
 enum Command {
+    /// The interactive terminal explorer (the default when run in a terminal).
+    Tui(TuiArgs),
     /// Quasistatic force-displacement curve of the plate on the surface (Fig. 4), as CSV.
     Curve(curve::CurveArgs),
     /// Analytic and numeric force-displacement of power-law bodies (Fig. 2), as CSV.
@@ -39,11 +41,44 @@ enum Command {
     Winkler(winkler::WinklerArgs),
 }
 
+/// Options of `vibrocontact tui`.
+#[derive(Debug, clap::Args)]
+struct TuiArgs {
+    /// Preset to open: a .ron file or the name of a shipped or saved preset [default: paper-reference]
+    #[arg(long, value_name = "FILE|NAME")]
+    preset: Option<String>,
+    /// Draw with plain characters instead of Braille dots
+    #[arg(long)]
+    ascii: bool,
+    /// On exit, print frame times and result latencies to standard error
+    #[arg(long)]
+    timing: bool,
+}
+
+fn run_tui(args: &TuiArgs) -> anyhow::Result<()> {
+    if !crate::tui::has_terminal() {
+        anyhow::bail!(
+            "the explorer needs a terminal; use the subcommands (see --help) for batch runs"
+        );
+    }
+    crate::tui::run(&crate::tui::Options {
+        preset: args.preset.clone(),
+        ascii: args.ascii,
+        timing: args.timing,
+    })
+}
+
 /// Parse the command line, run it, and turn any error into a message and exit code 1.
 pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let outcome = match cli.command {
+        None if crate::tui::has_terminal() => run_tui(&TuiArgs {
+            preset: None,
+            ascii: false,
+            timing: false,
+        }),
         None => curve::default_summary(),
+        Some(Command::Tui(args)) => run_tui(&args),
         Some(Command::Curve(args)) => curve::run(&args, cli.force),
         Some(Command::PowerLaw(args)) => power_law::run(&args, cli.force),
         Some(Command::Surface(args)) => surface::run(&args, cli.force),

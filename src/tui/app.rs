@@ -1,0 +1,738 @@
+//! The explorer's state and what every key does to it. Nothing here draws or touches the
+//! terminal, so key handling is tested directly.
+
+use std::path::PathBuf;
+use std::time::{Duration, Instant};
+
+use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers, MouseEvent, MouseEventKind};
+use vibrocontact::params::{ParamKind, ParamSpec, registry};
+use vibrocontact::scenario::{Scenario, validate_levels};
+
+use super::results::Results;
+
+/// The lower pane's tabs.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Tab {
+    /// Transfer spectra (only a tab on narrow terminals, where it shares the lower pane).
+    Transfer,
+    /// Resonance frequency and peak amplitude against drive level.
+    Resonance,
+    /// Fig. 5: base-plate acceleration over drive level in a short window.
+    TimeWindow,
+    /// Surface heights and the contact pressure at the static load.
+    ContactMap,
+}
+
+impl Tab {
+    /// Short tab title for narrow terminals.
+    pub fn short_title(self) -> &'static str {
+        match self {
+            Tab::Transfer => "Transfer",
+            Tab::Resonance => "Resonance",
+            Tab::TimeWindow => "Time",
+            Tab::ContactMap => "Map",
+        }
+    }
+
+    /// Tab title.
+    pub fn title(self) -> &'static str {
+        match self {
+            Tab::Transfer => "Transfer",
+            Tab::Resonance => "Resonance vs drive",
+            Tab::TimeWindow => "Time window",
+            Tab::ContactMap => "Contact map",
+        }
+    }
+}
+
+/// A row of the parameter pane.
+#[derive(Debug, Clone, Copy)]
+pub enum Row {
+    /// A scenario parameter.
+    Param(&'static ParamSpec),
+    /// The list of drive levels (typed as a comma list).
+    DriveLevels,
+    /// Which drive level is highlighted (load band, time window, spectra).
+    SelectedLevel,
+}
+
+impl Row {
+    /// The group heading the row sits under.
+    pub fn group(&self) -> &'static str {
+        match self {
+            Row::Param(p) => p.group,
+            _ => "Drive",
+        }
+    }
+}
+
+/// Every row, in display order.
+pub fn rows() -> Vec<Row> {
+    let mut rows: Vec<Row> = registry().iter().map(Row::Param).collect();
+    rows.push(Row::DriveLevels);
+    rows.push(Row::SelectedLevel);
+    rows
+}
+
+/// What the keyboard is doing.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Mode {
+    /// Moving between and nudging parameters.
+    Normal,
+    /// Typing an exact value for the selected row.
+    Editing {
+        /// Text so far.
+        buffer: String,
+        /// Why the last Enter was refused.
+        error: Option<String>,
+    },
+    /// The help overlay.
+    Help,
+    /// Choosing a preset.
+    PresetPicker {
+        /// Highlighted entry.
+        selected: usize,
+    },
+    /// Typing a name to save the scenario under.
+    SaveName {
+        /// Text so far.
+        buffer: String,
+        /// Why the last Enter was refused.
+        error: Option<String>,
+    },
+    /// A preset of that name exists: `y` overwrites, anything else goes back.
+    ConfirmOverwrite {
+        /// The name typed.
+        name: String,
+    },
+}
+
+/// What the main loop must do after a key.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Effect {
+    /// Nothing beyond redrawing.
+    None,
+    /// The scenario changed: submit it to the worker.
+    Recompute,
+    /// Leave the explorer.
+    Quit,
+    /// Export the visible figures and their data.
+    Export,
+    /// Load the preset at this index of the picker's listing.
+    LoadPreset(usize),
+    /// Save the scenario as this user preset; `overwrite` after confirmation.
+    SavePreset {
+        /// Preset name.
+        name: String,
+        /// Replace an existing user preset.
+        overwrite: bool,
+    },
+}
+
+/// What the worker is doing, for the status line.
+#[derive(Debug, Clone, Default)]
+pub struct WorkerStatus {
+    /// Current stage and detail.
+    pub stage: String,
+    /// Fraction of the stage done.
+    pub fraction: f64,
+    /// When the newest request was submitted.
+    pub started: Option<Instant>,
+    /// Set while the newest request is still running.
+    pub busy: bool,
+    /// Wall time of the last finished request.
+    pub last_elapsed: Option<Duration>,
+    /// The last failure, shown until the next change.
+    pub error: Option<String>,
+    /// A one-off message (export done, preset saved…).
+    pub message: Option<String>,
+}
+
+/// Pinned results drawn faded for comparison.
+#[derive(Debug, Clone)]
+pub struct Pinned {
+    /// What was pinned (a short description of the scenario then).
+    pub label: String,
+    /// The results.
+    pub results: Results,
+}
+
+/// The explorer's whole state.
+pub struct App {
+    /// The preset as loaded: the reference for "changed" marks and `r`.
+    pub preset: Scenario,
+    /// Where the preset came from (None: the built-in default).
+    pub preset_path: Option<PathBuf>,
+    /// The scenario being explored.
+    pub scenario: Scenario,
+    /// Parameter rows.
+    pub rows: Vec<Row>,
+    /// Index of the selected row.
+    pub selected: usize,
+    /// Keyboard mode.
+    pub mode: Mode,
+    /// Lower-pane tab.
+    pub tab: Tab,
+    /// Phase instead of amplitude in the transfer pane.
+    pub show_phase: bool,
+    /// Index into the drive levels of the highlighted level.
+    pub selected_level: usize,
+    /// The results on screen.
+    pub results: Option<Results>,
+    /// Pinned comparisons.
+    pub pins: Vec<Pinned>,
+    /// Worker status.
+    pub status: WorkerStatus,
+    /// First parameter row shown (the pane scrolls to keep the selection visible).
+    pub scroll: usize,
+    /// Screen rows of the parameter pane's rows, for mouse clicks: (screen y, row index).
+    pub row_positions: Vec<(u16, usize)>,
+    /// Names in the preset picker, filled when it opens.
+    pub preset_names: Vec<String>,
+}
+
+/// Standard drive-level sets that ←/→ cycles through on the "drive levels" row.
+const LEVEL_SETS: [&[f64]; 4] = [
+    &[10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0],
+    &[10.0, 30.0, 50.0, 70.0, 90.0],
+    &[25.0, 50.0, 75.0, 100.0],
+    &[10.0, 50.0, 90.0],
+];
+
+/// Drive levels as typed or shown: `10, 20, 30`.
+pub fn format_levels(levels: &[f64]) -> String {
+    levels
+        .iter()
+        .map(|l| vibrocontact::params::format_number(*l))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// Parse a comma-separated list of drive levels.
+pub fn parse_levels(text: &str) -> Result<Vec<f64>, String> {
+    let levels: Result<Vec<f64>, String> = text
+        .split([',', ' '])
+        .filter(|t| !t.is_empty())
+        .map(|t| {
+            t.parse::<f64>()
+                .map_err(|_| format!("'{t}' is not a number"))
+        })
+        .collect();
+    let levels = levels?;
+    validate_levels(&levels).map_err(|e| e.to_string())?;
+    Ok(levels)
+}
+
+impl App {
+    /// An explorer on `preset`.
+    pub fn new(preset: Scenario, preset_path: Option<PathBuf>) -> Self {
+        let rows = rows();
+        let selected_level = preset.drive_levels_pct.len().saturating_sub(1);
+        App {
+            scenario: preset.clone(),
+            preset,
+            preset_path,
+            rows,
+            selected: 1,
+            mode: Mode::Normal,
+            tab: Tab::Resonance,
+            show_phase: false,
+            selected_level,
+            results: None,
+            pins: Vec::new(),
+            status: WorkerStatus::default(),
+            scroll: 0,
+            row_positions: Vec::new(),
+            preset_names: Vec::new(),
+        }
+    }
+
+    /// The selected row.
+    pub fn selected_row(&self) -> Row {
+        self.rows[self.selected]
+    }
+
+    /// The highlighted drive level in %.
+    pub fn selected_level_pct(&self) -> f64 {
+        let levels = &self.scenario.drive_levels_pct;
+        levels[self.selected_level.min(levels.len() - 1)]
+    }
+
+    /// Whether a row's value differs from the preset's.
+    pub fn changed(&self, row: Row) -> bool {
+        match row {
+            Row::Param(p) => p.display_value(&self.scenario) != p.display_value(&self.preset),
+            Row::DriveLevels => self.scenario.drive_levels_pct != self.preset.drive_levels_pct,
+            Row::SelectedLevel => false,
+        }
+    }
+
+    /// The row's value as shown.
+    pub fn row_value(&self, row: Row) -> String {
+        match row {
+            Row::Param(p) => p.format_value(&self.scenario),
+            Row::DriveLevels => format!("{} %", format_levels(&self.scenario.drive_levels_pct)),
+            Row::SelectedLevel => format!(
+                "{} %",
+                vibrocontact::params::format_number(self.selected_level_pct())
+            ),
+        }
+    }
+
+    /// The row's label.
+    pub fn row_label(&self, row: Row) -> &'static str {
+        match row {
+            Row::Param(p) => p.label,
+            Row::DriveLevels => "drive levels",
+            Row::SelectedLevel => "selected level",
+        }
+    }
+
+    /// The row's valid range in words.
+    pub fn row_range(&self, row: Row) -> String {
+        match row {
+            Row::Param(p) => p.range_text(),
+            Row::DriveLevels => "comma list, each in (0, 100] %".to_string(),
+            Row::SelectedLevel => "one of the drive levels".to_string(),
+        }
+    }
+
+    /// Handle a key; returns what the main loop must do.
+    pub fn on_key(&mut self, key: KeyEvent) -> Effect {
+        if key.kind == KeyEventKind::Release {
+            return Effect::None;
+        }
+        if key.code == KeyCode::Char('c') && key.modifiers.contains(KeyModifiers::CONTROL) {
+            return Effect::Quit;
+        }
+        self.status.message = None;
+        match self.mode.clone() {
+            Mode::Normal => self.on_normal_key(key),
+            Mode::Editing { buffer, .. } => self.on_edit_key(key, buffer),
+            Mode::Help => {
+                self.mode = Mode::Normal;
+                if key.code == KeyCode::Char('q') {
+                    Effect::Quit
+                } else {
+                    Effect::None
+                }
+            }
+            Mode::PresetPicker { selected } => self.on_picker_key(key, selected),
+            Mode::SaveName { buffer, .. } => self.on_save_key(key, buffer),
+            Mode::ConfirmOverwrite { name } => {
+                self.mode = Mode::Normal;
+                if matches!(key.code, KeyCode::Char('y') | KeyCode::Char('Y')) {
+                    Effect::SavePreset {
+                        name,
+                        overwrite: true,
+                    }
+                } else {
+                    self.status.message = Some(format!("not saved: '{name}' already exists"));
+                    Effect::None
+                }
+            }
+        }
+    }
+
+    fn on_normal_key(&mut self, key: KeyEvent) -> Effect {
+        let steps = if key.modifiers.contains(KeyModifiers::SHIFT) {
+            10.0
+        } else if key.modifiers.contains(KeyModifiers::ALT) {
+            0.1
+        } else {
+            1.0
+        };
+        match key.code {
+            KeyCode::Char('q') | KeyCode::Esc => Effect::Quit,
+            KeyCode::Up | KeyCode::Char('k') => {
+                self.select(self.selected.saturating_sub(1));
+                Effect::None
+            }
+            KeyCode::Down | KeyCode::Char('j') => {
+                self.select(self.selected + 1);
+                Effect::None
+            }
+            KeyCode::Home => {
+                self.select(0);
+                Effect::None
+            }
+            KeyCode::End => {
+                self.select(self.rows.len() - 1);
+                Effect::None
+            }
+            KeyCode::Left | KeyCode::Char('h') => self.nudge(-steps),
+            KeyCode::Right | KeyCode::Char('l') => self.nudge(steps),
+            KeyCode::Char('H') => self.nudge(-10.0),
+            KeyCode::Char('L') => self.nudge(10.0),
+            KeyCode::Enter => {
+                self.mode = Mode::Editing {
+                    buffer: self.edit_text(),
+                    error: None,
+                };
+                Effect::None
+            }
+            KeyCode::Char('r') => self.reset_selected(),
+            KeyCode::Char('R') => {
+                self.scenario = self.preset.clone();
+                self.selected_level = self.scenario.drive_levels_pct.len() - 1;
+                Effect::Recompute
+            }
+            KeyCode::Char('?') | KeyCode::F(1) => {
+                self.mode = Mode::Help;
+                Effect::None
+            }
+            KeyCode::Tab => {
+                self.tab = next_tab(self.tab, 1);
+                Effect::None
+            }
+            KeyCode::BackTab => {
+                self.tab = next_tab(self.tab, -1);
+                Effect::None
+            }
+            KeyCode::Char(c @ '1'..='4') => {
+                self.tab = [
+                    Tab::Resonance,
+                    Tab::TimeWindow,
+                    Tab::ContactMap,
+                    Tab::Transfer,
+                ][(c as u8 - b'1') as usize];
+                Effect::None
+            }
+            KeyCode::Char('[') => self.move_level(-1),
+            KeyCode::Char(']') => self.move_level(1),
+            KeyCode::Char('t') => {
+                self.show_phase = !self.show_phase;
+                Effect::None
+            }
+            KeyCode::Char('c') => self.pin(),
+            KeyCode::Char('C') => {
+                self.pins.clear();
+                self.status.message = Some("comparisons cleared".to_string());
+                Effect::None
+            }
+            KeyCode::Char('p') => {
+                self.mode = Mode::PresetPicker { selected: 0 };
+                Effect::None
+            }
+            KeyCode::Char('s') => {
+                self.mode = Mode::SaveName {
+                    buffer: self.scenario.name.clone(),
+                    error: None,
+                };
+                Effect::None
+            }
+            KeyCode::Char('e') => Effect::Export,
+            _ => Effect::None,
+        }
+    }
+
+    fn select(&mut self, index: usize) {
+        self.selected = index.min(self.rows.len() - 1);
+    }
+
+    fn nudge(&mut self, steps: f64) -> Effect {
+        match self.selected_row() {
+            Row::Param(p) => {
+                let mut next = self.scenario.clone();
+                p.nudge(&mut next, steps);
+                self.commit(next)
+            }
+            Row::DriveLevels => {
+                let current = LEVEL_SETS
+                    .iter()
+                    .position(|set| *set == self.scenario.drive_levels_pct.as_slice());
+                let n = LEVEL_SETS.len() as i64;
+                let next_index = match current {
+                    Some(k) => (k as i64 + steps.signum() as i64).rem_euclid(n) as usize,
+                    None => 0,
+                };
+                let mut next = self.scenario.clone();
+                next.drive_levels_pct = LEVEL_SETS[next_index].to_vec();
+                self.selected_level = next.drive_levels_pct.len() - 1;
+                self.commit(next)
+            }
+            Row::SelectedLevel => self.move_level(steps.signum() as i64),
+        }
+    }
+
+    /// Take `next` if it validates; otherwise keep the scenario and show why.
+    fn commit(&mut self, next: Scenario) -> Effect {
+        if next == self.scenario {
+            return Effect::None;
+        }
+        match next.validate() {
+            Ok(()) => {
+                self.scenario = next;
+                self.selected_level = self
+                    .selected_level
+                    .min(self.scenario.drive_levels_pct.len() - 1);
+                self.status.error = None;
+                Effect::Recompute
+            }
+            Err(e) => {
+                self.status.error = Some(e.to_string());
+                Effect::None
+            }
+        }
+    }
+
+    fn move_level(&mut self, by: i64) -> Effect {
+        let n = self.scenario.drive_levels_pct.len() as i64;
+        self.selected_level = (self.selected_level as i64 + by).clamp(0, n - 1) as usize;
+        Effect::None
+    }
+
+    fn reset_selected(&mut self) -> Effect {
+        let mut next = self.scenario.clone();
+        match self.selected_row() {
+            Row::Param(p) => {
+                let value = p.display_value(&self.preset);
+                // The preset's own value is in range by construction.
+                if p.set_display_value(&mut next, value).is_err() {
+                    return Effect::None;
+                }
+                if p.key.starts_with("model.") && p.key.ends_with("_mode") {
+                    next.model = self.preset.model.clone();
+                }
+            }
+            Row::DriveLevels => next.drive_levels_pct = self.preset.drive_levels_pct.clone(),
+            Row::SelectedLevel => {
+                self.selected_level = self.scenario.drive_levels_pct.len() - 1;
+                return Effect::None;
+            }
+        }
+        self.commit(next)
+    }
+
+    fn edit_text(&self) -> String {
+        match self.selected_row() {
+            Row::Param(p) => match p.kind {
+                ParamKind::Choice(_) => p.format_value(&self.scenario),
+                _ => vibrocontact::params::format_number(p.display_value(&self.scenario)),
+            },
+            Row::DriveLevels => format_levels(&self.scenario.drive_levels_pct),
+            Row::SelectedLevel => vibrocontact::params::format_number(self.selected_level_pct()),
+        }
+    }
+
+    fn on_edit_key(&mut self, key: KeyEvent, mut buffer: String) -> Effect {
+        match key.code {
+            KeyCode::Esc => {
+                self.mode = Mode::Normal;
+                Effect::None
+            }
+            KeyCode::Enter => match self.apply_text(&buffer) {
+                Ok(effect) => {
+                    self.mode = Mode::Normal;
+                    effect
+                }
+                Err(error) => {
+                    self.mode = Mode::Editing {
+                        buffer,
+                        error: Some(error),
+                    };
+                    Effect::None
+                }
+            },
+            KeyCode::Backspace => {
+                buffer.pop();
+                self.mode = Mode::Editing {
+                    buffer,
+                    error: None,
+                };
+                Effect::None
+            }
+            KeyCode::Char(c) if !c.is_control() && buffer.len() < 64 => {
+                buffer.push(c);
+                self.mode = Mode::Editing {
+                    buffer,
+                    error: None,
+                };
+                Effect::None
+            }
+            _ => Effect::None,
+        }
+    }
+
+    /// Apply typed text to the selected row; an error leaves the scenario as it was.
+    fn apply_text(&mut self, text: &str) -> Result<Effect, String> {
+        let mut next = self.scenario.clone();
+        match self.selected_row() {
+            Row::Param(p) => p
+                .set_from_text(&mut next, text)
+                .map_err(|e| e.to_string())?,
+            Row::DriveLevels => next.drive_levels_pct = parse_levels(text)?,
+            Row::SelectedLevel => {
+                let wanted: f64 = text
+                    .trim()
+                    .parse()
+                    .map_err(|_| format!("'{}' is not a number", text.trim()))?;
+                let k = self
+                    .scenario
+                    .drive_levels_pct
+                    .iter()
+                    .position(|&l| (l - wanted).abs() < 1e-9)
+                    .ok_or_else(|| format!("{wanted} % is not one of the drive levels"))?;
+                self.selected_level = k;
+                return Ok(Effect::None);
+            }
+        }
+        next.validate().map_err(|e| e.to_string())?;
+        Ok(self.commit(next))
+    }
+
+    fn on_picker_key(&mut self, key: KeyEvent, selected: usize) -> Effect {
+        let n = self.preset_names.len().max(1);
+        match key.code {
+            KeyCode::Esc | KeyCode::Char('q') => {
+                self.mode = Mode::Normal;
+                Effect::None
+            }
+            KeyCode::Up | KeyCode::Char('k') => {
+                self.mode = Mode::PresetPicker {
+                    selected: selected.saturating_sub(1),
+                };
+                Effect::None
+            }
+            KeyCode::Down | KeyCode::Char('j') => {
+                self.mode = Mode::PresetPicker {
+                    selected: (selected + 1).min(n - 1),
+                };
+                Effect::None
+            }
+            KeyCode::Enter => {
+                self.mode = Mode::Normal;
+                Effect::LoadPreset(selected)
+            }
+            _ => Effect::None,
+        }
+    }
+
+    fn on_save_key(&mut self, key: KeyEvent, mut buffer: String) -> Effect {
+        match key.code {
+            KeyCode::Esc => {
+                self.mode = Mode::Normal;
+                Effect::None
+            }
+            KeyCode::Enter => match vibrocontact::presets::validate_name(buffer.trim()) {
+                Ok(()) => {
+                    self.mode = Mode::Normal;
+                    Effect::SavePreset {
+                        name: buffer.trim().to_string(),
+                        overwrite: false,
+                    }
+                }
+                Err(e) => {
+                    self.mode = Mode::SaveName {
+                        buffer,
+                        error: Some(e.to_string()),
+                    };
+                    Effect::None
+                }
+            },
+            KeyCode::Backspace => {
+                buffer.pop();
+                self.mode = Mode::SaveName {
+                    buffer,
+                    error: None,
+                };
+                Effect::None
+            }
+            KeyCode::Char(c) if !c.is_control() && buffer.len() < 64 => {
+                buffer.push(c);
+                self.mode = Mode::SaveName {
+                    buffer,
+                    error: None,
+                };
+                Effect::None
+            }
+            _ => Effect::None,
+        }
+    }
+
+    /// Replace the scenario with a loaded preset (which becomes the new reference).
+    pub fn load_preset(&mut self, scenario: Scenario, path: Option<PathBuf>) {
+        self.preset = scenario.clone();
+        self.preset_path = path;
+        self.scenario = scenario;
+        self.selected_level = self.scenario.drive_levels_pct.len() - 1;
+        self.status.message = Some(format!("loaded preset '{}'", self.scenario.name));
+    }
+
+    fn pin(&mut self) -> Effect {
+        match &self.results {
+            Some(results) => {
+                let label = self.describe_changes();
+                self.pins.push(Pinned {
+                    label: label.clone(),
+                    results: results.clone(),
+                });
+                self.status.message = Some(format!("pinned: {label} (C clears)"));
+            }
+            None => self.status.message = Some("nothing to pin yet".to_string()),
+        }
+        Effect::None
+    }
+
+    /// A short description of how the scenario differs from the preset.
+    pub fn describe_changes(&self) -> String {
+        let changes: Vec<String> = self
+            .rows
+            .iter()
+            .filter(|r| self.changed(**r))
+            .map(|r| format!("{} {}", self.row_label(*r), self.row_value(*r)))
+            .collect();
+        if changes.is_empty() {
+            self.scenario.name.clone()
+        } else {
+            changes.join(", ")
+        }
+    }
+
+    /// A mouse event: click selects a parameter row, the wheel nudges it.
+    pub fn on_mouse(&mut self, mouse: MouseEvent) -> Effect {
+        if self.mode != Mode::Normal {
+            return Effect::None;
+        }
+        let hit = self
+            .row_positions
+            .iter()
+            .find(|(y, _)| *y == mouse.row)
+            .map(|(_, k)| *k);
+        match (mouse.kind, hit) {
+            (MouseEventKind::Down(_), Some(k)) => {
+                self.select(k);
+                Effect::None
+            }
+            (MouseEventKind::ScrollUp, Some(k)) => {
+                self.select(k);
+                self.nudge(1.0)
+            }
+            (MouseEventKind::ScrollDown, Some(k)) => {
+                self.select(k);
+                self.nudge(-1.0)
+            }
+            _ => Effect::None,
+        }
+    }
+
+    /// Take worker results if they answer the newest request; stale ones are dropped.
+    pub fn accept_results(&mut self, results: Results, newest_generation: u64) -> bool {
+        if results.generation != newest_generation {
+            return false;
+        }
+        self.results = Some(results);
+        true
+    }
+}
+
+fn next_tab(tab: Tab, by: i64) -> Tab {
+    const ORDER: [Tab; 4] = [
+        Tab::Resonance,
+        Tab::TimeWindow,
+        Tab::ContactMap,
+        Tab::Transfer,
+    ];
+    let k = ORDER.iter().position(|t| *t == tab).unwrap_or(0) as i64;
+    ORDER[(k + by).rem_euclid(ORDER.len() as i64) as usize]
+}

@@ -1,0 +1,114 @@
+//! What the explorer shows, in display units, as the worker hands it over: everything needed
+//! to draw the panes, without any solver state.
+
+use std::time::Duration;
+
+/// Which grid a result was computed on.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Resolution {
+    /// The fast first pass on a coarse grid.
+    Preview {
+        /// Grid spacing in mm.
+        spacing_mm: f64,
+    },
+    /// The scenario's own grid.
+    Full {
+        /// Grid spacing in mm.
+        spacing_mm: f64,
+    },
+}
+
+impl Resolution {
+    /// Short label for the status line.
+    pub fn label(&self) -> String {
+        match self {
+            Resolution::Preview { spacing_mm } => format!("preview {spacing_mm} mm"),
+            Resolution::Full { spacing_mm } => format!("full {spacing_mm} mm"),
+        }
+    }
+
+    /// Whether this is the final resolution.
+    pub fn is_full(&self) -> bool {
+        matches!(self, Resolution::Full { .. })
+    }
+}
+
+/// Transfer spectrum and resonance of one drive level.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LevelSpectrum {
+    /// Drive level in %.
+    pub level_pct: f64,
+    /// (frequency Hz, log10 |H| with H in m/N).
+    pub log_amplitude: Vec<(f64, f64)>,
+    /// (frequency Hz, phase in degrees).
+    pub phase_deg: Vec<(f64, f64)>,
+    /// Resonance frequency in Hz, if a peak was found in the pick band.
+    pub resonance_hz: Option<f64>,
+    /// Peak amplitude in m/N.
+    pub peak_amplitude_m_per_n: Option<f64>,
+    /// Harmonic distortion (energy at 2f, 3f, … over the fundamental).
+    pub harmonic_distortion: f64,
+    /// Lift-off summary, e.g. "decoupled 0.8 s, min force −12 kN", or empty.
+    pub decoupling: String,
+}
+
+/// Base-plate acceleration over drive level in a short window (Fig. 5).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LevelWindow {
+    /// Drive level in %.
+    pub level_pct: f64,
+    /// (time s, acceleration / drive level in m/s² per 100 %).
+    pub points: Vec<(f64, f64)>,
+}
+
+/// The surface and the pressure under the plate at one load.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ContactMap {
+    /// Grid rows.
+    pub rows: usize,
+    /// Grid columns.
+    pub cols: usize,
+    /// Heights in mm, row-major.
+    pub heights_mm: Vec<f64>,
+    /// Pressure in MPa, row-major.
+    pub pressure_mpa: Vec<f64>,
+    /// The load the pressure carries, in kN.
+    pub load_kn: f64,
+    /// Share of the plate in contact.
+    pub contact_fraction: f64,
+}
+
+/// One complete set of pane contents for a request.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Results {
+    /// The request this answers.
+    pub generation: u64,
+    /// The grid of the contact curve on screen.
+    pub curve_resolution: Resolution,
+    /// The grid of the curve the dynamics stood on (None until computed).
+    pub dynamics_resolution: Option<Resolution>,
+    /// Force–displacement curve, (mm, kN).
+    pub curve: Vec<(f64, f64)>,
+    /// Flat-plate reference line, (mm, kN).
+    pub flat: Vec<(f64, f64)>,
+    /// Winkler model's static curve, (mm, kN), if that model is active.
+    pub fit: Option<Vec<(f64, f64)>>,
+    /// Static load in kN.
+    pub static_force_kn: f64,
+    /// Maximum driving force in kN.
+    pub max_drive_force_kn: f64,
+    /// Drive levels in %.
+    pub levels_pct: Vec<f64>,
+    /// Spectra per level (same order as `levels_pct`).
+    pub spectra: Vec<LevelSpectrum>,
+    /// Fig. 5 windows per level.
+    pub windows: Vec<LevelWindow>,
+    /// Start of the time window in s.
+    pub window_start_s: f64,
+    /// Contact map at the static load.
+    pub contact_map: Option<ContactMap>,
+    /// Model summary for the status line (units, damping used…).
+    pub model_summary: String,
+    /// Wall time per stage.
+    pub timings: Vec<(String, Duration)>,
+}

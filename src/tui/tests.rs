@@ -1,0 +1,589 @@
+//! Explorer tests: rendering snapshots with a deterministic result, key handling, and the
+//! worker's latest-wins behaviour on real (coarse) scenarios.
+
+use std::time::{Duration, Instant};
+
+use crossterm::event::{KeyCode, KeyEvent, KeyModifiers};
+use ratatui::Terminal;
+use ratatui::backend::TestBackend;
+use vibrocontact::scenario::Scenario;
+
+use super::app::{App, Effect, Mode, Row, Tab};
+use super::results::{ContactMap, LevelSpectrum, LevelWindow, Resolution, Results};
+use super::theme::Theme;
+use super::view;
+use super::worker::{Update, Worker};
+
+fn key(code: KeyCode) -> KeyEvent {
+    KeyEvent::new(code, KeyModifiers::NONE)
+}
+
+fn press(app: &mut App, code: KeyCode) -> Effect {
+    app.on_key(key(code))
+}
+
+fn type_text(app: &mut App, text: &str) {
+    for c in text.chars() {
+        press(app, KeyCode::Char(c));
+    }
+}
+
+/// A deterministic result shaped like the paper reference.
+fn synthetic_results(generation: u64) -> Results {
+    let curve: Vec<(f64, f64)> = (0..=40)
+        .map(|k| {
+            let d = 1.5 * k as f64 / 40.0;
+            (d, 600.0 * (d / 1.5).powf(1.6))
+        })
+        .collect();
+    let levels = [10.0, 50.0, 90.0];
+    let spectra = levels
+        .iter()
+        .enumerate()
+        .map(|(k, &level)| {
+            let f0 = 60.0 - 16.0 * k as f64 / 2.0;
+            let amp = |f: f64| {
+                1e-9 / (((1.0 - (f / f0).powi(2)).powi(2) + (0.3 * f / f0).powi(2)).sqrt())
+            };
+            let freqs: Vec<f64> = (0..=72).map(|i| 8.0 + i as f64).collect();
+            LevelSpectrum {
+                level_pct: level,
+                log_amplitude: freqs.iter().map(|&f| (f, amp(f).log10())).collect(),
+                phase_deg: freqs.iter().map(|&f| (f, -180.0 * f / 80.0)).collect(),
+                resonance_hz: Some(f0),
+                peak_amplitude_m_per_n: Some(amp(f0)),
+                harmonic_distortion: 0.01 * (k + 1) as f64,
+                decoupling: if k == 2 {
+                    "lifts off 3 % of the time".to_string()
+                } else {
+                    String::new()
+                },
+            }
+        })
+        .collect();
+    let windows = levels
+        .iter()
+        .map(|&level| LevelWindow {
+            level_pct: level,
+            points: (0..100)
+                .map(|i| {
+                    let t = 10.0 + i as f64 * 0.001;
+                    (
+                        t,
+                        (2.0 * std::f64::consts::PI * 60.0 * t).sin() * (1.0 + level / 100.0),
+                    )
+                })
+                .collect(),
+        })
+        .collect();
+    let (rows, cols) = (20, 36);
+    Results {
+        generation,
+        curve_resolution: Resolution::Full { spacing_mm: 5.0 },
+        dynamics_resolution: Some(Resolution::Full { spacing_mm: 5.0 }),
+        curve,
+        flat: vec![(0.0, 0.0), (1.0, 600.0)],
+        fit: None,
+        static_force_kn: 320.0,
+        max_drive_force_kn: 275.0,
+        levels_pct: levels.to_vec(),
+        spectra,
+        windows,
+        window_start_s: 10.0,
+        contact_map: Some(ContactMap {
+            rows,
+            cols,
+            heights_mm: (0..rows * cols)
+                .map(|k| (k % cols) as f64 / cols as f64)
+                .collect(),
+            pressure_mpa: (0..rows * cols)
+                .map(|k| if k % 7 == 0 { 5.0 } else { 0.0 })
+                .collect(),
+            load_kn: 320.0,
+            contact_fraction: 0.14,
+        }),
+        model_summary: "49 units".to_string(),
+        timings: Vec::new(),
+    }
+}
+
+fn app_with_results() -> App {
+    let mut scenario = Scenario::paper_reference();
+    scenario.drive_levels_pct = vec![10.0, 50.0, 90.0];
+    let mut app = App::new(scenario, None);
+    app.results = Some(synthetic_results(1));
+    app.status.last_elapsed = Some(Duration::from_millis(1234));
+    app
+}
+
+fn render(app: &mut App, width: u16, height: u16) -> String {
+    let theme = Theme {
+        colour: false,
+        ascii: true,
+    };
+    let mut terminal = Terminal::new(TestBackend::new(width, height)).unwrap();
+    terminal.draw(|f| view::draw(f, app, &theme)).unwrap();
+    terminal.backend().to_string()
+}
+
+#[test]
+fn main_screen_at_120_by_36() {
+    let mut app = app_with_results();
+    insta::assert_snapshot!(render(&mut app, 120, 36));
+}
+
+#[test]
+fn main_screen_at_80_by_24() {
+    let mut app = app_with_results();
+    insta::assert_snapshot!(render(&mut app, 80, 24));
+}
+
+#[test]
+fn help_overlay() {
+    let mut app = app_with_results();
+    press(&mut app, KeyCode::Char('?'));
+    insta::assert_snapshot!(render(&mut app, 100, 30));
+}
+
+#[test]
+fn contact_map_tab() {
+    let mut app = app_with_results();
+    press(&mut app, KeyCode::Char('3'));
+    insta::assert_snapshot!(render(&mut app, 100, 30));
+}
+
+#[test]
+fn too_small_screen_and_tiny_terminals_never_panic() {
+    let mut app = app_with_results();
+    insta::assert_snapshot!(render(&mut app, 60, 20));
+    for (w, h) in [
+        (1, 1),
+        (2, 1),
+        (1, 30),
+        (79, 24),
+        (80, 23),
+        (80, 24),
+        (300, 90),
+    ] {
+        render(&mut app, w, h);
+    }
+}
+
+#[test]
+fn arrows_select_and_nudge_with_modifiers() {
+    let mut app = app_with_results();
+    assert!(matches!(app.selected_row(), Row::Param(p) if p.key == "surface.max_height_m"));
+    assert_eq!(press(&mut app, KeyCode::Right), Effect::Recompute);
+    assert!((app.scenario.surface.max_height_m - 1.1e-3).abs() < 1e-12);
+    app.on_key(KeyEvent::new(KeyCode::Right, KeyModifiers::SHIFT));
+    assert!((app.scenario.surface.max_height_m - 2.1e-3).abs() < 1e-12);
+    app.on_key(KeyEvent::new(KeyCode::Left, KeyModifiers::ALT));
+    assert!((app.scenario.surface.max_height_m - 2.09e-3).abs() < 1e-12);
+    assert!(app.changed(app.selected_row()));
+    press(&mut app, KeyCode::Down);
+    assert!(matches!(app.selected_row(), Row::Param(p) if p.key == "surface.seed"));
+    press(&mut app, KeyCode::Up);
+    assert_eq!(press(&mut app, KeyCode::Char('r')), Effect::Recompute);
+    assert_eq!(app.scenario.surface.max_height_m, 1e-3);
+    assert!(!app.changed(app.selected_row()));
+}
+
+#[test]
+fn enter_types_exact_values_and_a_bad_value_keeps_the_old_one() {
+    let mut app = app_with_results();
+    press(&mut app, KeyCode::Enter);
+    assert!(matches!(app.mode, Mode::Editing { .. }));
+    for _ in 0..5 {
+        press(&mut app, KeyCode::Backspace);
+    }
+    type_text(&mut app, "99");
+    assert_eq!(press(&mut app, KeyCode::Enter), Effect::None);
+    match &app.mode {
+        Mode::Editing { error: Some(e), .. } => assert!(e.contains("0.001 to 50 mm"), "{e}"),
+        other => panic!("expected an inline error, got {other:?}"),
+    }
+    assert_eq!(app.scenario.surface.max_height_m, 1e-3);
+    let screen = render(&mut app, 120, 36);
+    assert!(screen.contains("0.001 to 50 mm"), "{screen}");
+    press(&mut app, KeyCode::Backspace);
+    press(&mut app, KeyCode::Backspace);
+    type_text(&mut app, "2.5");
+    assert_eq!(press(&mut app, KeyCode::Enter), Effect::Recompute);
+    assert_eq!(app.mode, Mode::Normal);
+    assert!((app.scenario.surface.max_height_m - 2.5e-3).abs() < 1e-15);
+    press(&mut app, KeyCode::Enter);
+    assert_eq!(press(&mut app, KeyCode::Esc), Effect::None);
+    assert_eq!(app.mode, Mode::Normal);
+}
+
+#[test]
+fn drive_levels_are_typed_as_a_list_and_levels_are_selected_with_brackets() {
+    let mut app = app_with_results();
+    app.selected = app
+        .rows
+        .iter()
+        .position(|r| matches!(r, Row::DriveLevels))
+        .unwrap();
+    press(&mut app, KeyCode::Enter);
+    for _ in 0..20 {
+        press(&mut app, KeyCode::Backspace);
+    }
+    type_text(&mut app, "20, 40, 120");
+    press(&mut app, KeyCode::Enter);
+    assert!(matches!(&app.mode, Mode::Editing { error: Some(e), .. } if e.contains("(0, 100]")));
+    for _ in 0..3 {
+        press(&mut app, KeyCode::Backspace);
+    }
+    type_text(&mut app, "60");
+    assert_eq!(press(&mut app, KeyCode::Enter), Effect::Recompute);
+    assert_eq!(app.scenario.drive_levels_pct, vec![20.0, 40.0, 60.0]);
+    assert_eq!(app.selected_level_pct(), 60.0);
+    press(&mut app, KeyCode::Char('['));
+    assert_eq!(app.selected_level_pct(), 40.0);
+    press(&mut app, KeyCode::Char(']'));
+    press(&mut app, KeyCode::Char(']'));
+    assert_eq!(app.selected_level_pct(), 60.0);
+}
+
+#[test]
+fn every_binding_does_what_the_help_says() {
+    let mut app = app_with_results();
+    assert_eq!(app.tab, Tab::Resonance);
+    press(&mut app, KeyCode::Tab);
+    assert_eq!(app.tab, Tab::TimeWindow);
+    press(&mut app, KeyCode::BackTab);
+    assert_eq!(app.tab, Tab::Resonance);
+    press(&mut app, KeyCode::Char('4'));
+    assert_eq!(app.tab, Tab::Transfer);
+    press(&mut app, KeyCode::Char('t'));
+    assert!(app.show_phase);
+    press(&mut app, KeyCode::Char('c'));
+    press(&mut app, KeyCode::Char('c'));
+    assert_eq!(app.pins.len(), 2);
+    press(&mut app, KeyCode::Char('C'));
+    assert!(app.pins.is_empty());
+    press(&mut app, KeyCode::Char('?'));
+    assert_eq!(app.mode, Mode::Help);
+    press(&mut app, KeyCode::Esc);
+    assert_eq!(app.mode, Mode::Normal);
+    press(&mut app, KeyCode::Char('p'));
+    assert!(matches!(app.mode, Mode::PresetPicker { .. }));
+    press(&mut app, KeyCode::Esc);
+    press(&mut app, KeyCode::Char('s'));
+    assert!(matches!(app.mode, Mode::SaveName { .. }));
+    press(&mut app, KeyCode::Esc);
+    assert_eq!(press(&mut app, KeyCode::Char('e')), Effect::Export);
+    press(&mut app, KeyCode::Right);
+    assert_eq!(press(&mut app, KeyCode::Char('R')), Effect::Recompute);
+    assert_eq!(app.scenario, app.preset);
+    assert_eq!(press(&mut app, KeyCode::Char('q')), Effect::Quit);
+    assert_eq!(
+        app.on_key(KeyEvent::new(KeyCode::Char('c'), KeyModifiers::CONTROL)),
+        Effect::Quit
+    );
+}
+
+#[test]
+fn save_asks_for_a_valid_name() {
+    let mut app = app_with_results();
+    press(&mut app, KeyCode::Char('s'));
+    for _ in 0..40 {
+        press(&mut app, KeyCode::Backspace);
+    }
+    type_text(&mut app, "bad/name");
+    assert_eq!(press(&mut app, KeyCode::Enter), Effect::None);
+    assert!(matches!(&app.mode, Mode::SaveName { error: Some(_), .. }));
+    for _ in 0..5 {
+        press(&mut app, KeyCode::Backspace);
+    }
+    type_text(&mut app, "-clay");
+    assert_eq!(
+        press(&mut app, KeyCode::Enter),
+        Effect::SavePreset {
+            name: "bad-clay".to_string(),
+            overwrite: false
+        }
+    );
+}
+
+#[test]
+fn stale_generations_are_never_displayed() {
+    let mut app = app_with_results();
+    assert!(!app.accept_results(synthetic_results(3), 4));
+    assert_eq!(app.results.as_ref().map(|r| r.generation), Some(1));
+    assert!(app.accept_results(synthetic_results(4), 4));
+    assert_eq!(app.results.as_ref().map(|r| r.generation), Some(4));
+}
+
+/// A cheap scenario: the preview and full grids are both coarse.
+fn coarse_scenario(max_height_mm: f64) -> Scenario {
+    let mut s = Scenario::paper_reference();
+    s.surface.grid_spacing_m = 0.02;
+    s.surface.max_height_m = max_height_mm * 1e-3;
+    s
+}
+
+/// Collect updates until the newest generation is done (or failed), at most `limit`.
+fn until_done(worker: &Worker, limit: Duration) -> Vec<Update> {
+    let deadline = Instant::now() + limit;
+    let mut updates = Vec::new();
+    while let Ok(update) = worker.updates().recv_deadline(deadline) {
+        let finished = matches!(update, Update::Done { generation, .. } | Update::Failed { generation, .. } if generation == worker.generation());
+        updates.push(update);
+        if finished {
+            break;
+        }
+    }
+    updates
+}
+
+#[test]
+fn a_burst_of_changes_gives_one_final_result_for_the_last() {
+    let mut worker = Worker::spawn();
+    for k in 0..20 {
+        worker.submit(coarse_scenario(1.0 + 0.05 * k as f64));
+    }
+    assert_eq!(worker.generation(), 20);
+    let updates = until_done(&worker, Duration::from_secs(60));
+    let done: Vec<u64> = updates
+        .iter()
+        .filter_map(|u| match u {
+            Update::Done { generation, .. } => Some(*generation),
+            _ => None,
+        })
+        .collect();
+    assert_eq!(done, vec![20], "exactly one request finished, the last");
+    let last = updates
+        .iter()
+        .rev()
+        .find_map(|u| match u {
+            Update::Results(r) => Some(r),
+            _ => None,
+        })
+        .expect("results");
+    assert_eq!(last.generation, 20);
+    assert!(last.curve_resolution.is_full());
+    // The app shows only generation 20's results.
+    let mut app = App::new(coarse_scenario(1.95), None);
+    for u in updates {
+        if let Update::Results(r) = u {
+            app.accept_results(*r, 20);
+        }
+    }
+    assert_eq!(app.results.map(|r| r.generation), Some(20));
+}
+
+#[test]
+fn a_new_request_cancels_a_full_resolution_solve_quickly() {
+    let mut worker = Worker::spawn();
+    let mut heavy = Scenario::paper_reference();
+    heavy.surface.grid_spacing_m = 0.0022;
+    let first = worker.submit(heavy);
+    // Wait until the full-resolution curve is being solved.
+    let deadline = Instant::now() + Duration::from_secs(60);
+    loop {
+        match worker.updates().recv_deadline(deadline) {
+            Ok(Update::Progress {
+                generation, stage, ..
+            }) if generation == first && stage.contains("455x818") => break,
+            Ok(_) => {}
+            Err(e) => panic!("no full-resolution progress: {e}"),
+        }
+    }
+    let cancelled_at = Instant::now();
+    let second = worker.submit(coarse_scenario(1.0));
+    let updates = until_done(&worker, Duration::from_secs(60));
+    let elapsed = cancelled_at.elapsed();
+    assert!(
+        updates
+            .iter()
+            .any(|u| matches!(u, Update::Done { generation, .. } if *generation == second))
+    );
+    assert!(
+        !updates
+            .iter()
+            .any(|u| matches!(u, Update::Done { generation, .. } if *generation == first))
+    );
+    // The uncancelled 2.2 mm curve takes about 10 s; the cheap request finishes in well under 2.
+    assert!(elapsed < Duration::from_secs(3), "took {elapsed:?}");
+}
+
+#[test]
+fn worker_errors_are_reported_and_the_next_request_works() {
+    let mut worker = Worker::spawn();
+    let mut bad = coarse_scenario(1.0);
+    bad.surface.kind = vibrocontact::scenario::SurfaceKind::Imported;
+    bad.surface.imported_path = Some("no-such-surface.npy".into());
+    worker.submit(bad);
+    let updates = until_done(&worker, Duration::from_secs(30));
+    assert!(updates.iter().any(
+        |u| matches!(u, Update::Failed { message, .. } if message.contains("no-such-surface.npy"))
+    ));
+    worker.submit(coarse_scenario(1.0));
+    let updates = until_done(&worker, Duration::from_secs(30));
+    assert!(updates.iter().any(|u| matches!(u, Update::Done { .. })));
+}
+
+/// xterm's default RGB for a terminal colour.
+fn rgb(colour: ratatui::style::Color, default: (u8, u8, u8)) -> (u8, u8, u8) {
+    use ratatui::style::Color::*;
+    const ANSI: [(u8, u8, u8); 16] = [
+        (0, 0, 0),
+        (205, 0, 0),
+        (0, 205, 0),
+        (205, 205, 0),
+        (0, 0, 238),
+        (205, 0, 205),
+        (0, 205, 205),
+        (229, 229, 229),
+        (127, 127, 127),
+        (255, 0, 0),
+        (0, 255, 0),
+        (255, 255, 0),
+        (92, 92, 255),
+        (255, 0, 255),
+        (0, 255, 255),
+        (255, 255, 255),
+    ];
+    match colour {
+        Reset => default,
+        Black => ANSI[0],
+        Red => ANSI[1],
+        Green => ANSI[2],
+        Yellow => ANSI[3],
+        Blue => ANSI[4],
+        Magenta => ANSI[5],
+        Cyan => ANSI[6],
+        Gray => ANSI[7],
+        DarkGray => ANSI[8],
+        LightRed => ANSI[9],
+        LightGreen => ANSI[10],
+        LightYellow => ANSI[11],
+        LightBlue => ANSI[12],
+        LightMagenta => ANSI[13],
+        LightCyan => ANSI[14],
+        White => ANSI[15],
+        Indexed(k) if (k as usize) < 16 => ANSI[k as usize],
+        Rgb(r, g, b) => (r, g, b),
+        _ => default,
+    }
+}
+
+/// Paint a rendered terminal buffer into a PNG, cell by cell, with DejaVu Sans Mono.
+fn buffer_to_png(buffer: &ratatui::buffer::Buffer, path: &std::path::Path) {
+    use plotters::prelude::*;
+    let font: &'static [u8] = include_bytes!("../../assets/fonts/DejaVuSansMono.ttf");
+    plotters::style::register_font("monospace", FontStyle::Normal, font).ok();
+    let (cw, ch) = (10i32, 20i32);
+    let area = buffer.area;
+    let size = (
+        area.width as u32 * cw as u32,
+        area.height as u32 * ch as u32,
+    );
+    let root = BitMapBackend::new(path, size).into_drawing_area();
+    let background = (18, 18, 24);
+    for y in 0..area.height {
+        for x in 0..area.width {
+            let cell = &buffer[(x, y)];
+            let reversed = cell.modifier.contains(ratatui::style::Modifier::REVERSED);
+            let (mut fg, mut bg) = (rgb(cell.fg, (220, 220, 220)), rgb(cell.bg, background));
+            if reversed {
+                std::mem::swap(&mut fg, &mut bg);
+            }
+            let (px, py) = (x as i32 * cw, y as i32 * ch);
+            root.draw(&Rectangle::new(
+                [(px, py), (px + cw, py + ch)],
+                RGBColor(bg.0, bg.1, bg.2).filled(),
+            ))
+            .unwrap();
+            let symbol = cell.symbol();
+            if symbol == "▀" {
+                root.draw(&Rectangle::new(
+                    [(px, py), (px + cw, py + ch / 2)],
+                    RGBColor(fg.0, fg.1, fg.2).filled(),
+                ))
+                .unwrap();
+            } else if symbol == "█" {
+                root.draw(&Rectangle::new(
+                    [(px, py), (px + cw, py + ch)],
+                    RGBColor(fg.0, fg.1, fg.2).filled(),
+                ))
+                .unwrap();
+            } else if let Some(bits) = symbol
+                .chars()
+                .next()
+                .map(|c| c as u32)
+                .filter(|c| (0x2800..0x2900).contains(c))
+            {
+                // Braille: dots 1-3 and 7 down the left column, 4-6 and 8 down the right.
+                const DOTS: [(i32, i32); 8] = [
+                    (0, 0),
+                    (0, 1),
+                    (0, 2),
+                    (1, 0),
+                    (1, 1),
+                    (1, 2),
+                    (0, 3),
+                    (1, 3),
+                ];
+                for (k, (dx, dy)) in DOTS.iter().enumerate() {
+                    if (bits - 0x2800) & (1 << k) != 0 {
+                        let (x0, y0) = (px + 2 + dx * 4, py + 2 + dy * 4);
+                        root.draw(&Rectangle::new(
+                            [(x0, y0), (x0 + 3, y0 + 3)],
+                            RGBColor(fg.0, fg.1, fg.2).filled(),
+                        ))
+                        .unwrap();
+                    }
+                }
+            } else if symbol.trim() != "" {
+                let style = ("monospace", 17)
+                    .into_font()
+                    .color(&RGBColor(fg.0, fg.1, fg.2));
+                root.draw(&Text::new(symbol.to_string(), (px, py + 1), style))
+                    .unwrap();
+            }
+        }
+    }
+    root.present().unwrap();
+}
+
+/// Not a check: renders the explorer on the real paper-reference results into
+/// `assets/screenshot.png` for the README (`cargo test --release -- --ignored screenshot`).
+#[test]
+#[ignore]
+fn screenshot_for_the_readme() {
+    use std::sync::Mutex;
+    let scenario = Scenario::paper_reference();
+    let last = Mutex::new(None);
+    let mut cache = super::compute::Cache::default();
+    super::compute::compute(
+        &scenario,
+        1,
+        &vibrocontact::monitor::Monitor::none(),
+        &mut cache,
+        &|| false,
+        &|r| *last.lock().unwrap() = Some(r),
+    )
+    .unwrap();
+    let mut app = App::new(scenario, None);
+    app.results = last.into_inner().unwrap();
+    app.status.last_elapsed = Some(Duration::from_millis(2100));
+    app.selected_level = 4;
+    let theme = Theme {
+        colour: true,
+        ascii: false,
+    };
+    let mut terminal = Terminal::new(TestBackend::new(120, 36)).unwrap();
+    terminal.draw(|f| view::draw(f, &mut app, &theme)).unwrap();
+    buffer_to_png(
+        terminal.backend().buffer(),
+        std::path::Path::new("assets/screenshot.png"),
+    );
+    app.tab = Tab::ContactMap;
+    terminal.draw(|f| view::draw(f, &mut app, &theme)).unwrap();
+    buffer_to_png(
+        terminal.backend().buffer(),
+        std::path::Path::new("assets/screenshot-contact-map.png"),
+    );
+}
