@@ -17,7 +17,7 @@ use vibrocontact::scenario::{CurveSpec, ModelKind, Scenario, SurfaceKind, Surfac
 use vibrocontact::spectra::{LevelSpectra, SpectraOptions, level_spectra};
 use vibrocontact::surface::Surface;
 
-use super::results::{ContactMap, LevelSpectrum, LevelWindow, Resolution, Results};
+use super::results::{ContactMap, LevelSpectrum, LevelWindow, Resolution, Results, VariantResults};
 
 /// Preview grids are at least this coarse, in m: a 1.8 × 1.0 m plate is then 90 × 50 cells
 /// and its curve takes a few tens of milliseconds.
@@ -45,10 +45,11 @@ impl<K, V> Default for Recent<K, V> {
     }
 }
 
-/// Entries kept per kind: the preview and the full resolution of the current scenario.
-const RECENT_ENTRIES: usize = 2;
-/// Level runs kept: every level of the preview and of the full resolution.
-const RECENT_RUNS: usize = 48;
+/// Entries kept per kind: the preview and the full resolution of the current scenario, and
+/// a preset's variants.
+const RECENT_ENTRIES: usize = 12;
+/// Level runs kept: every level of the preview, the full resolution and the variants.
+const RECENT_RUNS: usize = 160;
 /// Points per spectrum handed to the charts: groups of about 0.5 Hz over the 72 Hz sweep,
 /// finer than a chart column and coarse enough to calm the bin-to-bin scatter.
 const MAX_SPECTRUM_POINTS: usize = 150;
@@ -266,15 +267,13 @@ pub fn compute(
             }
         };
         checkpoint()?;
-        let e_star = scenario_contact_modulus_pa(&s)?;
         let started = Instant::now();
-        let surface = cache.surfaces.get_or_try(s.surface.clone(), || {
-            build_surface(&s.surface).map(Arc::new)
-        })?;
-        let key = CurveKey::of(&s);
-        let run = cache.curves.get_or_try(key.clone(), || {
-            compute_curve(&surface, e_star, &curve_options(&s), monitor).map(Arc::new)
-        })?;
+        let CachedCurve {
+            surface,
+            run,
+            key,
+            e_star,
+        } = cached_curve(&s, cache, monitor)?;
         let stiffness = cache
             .flat_stiffness
             .get_or_try(key.clone(), || flat_stiffness(&surface, e_star, monitor))?;
@@ -314,7 +313,71 @@ pub fn compute(
         ));
         send(results.clone());
     }
+    for index in 0..scenario.variants.len() {
+        if newer_waiting() {
+            return Err(Error::Cancelled);
+        }
+        let started = Instant::now();
+        results
+            .variants
+            .push(variant_results(scenario, index, cache, monitor)?);
+        results
+            .timings
+            .push((format!("variant {}", index + 1), started.elapsed()));
+        send(results.clone());
+    }
     Ok(())
+}
+
+/// A scenario's surface and curve, through the cache.
+struct CachedCurve {
+    surface: Arc<Surface>,
+    run: Arc<CurveRun>,
+    key: CurveKey,
+    e_star: f64,
+}
+
+fn cached_curve(s: &Scenario, cache: &mut Cache, monitor: &Monitor) -> Result<CachedCurve> {
+    let e_star = scenario_contact_modulus_pa(s)?;
+    let surface = cache.surfaces.get_or_try(s.surface.clone(), || {
+        build_surface(&s.surface).map(Arc::new)
+    })?;
+    let key = CurveKey::of(s);
+    let run = cache.curves.get_or_try(key.clone(), || {
+        compute_curve(&surface, e_star, &curve_options(s), monitor).map(Arc::new)
+    })?;
+    Ok(CachedCurve {
+        surface,
+        run,
+        key,
+        e_star,
+    })
+}
+
+/// Curve and spectra of variant `index` of the (current) scenario, at full resolution.
+fn variant_results(
+    scenario: &Scenario,
+    index: usize,
+    cache: &mut Cache,
+    monitor: &Monitor,
+) -> Result<VariantResults> {
+    let s = scenario.variant(index)?;
+    let curve = cached_curve(&s, cache, monitor)?;
+    let mut scratch = Results::empty(0, &s);
+    dynamics_stage(
+        &s,
+        &curve.run,
+        curve.key,
+        &s.drive_levels_pct,
+        cache,
+        monitor,
+        &mut scratch,
+    )?;
+    Ok(VariantResults {
+        label: scenario.variants[index].label.clone(),
+        curve: curve_points(&curve.run),
+        spectra: scratch.spectra,
+    })
 }
 
 /// The preview's levels: lowest, middle and highest of the scenario's.
@@ -548,6 +611,7 @@ impl Results {
             windows: Vec::new(),
             window_start_s: 0.0,
             contact_map: None,
+            variants: Vec::new(),
             model_summary: String::new(),
             timings: Vec::new(),
         }

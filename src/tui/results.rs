@@ -78,6 +78,17 @@ pub struct ContactMap {
     pub contact_fraction: f64,
 }
 
+/// A preset variant's results, drawn as comparison curves.
+#[derive(Debug, Clone, PartialEq)]
+pub struct VariantResults {
+    /// The variant's label.
+    pub label: String,
+    /// Its force–displacement curve, (mm, kN).
+    pub curve: Vec<(f64, f64)>,
+    /// Its spectra per drive level.
+    pub spectra: Vec<LevelSpectrum>,
+}
+
 /// One complete set of pane contents for a request.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Results {
@@ -107,6 +118,8 @@ pub struct Results {
     pub window_start_s: f64,
     /// Contact map at the static load.
     pub contact_map: Option<ContactMap>,
+    /// The preset's variants, computed after the scenario itself.
+    pub variants: Vec<VariantResults>,
     /// Model summary for the status line (units, damping used…).
     pub model_summary: String,
     /// Wall time per stage.

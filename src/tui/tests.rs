@@ -102,6 +102,7 @@ fn synthetic_results(generation: u64) -> Results {
             load_kn: 320.0,
             contact_fraction: 0.14,
         }),
+        variants: Vec::new(),
         model_summary: "49 units".to_string(),
         timings: Vec::new(),
     }
@@ -136,6 +137,27 @@ fn main_screen_at_120_by_36() {
 fn main_screen_at_80_by_24() {
     let mut app = app_with_results();
     insta::assert_snapshot!(render(&mut app, 80, 24));
+}
+
+#[test]
+fn preset_variants_are_listed_with_their_curves() {
+    let mut app = app_with_results();
+    let base = synthetic_results(1);
+    let results = app.results.as_mut().unwrap();
+    for (k, label) in ["0.5 mm", "4 mm"].iter().enumerate() {
+        let stretch = 0.6 + 1.2 * k as f64;
+        results.variants.push(super::results::VariantResults {
+            label: label.to_string(),
+            curve: base.curve.iter().map(|&(d, f)| (d * stretch, f)).collect(),
+            spectra: base.spectra.clone(),
+        });
+    }
+    let screen = render(&mut app, 120, 36);
+    assert!(
+        screen.contains("this scenario") && screen.contains("0.5 mm") && screen.contains("4 mm"),
+        "{screen}"
+    );
+    insta::assert_snapshot!(screen);
 }
 
 #[test]

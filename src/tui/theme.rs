@@ -77,6 +77,19 @@ impl Theme {
         }
     }
 
+    /// Style of a preset's variant `k` (comparison curves with their own legend).
+    pub fn variant(&self, k: usize) -> Style {
+        const VARIANTS: [Color; 6] = [
+            Color::LightRed,
+            Color::LightBlue,
+            Color::White,
+            Color::LightMagenta,
+            Color::LightGreen,
+            Color::Red,
+        ];
+        self.fg(VARIANTS[k % VARIANTS.len()])
+    }
+
     /// Faded style for pinned comparison runs.
     pub fn pinned(&self) -> Style {
         if self.colour {

@@ -302,22 +302,28 @@ fn draw_force_displacement(frame: &mut Frame, area: Rect, app: &App, theme: &The
         waiting(frame, area, block, "computing the contact curve...", theme);
         return;
     };
+    // With variants the chart's own legend would not fit; a list of the curves replaces it.
+    let named = results.variants.is_empty();
+    let name = |n: &str| named.then(|| n.to_string());
     let mut series: Vec<Series> = app
         .pins
         .iter()
         .map(|p| Series::line(p.results.curve.clone(), theme.pinned(), None))
         .collect();
+    series.extend(
+        results
+            .variants
+            .iter()
+            .enumerate()
+            .map(|(k, v)| Series::line(v.curve.clone(), theme.variant(k), None)),
+    );
     series.push(Series::line(
         results.flat.clone(),
         theme.reference(),
-        Some("flat plate".into()),
+        name("flat plate"),
     ));
     if let Some(fit) = &results.fit {
-        series.push(Series::line(
-            fit.clone(),
-            theme.fit(),
-            Some("Winkler fit".into()),
-        ));
+        series.push(Series::line(fit.clone(), theme.fit(), name("Winkler fit")));
     }
     let (x_lo, x_hi) = x_range(
         series
@@ -335,7 +341,7 @@ fn draw_force_displacement(frame: &mut Frame, area: Rect, app: &App, theme: &The
     series.push(Series::line(
         vec![(x_lo, band_lo), (x_hi, band_lo)],
         theme.band(),
-        Some(band_name),
+        name(&band_name),
     ));
     series.push(Series::line(
         vec![(x_lo, band_hi), (x_hi, band_hi)],
@@ -345,11 +351,12 @@ fn draw_force_displacement(frame: &mut Frame, area: Rect, app: &App, theme: &The
     series.push(Series::line(
         results.curve.clone(),
         theme.primary(),
-        Some("contact".into()),
+        name("contact"),
     ));
     let y_hi = y_range(series.iter().map(|s| s.points.as_slice())).map_or(1.0, |r| r.1);
     let x_axis = linear_axis(0.0, x_hi, 5);
     let y_axis = linear_axis(0.0, y_hi, 5);
+    let inner = block.inner(area);
     draw_chart(
         frame,
         area,
@@ -359,6 +366,58 @@ fn draw_force_displacement(frame: &mut Frame, area: Rect, app: &App, theme: &The
         (y_axis.0, y_axis.1, "F (kN)"),
         theme,
     );
+    draw_variant_list(frame, inner, results, theme, Corner::BottomRight);
+}
+
+/// Where a list box sits in a chart: where the curves leave room.
+#[derive(Clone, Copy)]
+enum Corner {
+    /// Bottom right (rising curves).
+    BottomRight,
+    /// Bottom left (falling curves).
+    BottomLeft,
+}
+
+/// The variants' labels in their colours, in a box in a corner of a chart's plot.
+fn draw_variant_list(
+    frame: &mut Frame,
+    chart: Rect,
+    results: &Results,
+    theme: &Theme,
+    corner: Corner,
+) {
+    if results.variants.is_empty() {
+        return;
+    }
+    let mut lines = vec![Line::styled("this scenario", theme.primary())];
+    lines.extend(
+        results
+            .variants
+            .iter()
+            .enumerate()
+            .map(|(k, v)| Line::styled(v.label.clone(), theme.variant(k))),
+    );
+    let width = lines.iter().map(|l| l.width()).max().unwrap_or(0) as u16 + 2;
+    let height = lines.len() as u16 + 2;
+    // Inside the plot: clear of the y-axis labels and of the x axis with its labels.
+    let Some(y) = chart.bottom().checked_sub(height + 3) else {
+        return;
+    };
+    let x = match corner {
+        Corner::BottomRight => chart.right().saturating_sub(width + 1),
+        Corner::BottomLeft => chart.x + 7,
+    };
+    if x < chart.x + 7 || x + width > chart.right() || y < chart.y + 1 {
+        return;
+    }
+    let rect = Rect {
+        x,
+        y,
+        width,
+        height,
+    };
+    frame.render_widget(Clear, rect);
+    frame.render_widget(Paragraph::new(lines).block(Block::bordered()), rect);
 }
 
 fn level_index_order(results: &Results, selected_pct: f64) -> Vec<usize> {
@@ -399,6 +458,15 @@ fn draw_transfer(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         })
         .map(|s| Series::line(pick(s), theme.pinned(), None))
         .collect();
+    for (k, v) in results.variants.iter().enumerate() {
+        if let Some(s) = v
+            .spectra
+            .iter()
+            .find(|s| (s.level_pct - selected).abs() < 1e-9)
+        {
+            series.push(Series::line(pick(s), theme.variant(k), None));
+        }
+    }
     for k in level_index_order(results, selected) {
         let s = &results.spectra[k];
         let is_selected = (s.level_pct - selected).abs() < 1e-9;
@@ -475,12 +543,15 @@ fn draw_tabs(frame: &mut Frame, area: Rect, app: &App, theme: &Theme, wide: bool
     }
 }
 
-fn resonance_points(results: &Results) -> Vec<(f64, f64)> {
-    results
-        .spectra
+fn spectra_resonances(spectra: &[super::results::LevelSpectrum]) -> Vec<(f64, f64)> {
+    spectra
         .iter()
         .filter_map(|s| Some((s.level_pct, s.resonance_hz?)))
         .collect()
+}
+
+fn resonance_points(results: &Results) -> Vec<(f64, f64)> {
+    spectra_resonances(&results.spectra)
 }
 
 fn draw_resonance(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
@@ -504,16 +575,21 @@ fn draw_resonance(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         .iter()
         .map(|p| Series::line(resonance_points(&p.results), theme.pinned(), None))
         .collect();
+    series.extend(
+        results
+            .variants
+            .iter()
+            .enumerate()
+            .map(|(k, v)| Series::line(spectra_resonances(&v.spectra), theme.variant(k), None)),
+    );
     let points = resonance_points(results);
-    series.push(Series::line(
-        points.clone(),
-        theme.primary(),
-        Some("resonance".into()),
-    ));
+    let name = results.variants.is_empty().then(|| "resonance".to_string());
+    series.push(Series::line(points.clone(), theme.primary(), name));
     series.push(Series::dots(points, theme.primary(), None));
     let (y_lo, y_hi) = y_range(series.iter().map(|s| s.points.as_slice())).unwrap_or((0.0, 1.0));
     let x_axis = linear_axis(0.0, 100.0, 6);
     let y_axis = linear_axis((y_lo - 2.0).max(0.0), y_hi + 2.0, 5);
+    let plot = block.inner(chart_area);
     draw_chart(
         frame,
         chart_area,
@@ -523,6 +599,7 @@ fn draw_resonance(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         (y_axis.0, y_axis.1, "f (Hz)"),
         theme,
     );
+    draw_variant_list(frame, plot, results, theme, Corner::BottomLeft);
     let selected = app.selected_level_pct();
     let header = if compact {
         "level  f res"
