@@ -187,8 +187,8 @@ pub struct App {
     pub scroll: usize,
     /// Screen rows of the parameter pane's rows, for mouse clicks: (screen y, row index).
     pub row_positions: Vec<(u16, usize)>,
-    /// Names in the preset picker, filled when it opens.
-    pub preset_names: Vec<String>,
+    /// The presets listed in the picker, read when it opens.
+    pub preset_entries: Vec<vibrocontact::presets::PresetEntry>,
 }
 
 /// Standard drive-level sets that ←/→ cycles through on the "drive levels" row.
@@ -243,7 +243,7 @@ impl App {
             status: WorkerStatus::default(),
             scroll: 0,
             row_positions: Vec::new(),
-            preset_names: Vec::new(),
+            preset_entries: Vec::new(),
         }
     }
 
@@ -411,6 +411,7 @@ impl App {
                 Effect::None
             }
             KeyCode::Char('p') => {
+                self.preset_entries = vibrocontact::presets::list();
                 self.mode = Mode::PresetPicker { selected: 0 };
                 Effect::None
             }
@@ -582,7 +583,7 @@ impl App {
     }
 
     fn on_picker_key(&mut self, key: KeyEvent, selected: usize) -> Effect {
-        let n = self.preset_names.len().max(1);
+        let n = self.preset_entries.len().max(1);
         match key.code {
             KeyCode::Esc | KeyCode::Char('q') => {
                 self.mode = Mode::Normal;

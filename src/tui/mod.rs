@@ -276,10 +276,13 @@ fn apply(effect: Effect, app: &mut App, worker: &mut Worker) -> Option<Flow> {
             None
         }
         Effect::LoadPreset(index) => {
-            let entries = presets::list();
-            let entry = entries.get(index)?;
+            let entry = app.preset_entries.get(index)?.clone();
             let loaded = match &entry.origin {
-                presets::PresetOrigin::Shipped => presets::load(&entry.name).map(|s| (s, None)),
+                presets::PresetOrigin::Shipped => presets::shipped(&entry.name)
+                    .map(|s| (s, None))
+                    .ok_or_else(|| {
+                        vibrocontact::Error::invalid("preset", &entry.name, "a shipped preset")
+                    }),
                 presets::PresetOrigin::User(path) => {
                     Scenario::load(path).map(|s| (s, Some(path.clone())))
                 }

@@ -306,6 +306,25 @@ fn every_binding_does_what_the_help_says() {
 }
 
 #[test]
+fn the_preset_picker_lists_the_shipped_presets_and_loads_one() {
+    let mut app = app_with_results();
+    press(&mut app, KeyCode::Char('p'));
+    let names: Vec<&str> = app.preset_entries.iter().map(|e| e.name.as_str()).collect();
+    assert!(
+        names.contains(&"paper-reference") && names.contains(&"fig4b-max-height"),
+        "{names:?}"
+    );
+    let screen = render(&mut app, 120, 36);
+    assert!(
+        screen.contains("paper-reference") && screen.contains("shipped"),
+        "{screen}"
+    );
+    press(&mut app, KeyCode::Down);
+    assert_eq!(press(&mut app, KeyCode::Enter), Effect::LoadPreset(1));
+    assert_eq!(app.mode, Mode::Normal);
+}
+
+#[test]
 fn save_asks_for_a_valid_name() {
     let mut app = app_with_results();
     press(&mut app, KeyCode::Char('s'));

@@ -945,31 +945,7 @@ fn centered(area: Rect, width: u16, height: u16) -> Rect {
 fn draw_overlay(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     match &app.mode {
         Mode::Help => draw_help(frame, area, app, theme),
-        Mode::PresetPicker { selected } => {
-            let rect = centered(
-                area,
-                60,
-                (app.preset_names.len() as u16 + 4).min(area.height),
-            );
-            let lines: Vec<Line> = app
-                .preset_names
-                .iter()
-                .enumerate()
-                .map(|(k, n)| {
-                    if k == *selected {
-                        Line::styled(format!("> {n}"), theme.selected())
-                    } else {
-                        Line::from(format!("  {n}"))
-                    }
-                })
-                .collect();
-            frame.render_widget(Clear, rect);
-            frame.render_widget(
-                Paragraph::new(lines)
-                    .block(pane_block("Load a preset (Enter loads, Esc closes)", theme)),
-                rect,
-            );
-        }
+        Mode::PresetPicker { selected } => draw_preset_picker(frame, area, app, *selected, theme),
         Mode::SaveName { buffer, error } => {
             let rect = centered(area, 60, 6);
             let mut lines = vec![Line::from(format!("name: {buffer}_"))];
@@ -1002,6 +978,48 @@ fn draw_overlay(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         }
         Mode::Normal | Mode::Editing { .. } => {}
     }
+}
+
+/// The preset list, with the highlighted preset's description under it.
+fn draw_preset_picker(frame: &mut Frame, area: Rect, app: &App, selected: usize, theme: &Theme) {
+    let entries = &app.preset_entries;
+    let rect = centered(area, 76, (entries.len() as u16 + 9).min(area.height));
+    let mut lines: Vec<Line> = entries
+        .iter()
+        .enumerate()
+        .map(|(k, e)| {
+            let origin = match &e.origin {
+                vibrocontact::presets::PresetOrigin::Shipped => "shipped",
+                vibrocontact::presets::PresetOrigin::User(_) => "yours",
+            };
+            let text = format!(
+                "{} {:<28} {origin}",
+                if k == selected { ">" } else { " " },
+                e.name
+            );
+            if k == selected {
+                Line::styled(text, theme.selected())
+            } else {
+                Line::from(text)
+            }
+        })
+        .collect();
+    lines.push(Line::raw(""));
+    match entries.get(selected).map(|e| &e.description) {
+        Some(Ok(description)) => lines.push(Line::styled(description.clone(), theme.dim())),
+        Some(Err(error)) => lines.push(Line::styled(
+            format!("does not load: {error}"),
+            theme.error(),
+        )),
+        None => lines.push(Line::styled("no presets found", theme.dim())),
+    }
+    frame.render_widget(Clear, rect);
+    frame.render_widget(
+        Paragraph::new(lines)
+            .wrap(Wrap { trim: false })
+            .block(pane_block("Load a preset (Enter loads, Esc closes)", theme)),
+        rect,
+    );
 }
 
 /// Key bindings shown in the help overlay.
