@@ -23,6 +23,15 @@ const PARALLEL_MIN_CELLS: usize = 40_000;
 /// Rows or columns moved together in the transposes, to keep reads and writes in cache lines.
 const TILE: usize = 8;
 
+/// Kernels kept by [`HalfSpaceKernel::shared`].
+const CACHED_KERNELS: usize = 6;
+/// Larger kernels (grids finer than about 1.5 mm on the paper's plate) are not kept.
+const MAX_CACHED_KERNEL_BYTES: u64 = 96 << 20;
+
+type KernelKey = (usize, usize, u64);
+static KERNELS: std::sync::Mutex<Vec<(KernelKey, Arc<HalfSpaceKernel>)>> =
+    std::sync::Mutex::new(Vec::new());
+
 /// Smallest even number ≥ `n` whose only prime factors are 2, 3, 5 and 7 (fast FFT lengths).
 pub fn fast_fft_length(n: usize) -> usize {
     let mut m = n.max(2);
@@ -92,6 +101,33 @@ impl HalfSpaceKernel {
         kernel.spectrum = kernel.wrapped_spectrum();
         kernel.stencil = kernel.inverse_stencil_3x3();
         Arc::new(kernel)
+    }
+
+    /// The kernel of a grid, built once and then shared: the last few kernels are kept, so
+    /// the planning grid, the curve, the flat reference and the contact map of one scenario,
+    /// and a changed scenario on the same grid, do not rebuild it.
+    pub fn shared(rows: usize, cols: usize, spacing_m: f64) -> Arc<Self> {
+        let key = (rows, cols, spacing_m.to_bits());
+        let found = KERNELS.lock().ok().and_then(|mut cache| {
+            let k = cache.iter().position(|(k, _)| *k == key)?;
+            let entry = cache.remove(k);
+            let kernel = entry.1.clone();
+            cache.push(entry);
+            Some(kernel)
+        });
+        if let Some(kernel) = found {
+            return kernel;
+        }
+        let kernel = Self::new(rows, cols, spacing_m);
+        if Self::memory_estimate_bytes(rows, cols) <= MAX_CACHED_KERNEL_BYTES
+            && let Ok(mut cache) = KERNELS.lock()
+        {
+            if cache.len() >= CACHED_KERNELS {
+                cache.remove(0);
+            }
+            cache.push((key, kernel.clone()));
+        }
+        kernel
     }
 
     /// Bytes a kernel and one operator hold for a `rows × cols` grid.
@@ -464,6 +500,15 @@ mod tests {
         assert_eq!(fast_fft_length(1636), 1680);
         assert_eq!(fast_fft_length(2), 2);
         assert_eq!(fast_fft_length(11), 12);
+    }
+
+    #[test]
+    fn shared_kernels_are_reused_per_grid() {
+        let a = HalfSpaceKernel::shared(12, 13, 0.004);
+        let b = HalfSpaceKernel::shared(12, 13, 0.004);
+        assert!(Arc::ptr_eq(&a, &b));
+        let c = HalfSpaceKernel::shared(12, 13, 0.005);
+        assert!(!Arc::ptr_eq(&a, &c));
     }
 
     #[test]

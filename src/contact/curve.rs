@@ -280,7 +280,7 @@ pub fn compute_curve(
             + chains as u64 * ContactSolver::memory_estimate_bytes(surface.rows(), surface.cols())
             + history_bytes,
     )?;
-    let coarse_kernel = HalfSpaceKernel::new(
+    let coarse_kernel = HalfSpaceKernel::shared(
         coarse_surface.rows(),
         coarse_surface.cols(),
         coarse_surface.spacing_m(),
@@ -361,7 +361,7 @@ fn solve_fine_chains(
     monitor: &Monitor,
 ) -> Result<(Chain, Vec<SolveReport>)> {
     let started = Instant::now();
-    let kernel = HalfSpaceKernel::new(surface.rows(), surface.cols(), surface.spacing_m());
+    let kernel = HalfSpaceKernel::shared(surface.rows(), surface.cols(), surface.spacing_m());
     let total = plan.displacements.len();
     let ranges = balanced_ranges(&plan.reports, chain_count(total));
     let chains = ranges.len();
@@ -487,7 +487,7 @@ pub fn forces_at_displacements(
     let mut levels = Vec::new();
     let start = if factor > 1 {
         let coarse_surface = surface.coarsened(factor)?;
-        let kernel = HalfSpaceKernel::new(
+        let kernel = HalfSpaceKernel::shared(
             coarse_surface.rows(),
             coarse_surface.cols(),
             coarse_surface.spacing_m(),
@@ -513,7 +513,7 @@ pub fn forces_at_displacements(
     } else {
         None
     };
-    let kernel = HalfSpaceKernel::new(surface.rows(), surface.cols(), surface.spacing_m());
+    let kernel = HalfSpaceKernel::shared(surface.rows(), surface.cols(), surface.spacing_m());
     let mut chain = Chain::new(surface, kernel, Threads::Auto);
     let started = Instant::now();
     let mut reports = Vec::with_capacity(displacements_m.len());

@@ -126,7 +126,7 @@ pub struct ContactSolver {
 impl ContactSolver {
     /// Set up the solver for a surface (the plate covers the whole grid).
     pub fn new(surface: &Surface) -> Self {
-        let kernel = HalfSpaceKernel::new(surface.rows(), surface.cols(), surface.spacing_m());
+        let kernel = HalfSpaceKernel::shared(surface.rows(), surface.cols(), surface.spacing_m());
         Self::with_kernel(surface, kernel, Threads::Auto)
     }
 
