@@ -152,3 +152,158 @@ fn a_user_session_in_tmux() {
         "the terminal is back in cooked mode: {after}"
     );
 }
+
+/// Resident memory of a process in MiB (Linux /proc), if readable.
+fn rss_mib(pid: u32) -> Option<f64> {
+    let status = std::fs::read_to_string(format!("/proc/{pid}/status")).ok()?;
+    let kb: f64 = status
+        .lines()
+        .find(|l| l.starts_with("VmRSS:"))?
+        .split_whitespace()
+        .nth(1)?
+        .parse()
+        .ok()?;
+    Some(kb / 1024.0)
+}
+
+/// A scripted session of many parameter changes: memory stays bounded and the UI keeps its
+/// frame rate. `VIBROCONTACT_SESSION_S` sets the length (20 s here; the 10-minute run is in
+/// docs/robustness.md).
+#[test]
+fn a_long_session_keeps_memory_and_frame_rate_bounded() {
+    if Command::new("tmux").arg("-V").output().is_err() {
+        eprintln!("skipping the long-session test: tmux is not installed");
+        return;
+    }
+    let seconds: u64 = std::env::var("VIBROCONTACT_SESSION_S")
+        .ok()
+        .and_then(|s| s.parse().ok())
+        .unwrap_or(20);
+    let session = format!("vibrocontact-long-{}", std::process::id());
+    let dir = tempfile::tempdir().unwrap();
+    let log = dir.path().join("timing.log");
+    let pid_file = dir.path().join("pid");
+    let binary = env!("CARGO_BIN_EXE_vibrocontact");
+    let script = format!(
+        "echo $$ > {pid}; exec {binary} tui --timing 2> {log}",
+        pid = pid_file.display(),
+        log = log.display()
+    );
+    assert!(
+        Command::new("tmux")
+            .args([
+                "new-session",
+                "-d",
+                "-s",
+                &session,
+                "-x",
+                "120",
+                "-y",
+                "36",
+                &script
+            ])
+            .status()
+            .expect("tmux starts")
+            .success()
+    );
+    wait_for(&session, Duration::from_secs(90), "the first result", |t| {
+        t.contains("curve full 5 mm")
+    });
+    let pid: u32 = std::fs::read_to_string(&pid_file)
+        .unwrap()
+        .trim()
+        .parse()
+        .unwrap();
+    // Rows 1..13 of the parameter pane (surface to loads; never the grid spacing, which is row 3)
+    // nudged at random, levels and views switched, results pinned and cleared.
+    let moves: [&[&str]; 12] = [
+        &["Right"],
+        &["Left"],
+        &["S-Right"],
+        &["S-Left"],
+        &["M-Right"],
+        &["Down"],
+        &["Up"],
+        &["Tab"],
+        &["]"],
+        &["["],
+        &["t"],
+        &["c"],
+    ];
+    let mut state: u64 = 0x9e37_79b9_7f4a_7c15;
+    let mut next = || {
+        state ^= state << 13;
+        state ^= state >> 7;
+        state ^= state << 17;
+        state
+    };
+    let (started, mut samples, mut changes, mut row) = (Instant::now(), Vec::new(), 0usize, 1usize);
+    while started.elapsed() < Duration::from_secs(seconds) {
+        let k = (next() % moves.len() as u64) as usize;
+        let keys_now: &[&str] = match moves[k] {
+            ["Down"] if row < 13 => {
+                row += 1;
+                if row == 3 {
+                    row += 1;
+                    keys(&session, &["Down"]);
+                }
+                &["Down"]
+            }
+            ["Up"] if row > 1 => {
+                row -= 1;
+                if row == 3 {
+                    row -= 1;
+                    keys(&session, &["Up"]);
+                }
+                &["Up"]
+            }
+            ["Down"] | ["Up"] => &["Right"],
+            other => other,
+        };
+        keys(&session, keys_now);
+        changes += 1;
+        if changes % 25 == 0 {
+            keys(&session, &["C"]);
+            if let Some(m) = rss_mib(pid) {
+                samples.push(m);
+            }
+        }
+        std::thread::sleep(Duration::from_millis(40));
+    }
+    keys(&session, &["q"]);
+    std::thread::sleep(Duration::from_millis(800));
+    let _ = Command::new("tmux")
+        .args(["kill-session", "-t", &session])
+        .status();
+    let report = std::fs::read_to_string(&log).unwrap_or_default();
+    eprintln!("{changes} changes in {seconds} s; RSS samples (MiB): {samples:.0?}\n{report}");
+    assert!(samples.len() >= 4, "too few memory samples: {samples:?}");
+    // Growth, not transients: a bigger plate or a finer setting briefly needs more memory.
+    let median = |v: &[f64]| {
+        let mut v = v.to_vec();
+        v.sort_by(f64::total_cmp);
+        v[v.len() / 2]
+    };
+    let third = samples.len() / 3;
+    let (early, late) = (
+        median(&samples[..third]),
+        median(&samples[samples.len() - third..]),
+    );
+    assert!(
+        late <= early * 1.5 + 30.0,
+        "memory grew from {early:.0} to {late:.0} MiB"
+    );
+    let peak = samples.iter().copied().fold(0.0, f64::max);
+    assert!(peak < 500.0, "resident memory {peak:.0} MiB");
+    let interval = report
+        .lines()
+        .find(|l| l.contains("frame interval while busy"))
+        .expect("the timing report");
+    let median: f64 = interval
+        .split("median ")
+        .nth(1)
+        .and_then(|s| s.split(" ms").next())
+        .and_then(|s| s.parse().ok())
+        .expect("a median");
+    assert!(median <= 50.0, "frames slowed down: {interval}");
+}

@@ -191,6 +191,9 @@ pub struct App {
     pub preset_entries: Vec<vibrocontact::presets::PresetEntry>,
 }
 
+/// Comparisons kept; pinning another drops the oldest (each holds a full set of results).
+pub const MAX_PINS: usize = 8;
+
 /// Standard drive-level sets that ←/→ cycles through on the "drive levels" row.
 const LEVEL_SETS: [&[f64]; 4] = [
     &[10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0],
@@ -664,11 +667,17 @@ impl App {
         match &self.results {
             Some(results) => {
                 let label = self.describe_changes();
+                if self.pins.len() == MAX_PINS {
+                    self.pins.remove(0);
+                }
                 self.pins.push(Pinned {
                     label: label.clone(),
                     results: results.clone(),
                 });
-                self.status.message = Some(format!("pinned: {label} (C clears)"));
+                self.status.message = Some(format!(
+                    "pinned: {label} ({} of at most {MAX_PINS}; C clears)",
+                    self.pins.len()
+                ));
             }
             None => self.status.message = Some("nothing to pin yet".to_string()),
         }

@@ -4,7 +4,7 @@ use std::sync::Arc;
 use std::time::Instant;
 
 use vibrocontact::contact::{CurveRun, Tolerance, compute_curve, forces_at_displacements};
-use vibrocontact::dynamics::LevelRun;
+use vibrocontact::dynamics::Decoupling;
 use vibrocontact::dynamics::winkler::static_force_n;
 use vibrocontact::error::{Error, Result};
 use vibrocontact::material::Material;
@@ -49,7 +49,7 @@ impl<K, V> Default for Recent<K, V> {
 /// a preset's variants.
 const RECENT_ENTRIES: usize = 12;
 /// Level runs kept: every level of the preview, the full resolution and the variants.
-const RECENT_RUNS: usize = 160;
+const RECENT_RUNS: usize = 80;
 /// Points per spectrum handed to the charts: groups of about 0.5 Hz over the 72 Hz sweep,
 /// finer than a chart column and coarse enough to calm the bin-to-bin scatter.
 const MAX_SPECTRUM_POINTS: usize = 150;
@@ -136,8 +136,14 @@ struct DampKey {
     highest_level_pct: f64,
 }
 
-/// One drive level's run and its spectra.
-type LevelOutcome = (LevelRun, LevelSpectra);
+/// What the panes need of one drive level's run: its contact report and its spectra (the
+/// time series are dropped, so cached levels cost kilobytes, not megabytes).
+#[derive(Debug)]
+struct LevelOutcome {
+    level_pct: f64,
+    decoupling: Decoupling,
+    spectra: LevelSpectra,
+}
 
 /// What one drive level's run depends on.
 #[derive(Debug, Clone, PartialEq)]
@@ -445,7 +451,14 @@ fn dynamics_stage(
             .map(|&level| {
                 let level_run = run_level(&damped.model, &settings, level, monitor)?;
                 let spectra = level_spectra(&level_run, &settings.sweep, &options)?;
-                Ok((level, Arc::new((level_run, spectra))))
+                Ok((
+                    level,
+                    Arc::new(LevelOutcome {
+                        level_pct: level_run.level_pct,
+                        decoupling: level_run.decoupling,
+                        spectra,
+                    }),
+                ))
             })
             .collect()
     };
@@ -493,8 +506,7 @@ fn thin(points: Vec<(f64, f64)>, limit: usize) -> Vec<(f64, f64)> {
 }
 
 /// One line about a level's contact: never lost, or for how long and how far.
-fn decoupling_text(run: &LevelRun) -> String {
-    let d = &run.decoupling;
+fn decoupling_text(d: &Decoupling) -> String {
     if d.decoupled {
         format!(
             "off {:.2} s, {:.2} mm clear",
@@ -516,11 +528,11 @@ impl Results {
         per_level: &[Arc<LevelOutcome>],
         curve: &vibrocontact::contact::ForceDisplacement,
     ) {
-        self.levels_pct = per_level.iter().map(|v| v.0.level_pct).collect();
+        self.levels_pct = per_level.iter().map(|v| v.level_pct).collect();
         self.spectra = per_level
             .iter()
             .map(|v| {
-                let (run, sp) = (&v.0, &v.1);
+                let sp = &v.spectra;
                 let t = &sp.transfer;
                 let log_amplitude = t
                     .frequency_hz
@@ -537,27 +549,27 @@ impl Results {
                     .map(|(f, p)| (*f, *p))
                     .collect();
                 LevelSpectrum {
-                    level_pct: run.level_pct,
+                    level_pct: v.level_pct,
                     log_amplitude: thin(log_amplitude, MAX_SPECTRUM_POINTS),
                     phase_deg: thin(phase_deg, MAX_SPECTRUM_POINTS),
                     resonance_hz: Some(sp.resonance.frequency_hz).filter(|f| f.is_finite()),
                     peak_amplitude_m_per_n: Some(sp.resonance.peak_amplitude_m_per_n)
                         .filter(|a| a.is_finite() && *a > 0.0),
                     harmonic_distortion: sp.distortion.overall,
-                    decoupling: decoupling_text(run),
+                    decoupling: decoupling_text(&v.decoupling),
                 }
             })
             .collect();
         self.windows = per_level
             .iter()
             .map(|v| LevelWindow {
-                level_pct: v.0.level_pct,
+                level_pct: v.level_pct,
                 points: v
-                    .1
+                    .spectra
                     .window
                     .time_s
                     .iter()
-                    .zip(&v.1.window.acceleration_per_level_m_per_s2)
+                    .zip(&v.spectra.window.acceleration_per_level_m_per_s2)
                     .filter(|(t, a)| t.is_finite() && a.is_finite())
                     .map(|(t, a)| (*t, *a))
                     .collect(),
@@ -565,7 +577,7 @@ impl Results {
             .collect();
         self.window_start_s = per_level
             .first()
-            .and_then(|v| v.1.window.time_s.first().copied())
+            .and_then(|v| v.spectra.window.time_s.first().copied())
             .unwrap_or(0.0);
         self.fit = fitted.fit.as_ref().map(|fit| {
             let d_end = curve.displacement_m().last().copied().unwrap_or(0.0);

@@ -284,6 +284,11 @@ fn every_binding_does_what_the_help_says() {
     assert_eq!(app.pins.len(), 2);
     press(&mut app, KeyCode::Char('C'));
     assert!(app.pins.is_empty());
+    for _ in 0..3 * super::app::MAX_PINS {
+        press(&mut app, KeyCode::Char('c'));
+    }
+    assert_eq!(app.pins.len(), super::app::MAX_PINS, "pins are bounded");
+    press(&mut app, KeyCode::Char('C'));
     press(&mut app, KeyCode::Char('?'));
     assert_eq!(app.mode, Mode::Help);
     press(&mut app, KeyCode::Esc);
