@@ -16,6 +16,7 @@ pub mod monitor;
 pub mod params;
 pub mod pipeline;
 pub mod presets;
+pub mod records;
 pub mod resources;
 pub mod scenario;
 pub mod spectra;

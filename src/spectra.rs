@@ -195,20 +195,39 @@ pub fn transfer(run: &LevelRun, sweep: &Sweep, options: &SpectraOptions) -> Tran
         .iter()
         .map(|x| x - run.static_displacement_m)
         .collect();
-    let x_spectrum = spectrum(&x, n);
-    let f_spectrum = spectrum(&run.drive_force_n, n);
-    let floor = options.water_level
+    transfer_of_spectra(
+        &spectrum(&x, n),
+        &spectrum(&run.drive_force_n, n),
+        run.sample_rate_hz / n as f64,
+        [sweep.start_hz(), sweep.end_hz()],
+        options.water_level,
+    )
+}
+
+/// H = X F_d* / max(|F_d|², water level · max|F_d|²) from the one-sided spectra of one FFT
+/// length with bin spacing `df_hz`, kept over the bins in `band_hz`, phase unwrapped from the
+/// lowest bin (MODEL.md §8; the field records of §9 pass X of the double-integrated plate
+/// acceleration).
+pub fn transfer_of_spectra(
+    x_spectrum: &[Complex64],
+    f_spectrum: &[Complex64],
+    df_hz: f64,
+    band_hz: [f64; 2],
+    water_level: f64,
+) -> Transfer {
+    let floor = water_level
         * f_spectrum
             .iter()
             .map(|f| f.norm_sqr())
             .fold(0.0_f64, f64::max);
-    let df = run.sample_rate_hz / n as f64;
-    let first = (sweep.start_hz() / df).ceil() as usize;
-    let last = ((sweep.end_hz() / df).floor() as usize).min(n / 2);
+    let bins = x_spectrum.len().min(f_spectrum.len());
+    let first = (band_hz[0] / df_hz).ceil() as usize;
+    let last = ((band_hz[1] / df_hz).floor() as usize).min(bins.saturating_sub(1));
+    let count = (last + 1).saturating_sub(first);
     let mut out = Transfer {
-        frequency_hz: Vec::with_capacity(last + 1 - first),
-        amplitude_m_per_n: Vec::with_capacity(last + 1 - first),
-        phase_deg: Vec::with_capacity(last + 1 - first),
+        frequency_hz: Vec::with_capacity(count),
+        amplitude_m_per_n: Vec::with_capacity(count),
+        phase_deg: Vec::with_capacity(count),
     };
     let mut previous_phase: Option<f64> = None;
     for k in first..=last {
@@ -219,15 +238,16 @@ pub fn transfer(run: &LevelRun, sweep: &Sweep, options: &SpectraOptions) -> Tran
             phase -= 360.0 * ((phase - p) / 360.0).round();
         }
         previous_phase = Some(phase);
-        out.frequency_hz.push(k as f64 * df);
+        out.frequency_hz.push(k as f64 * df_hz);
         out.amplitude_m_per_n.push(h.norm());
         out.phase_deg.push(phase);
     }
     out
 }
 
-/// Forward real FFT of `signal` zero-padded to `n`.
-fn spectrum(signal: &[f64], n: usize) -> Vec<Complex64> {
+/// Forward real FFT of `signal` zero-padded to `n` (n / 2 + 1 bins; `signal` must not be
+/// longer than `n`).
+pub fn spectrum(signal: &[f64], n: usize) -> Vec<Complex64> {
     let mut planner = RealFftPlanner::<f64>::new();
     let fft = planner.plan_fft_forward(n);
     let mut input = vec![0.0; n];

@@ -1,6 +1,7 @@
 //! Command-line interface: one subcommand per pipeline product, all thin layers over the
 //! library's pipeline.
 
+mod analyze;
 mod common;
 mod curve;
 mod power_law;
@@ -39,6 +40,9 @@ enum Command {
     Sweep(sweep::SweepArgs),
     /// Fit the Winkler multispring unit set to the curve (Fig. 6) and write it as CSV.
     Winkler(winkler::WinklerArgs),
+    /// Analyse a field record (MODEL.md section 9, Figs 8-11): ground force, transfer
+    /// force -> displacement and resonance per sweep, correlation with the pilot, figures.
+    Analyze(analyze::AnalyzeArgs),
 }
 
 /// Options of `vibrocontact tui`.
@@ -84,6 +88,7 @@ pub fn main() -> ExitCode {
         Some(Command::Surface(args)) => surface::run(&args, cli.force),
         Some(Command::Sweep(args)) => sweep::run(&args, cli.force),
         Some(Command::Winkler(args)) => winkler::run(&args, cli.force),
+        Some(Command::Analyze(args)) => analyze::run(&args, cli.force),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

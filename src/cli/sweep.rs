@@ -1,6 +1,6 @@
 //! `vibrocontact sweep`: drive the plate through the sweep at each drive level on the single
-//! spring or the Winkler model, and write the transfer spectra, a JSON summary and the time
-//! series.
+//! spring or the Winkler model, and write the transfer spectra, a JSON summary, the time series
+//! and the runs as a synthetic field record (MODEL.md §9).
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -16,6 +16,9 @@ use vibrocontact::monitor::Monitor;
 use vibrocontact::pipeline::{
     DampedModel, DampingReport, DampingRule, DriveSettings, FittedModel, damp_model, fit_model,
     model_from_units, run_levels, spectra_of_runs, surface_and_curve,
+};
+use vibrocontact::records::{
+    SyntheticRecord, SyntheticRecordSpec, check_decimation, synthetic_record,
 };
 use vibrocontact::scenario::{Damping, ModelKind, Scenario};
 use vibrocontact::spectra::{LevelSpectra, SpectraOptions};
@@ -150,6 +153,13 @@ pub struct SweepArgs {
     /// Write the time series of every level here (CSV)
     #[arg(long, value_name = "FILE.csv")]
     timeseries: Option<PathBuf>,
+    /// Write the runs as a synthetic field record (CSV, every level in sequence), the format
+    /// `vibrocontact analyze` reads
+    #[arg(long, value_name = "FILE.csv")]
+    record_out: Option<PathBuf>,
+    /// Keep every N-th sample in --record-out, after an anti-alias low-pass
+    #[arg(long, value_name = "N", default_value_t = 1, requires = "record_out")]
+    record_decimate: usize,
     /// Print each stage's wall time to standard error
     #[arg(long)]
     timing: bool,
@@ -269,6 +279,16 @@ pub fn run(args: &SweepArgs, force: bool) -> Result<()> {
     let started = Instant::now();
     let scenario = scenario(args)?;
     let settings = DriveSettings::of(&scenario)?;
+    check_decimation(&settings.sweep, args.record_decimate).map_err(record_option_names)?;
+    if let Some(path) = &args.record_out
+        && !force
+        && path.exists()
+    {
+        bail!(
+            "{}: already exists; refusing to overwrite it (use --force to replace it)",
+            path.display()
+        );
+    }
     let levels = &scenario.drive_levels_pct;
     let mut timings = Timings::default();
     let (fitted, rule) = fitted_model(args, &scenario, &mut timings)?;
@@ -281,9 +301,19 @@ pub fn run(args: &SweepArgs, force: bool) -> Result<()> {
     let clock = Instant::now();
     let spectra = spectra_of_runs(&runs, &settings, &SpectraOptions::default())?;
     timings.spectra_s = clock.elapsed().as_secs_f64();
+    let record = match &args.record_out {
+        Some(path) => Some((
+            path,
+            field_record(args, &scenario, &damped, &settings, &runs)?,
+        )),
+        None => None,
+    };
     write_transfer(args.out.as_deref(), force, &spectra)?;
     if let Some(path) = &args.timeseries {
         write_timeseries(path, force, &runs)?;
+    }
+    if let Some((path, record)) = &record {
+        write_output(Some(path), force, |w: &mut dyn Write| record.write_csv(w))?;
     }
     timings.total_s = started.elapsed().as_secs_f64();
     report_levels(&damped, &runs, &spectra);
@@ -346,6 +376,50 @@ fn summary<'a>(
         levels,
         timings,
     }
+}
+
+/// The runs as a synthetic field record (MODEL.md §9), labelled with this command line.
+fn field_record(
+    args: &SweepArgs,
+    scenario: &Scenario,
+    damped: &DampedModel,
+    settings: &DriveSettings,
+    runs: &[LevelRun],
+) -> Result<SyntheticRecord> {
+    let origin = command_line();
+    let spec = SyntheticRecordSpec {
+        scenario_name: &scenario.name,
+        model_name: damped.model.name(),
+        origin: &origin,
+        sweep: &settings.sweep,
+        plate_mass_kg: scenario.vibrator.plate_mass_kg,
+        reaction_mass_kg: scenario.vibrator.reaction_mass_kg,
+        decimation: args.record_decimate,
+    };
+    synthetic_record(runs, &spec).map_err(record_option_names)
+}
+
+/// A record error with the option that sets the decimation named.
+fn record_option_names(e: vibrocontact::Error) -> anyhow::Error {
+    anyhow::anyhow!(
+        e.to_string()
+            .replace("record decimation", "--record-decimate")
+    )
+}
+
+/// This process's command line, as `vibrocontact ARGS…` with arguments quoted where needed.
+fn command_line() -> String {
+    let args: Vec<String> = std::env::args()
+        .skip(1)
+        .map(|a| {
+            if a.is_empty() || a.contains(char::is_whitespace) {
+                format!("'{a}'")
+            } else {
+                a
+            }
+        })
+        .collect();
+    format!("vibrocontact {}", args.join(" "))
 }
 
 fn write_transfer(path: Option<&Path>, force: bool, spectra: &[LevelSpectra]) -> Result<()> {

@@ -1,0 +1,561 @@
+//! `vibrocontact analyze`: the field-record processing of MODEL.md §9 applied to a user's own
+//! record (or a synthetic one written by `sweep --record-out`): per sweep the transfer
+//! force → displacement, its resonance, the correlation of the ground force with the pilot,
+//! the derived time series and the figures.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, Result, bail};
+use clap::Args;
+use serde::Serialize;
+use vibrocontact::atomic_file::Overwrite;
+use vibrocontact::figures::{Figure, FigureSeries};
+use vibrocontact::records::{
+    AnalysisOptions, DEFAULT_PILOT_COLUMN, PilotColumn, Record, RecordAnalysis, SplitBy,
+    SweepAnalysis, analyze_record, read_record,
+};
+
+use super::common::write_output;
+
+/// Options of `vibrocontact analyze`.
+#[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
+pub struct AnalyzeArgs {
+    /// The record: CSV with time_s,reaction_mass_accel_m_s2,base_plate_accel_m_s2, optionally a
+    /// pilot column and a sweep or drive_level_pct column splitting several sweeps
+    #[arg(value_name = "RECORD.csv")]
+    record: PathBuf,
+    /// Reaction mass of the vibrator, in kg
+    #[arg(long, value_name = "M")]
+    reaction_mass_kg: f64,
+    /// Base-plate mass, in kg
+    #[arg(long, value_name = "M")]
+    plate_mass_kg: f64,
+    /// Column holding the pilot sweep [default: `pilot`, when the record has it]
+    #[arg(long, value_name = "NAME")]
+    pilot_column: Option<String>,
+    /// Sweep start frequency, in Hz (the transfer starts here, the low-cut ramp ends here)
+    #[arg(long, value_name = "F", default_value_t = 8.0)]
+    start_hz: f64,
+    /// Sweep end frequency, in Hz
+    #[arg(long, value_name = "F", default_value_t = 80.0)]
+    end_hz: f64,
+    /// Sweep length, in s: every sweep of the record must last at least this long
+    #[arg(long, value_name = "T", default_value_t = 12.0)]
+    sweep_s: f64,
+    /// Folder for the results (created when missing)
+    #[arg(long, value_name = "DIR")]
+    out: PathBuf,
+}
+
+/// One sweep of the JSON summary.
+#[derive(Debug, Serialize)]
+struct SweepSummary {
+    #[serde(skip_serializing_if = "Option::is_none")]
+    level_pct: Option<f64>,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    sweep: Option<f64>,
+    first_line: usize,
+    last_line: usize,
+    samples: usize,
+    sample_rate_hz: f64,
+    duration_s: f64,
+    resonance_hz: f64,
+    peak_amplitude_m_per_n: f64,
+    resonance_at_band_edge: bool,
+    peak_weighted_sum_force_n: f64,
+    peak_drive_force_n: f64,
+    peak_displacement_m: f64,
+    pilot_correlation_peak: Option<f64>,
+    pilot_correlation_lag_s: Option<f64>,
+}
+
+/// The JSON summary of an analysis.
+#[derive(Debug, Serialize)]
+struct Summary<'a> {
+    record: String,
+    split_by: Option<&'static str>,
+    pilot_column: Option<&'a str>,
+    ignored_columns: &'a [String],
+    reaction_mass_kg: f64,
+    plate_mass_kg: f64,
+    start_hz: f64,
+    end_hz: f64,
+    sweep_duration_s: f64,
+    low_cut_hz: [f64; 2],
+    water_level: f64,
+    resonance_band_hz: [f64; 2],
+    sweeps: Vec<SweepSummary>,
+}
+
+/// Translate the library's parameter names in an error into the options that set them.
+fn command_line_names(message: &str) -> String {
+    const NAMES: [(&str, &str); 5] = [
+        ("reaction_mass_kg", "--reaction-mass-kg"),
+        ("plate_mass_kg", "--plate-mass-kg"),
+        ("sweep.start_hz", "--start-hz"),
+        ("sweep.end_hz", "--end-hz"),
+        ("sweep.duration_s", "--sweep-s"),
+    ];
+    NAMES
+        .iter()
+        .fold(message.to_string(), |m, (from, to)| m.replace(from, to))
+}
+
+fn options(args: &AnalyzeArgs) -> Result<AnalysisOptions> {
+    let mut options = AnalysisOptions::new(args.reaction_mass_kg, args.plate_mass_kg);
+    options.start_hz = args.start_hz;
+    options.end_hz = args.end_hz;
+    options.sweep_duration_s = args.sweep_s;
+    options
+        .validate()
+        .map_err(|e| anyhow::anyhow!(command_line_names(&e.to_string())))?;
+    Ok(options)
+}
+
+/// Run `vibrocontact analyze`.
+pub fn run(args: &AnalyzeArgs, force: bool) -> Result<()> {
+    let options = options(args)?;
+    let pilot = match &args.pilot_column {
+        Some(name) => PilotColumn::Required(name.clone()),
+        None => PilotColumn::IfPresent(DEFAULT_PILOT_COLUMN.to_string()),
+    };
+    let record = read_record(&args.record, &pilot)?;
+    let analysis = analyze_record(&record, &options)
+        .map_err(|e| anyhow::anyhow!(command_line_names(&e.to_string())))?;
+    let figures = figures(&record, &analysis);
+    let mut targets: Vec<String> = ["transfer.csv", "summary.json", "timeseries.csv"]
+        .map(String::from)
+        .to_vec();
+    for (stem, _) in &figures {
+        targets.extend(["png", "svg", "csv"].map(|ext| format!("{stem}.{ext}")));
+    }
+    prepare_folder(&args.out, &targets, force)?;
+    let path = |name: &str| args.out.join(name);
+    write_transfer(&path("transfer.csv"), force, &analysis)?;
+    write_timeseries(&path("timeseries.csv"), force, &analysis)?;
+    let summary = summary(&record, &analysis, &options);
+    write_output(Some(&path("summary.json")), force, |w: &mut dyn Write| {
+        serde_json::to_writer_pretty(&mut *w, &summary).map_err(std::io::Error::other)?;
+        writeln!(w)
+    })?;
+    let overwrite = if force {
+        Overwrite::Allow
+    } else {
+        Overwrite::Refuse
+    };
+    for (stem, figure) in &figures {
+        figure.write_all(&args.out, stem, overwrite)?;
+    }
+    print_table(&record, &analysis);
+    if !record.ignored_columns.is_empty() {
+        eprintln!(
+            "note: columns not read: {}",
+            record.ignored_columns.join(", ")
+        );
+    }
+    eprintln!("wrote {} files to {}", targets.len(), args.out.display());
+    Ok(())
+}
+
+/// Create the output folder; unless forced, refuse before writing anything if any output exists.
+fn prepare_folder(dir: &Path, names: &[String], force: bool) -> Result<()> {
+    std::fs::create_dir_all(dir).with_context(|| format!("creating {}", dir.display()))?;
+    if force {
+        return Ok(());
+    }
+    let existing: Vec<&str> = names
+        .iter()
+        .filter(|n| dir.join(n).exists())
+        .map(String::as_str)
+        .collect();
+    if !existing.is_empty() {
+        bail!(
+            "{}: {} already exist(s); refusing to overwrite (use --force to replace them)",
+            dir.display(),
+            existing.join(", ")
+        );
+    }
+    Ok(())
+}
+
+/// "10 %", "sweep 3" or "record": how a sweep is named in legends.
+fn series_name(split_by: SplitBy, label: f64) -> String {
+    match split_by {
+        SplitBy::DriveLevel => format!("{label} %"),
+        SplitBy::Sweep => format!("sweep {label}"),
+        SplitBy::Nothing => "record".to_string(),
+    }
+}
+
+fn write_transfer(path: &Path, force: bool, analysis: &RecordAnalysis) -> Result<()> {
+    write_output(Some(path), force, |w: &mut dyn Write| {
+        writeln!(
+            w,
+            "{},frequency_hz,amplitude_m_per_n,phase_deg",
+            analysis.split_by.label_column()
+        )?;
+        for s in &analysis.sweeps {
+            let t = &s.transfer;
+            for k in 0..t.frequency_hz.len() {
+                writeln!(
+                    w,
+                    "{},{:e},{:e},{:e}",
+                    s.label, t.frequency_hz[k], t.amplitude_m_per_n[k], t.phase_deg[k]
+                )?;
+            }
+        }
+        Ok(())
+    })
+}
+
+fn write_timeseries(path: &Path, force: bool, analysis: &RecordAnalysis) -> Result<()> {
+    write_output(Some(path), force, |w: &mut dyn Write| {
+        writeln!(
+            w,
+            "{},time_s,weighted_sum_force_n,drive_force_n,displacement_m",
+            analysis.split_by.label_column()
+        )?;
+        for s in &analysis.sweeps {
+            for k in 0..s.displacement_m.len() {
+                writeln!(
+                    w,
+                    "{},{},{:e},{:e},{:e}",
+                    s.label,
+                    s.time_s(k),
+                    s.weighted_sum_force_n[k],
+                    s.drive_force_n[k],
+                    s.displacement_m[k]
+                )?;
+            }
+        }
+        Ok(())
+    })
+}
+
+fn peak(values: &[f64]) -> f64 {
+    values.iter().fold(0.0, |m: f64, v| m.max(v.abs()))
+}
+
+fn summary<'a>(
+    record: &'a Record,
+    analysis: &RecordAnalysis,
+    options: &AnalysisOptions,
+) -> Summary<'a> {
+    let by_level = analysis.split_by == SplitBy::DriveLevel;
+    let sweeps = analysis
+        .sweeps
+        .iter()
+        .map(|s| SweepSummary {
+            level_pct: by_level.then_some(s.label),
+            sweep: (!by_level).then_some(s.label),
+            first_line: s.lines[0],
+            last_line: s.lines[1],
+            samples: s.displacement_m.len(),
+            sample_rate_hz: s.sample_rate_hz,
+            duration_s: s.displacement_m.len().saturating_sub(1) as f64 / s.sample_rate_hz,
+            resonance_hz: s.resonance.frequency_hz,
+            peak_amplitude_m_per_n: s.resonance.peak_amplitude_m_per_n,
+            resonance_at_band_edge: s.resonance.at_band_edge,
+            peak_weighted_sum_force_n: peak(&s.weighted_sum_force_n),
+            peak_drive_force_n: peak(&s.drive_force_n),
+            peak_displacement_m: peak(&s.displacement_m),
+            pilot_correlation_peak: s.pilot_correlation.as_ref().map(|c| c.peak),
+            pilot_correlation_lag_s: s.pilot_correlation.as_ref().map(|c| c.lag_s),
+        })
+        .collect();
+    Summary {
+        record: record.path.display().to_string(),
+        split_by: record.split_by.record_column(),
+        pilot_column: record.pilot_column.as_deref(),
+        ignored_columns: &record.ignored_columns,
+        reaction_mass_kg: options.reaction_mass_kg,
+        plate_mass_kg: options.plate_mass_kg,
+        start_hz: options.start_hz,
+        end_hz: options.end_hz,
+        sweep_duration_s: options.sweep_duration_s,
+        low_cut_hz: options.low_cut_hz(),
+        water_level: options.spectra.water_level,
+        resonance_band_hz: options.spectra.resonance_band_hz,
+        sweeps,
+    }
+}
+
+/// The per-sweep table on standard output.
+fn print_table(record: &Record, analysis: &RecordAnalysis) {
+    let split = match record.split_by.record_column() {
+        Some(column) => format!("split by {column}"),
+        None => "one sweep".to_string(),
+    };
+    let pilot = match &record.pilot_column {
+        Some(name) => format!("pilot column '{name}'"),
+        None => "no pilot".to_string(),
+    };
+    println!(
+        "{}: {} sweep(s), {split}, {pilot}",
+        record.path.display(),
+        analysis.sweeps.len()
+    );
+    println!(
+        "{:>10}  {:>13}  {:>8}  {:>8}  {:>12}  {:>12}  {:>10}  {:>7}",
+        analysis.split_by.label_column(),
+        "lines",
+        "rate_hz",
+        "length_s",
+        "resonance_hz",
+        "peak_m_per_n",
+        "pilot_corr",
+        "lag_ms"
+    );
+    for s in &analysis.sweeps {
+        let (correlation, lag) = match &s.pilot_correlation {
+            Some(c) => (format!("{:.3}", c.peak), format!("{:.1}", 1e3 * c.lag_s)),
+            None => ("-".to_string(), "-".to_string()),
+        };
+        let edge = if s.resonance.at_band_edge { "*" } else { " " };
+        println!(
+            "{:>10}  {:>13}  {:>8.1}  {:>8.3}  {:>11.2}{edge}  {:>12.3e}  {:>10}  {:>7}",
+            s.label,
+            format!("{}-{}", s.lines[0], s.lines[1]),
+            s.sample_rate_hz,
+            s.displacement_m.len().saturating_sub(1) as f64 / s.sample_rate_hz,
+            s.resonance.frequency_hz,
+            s.resonance.peak_amplitude_m_per_n,
+            correlation,
+            lag
+        );
+    }
+    if analysis.sweeps.iter().any(|s| s.resonance.at_band_edge) {
+        println!("(* the peak lies on an edge of the resonance search band)");
+    }
+}
+
+/// Stretches per sweep in the ground-force figure: the minimum and maximum of each.
+const ENVELOPE_STRETCHES: usize = 200;
+
+/// The outline of the envelope of `points`: the maximum of each stretch forward in time, then
+/// the minimum of each stretch back. A dense oscillation drawn as one thick polyline turns
+/// sharply at every sample, and the rasteriser's joins overshoot there; the outline turns
+/// gently.
+fn envelope(points: &[(f64, f64)]) -> Vec<(f64, f64)> {
+    let stretch = points.len().div_ceil(ENVELOPE_STRETCHES).max(1);
+    let extreme = |chunk: &[(f64, f64)], highest: bool| {
+        let y = chunk.iter().map(|p| p.1);
+        let y = if highest {
+            y.fold(f64::NEG_INFINITY, f64::max)
+        } else {
+            y.fold(f64::INFINITY, f64::min)
+        };
+        (0.5 * (chunk[0].0 + chunk[chunk.len() - 1].0), y)
+    };
+    let upper = points.chunks(stretch).map(|c| extreme(c, true));
+    let lower: Vec<(f64, f64)> = points.chunks(stretch).map(|c| extreme(c, false)).collect();
+    upper.chain(lower.into_iter().rev()).collect()
+}
+
+/// A line chart.
+fn chart(
+    title: String,
+    x_label: &str,
+    y_label: &str,
+    log_y: bool,
+    series: Vec<FigureSeries>,
+) -> Figure {
+    Figure {
+        title,
+        x_label: x_label.to_string(),
+        y_label: y_label.to_string(),
+        log_y,
+        series,
+    }
+}
+
+/// One line per sweep, named by its label, with the points `points` gives.
+fn per_sweep(
+    analysis: &RecordAnalysis,
+    points: impl Fn(&SweepAnalysis) -> Vec<(f64, f64)>,
+) -> Vec<FigureSeries> {
+    analysis
+        .sweeps
+        .iter()
+        .enumerate()
+        .map(|(k, s)| FigureSeries::line(series_name(analysis.split_by, s.label), points(s), k))
+        .collect()
+}
+
+/// The figures of the model path, from the record, with their file stems: transfer amplitude
+/// (log) and phase, resonance per drive level or sweep, the ground force, and the pilot
+/// correlation when there is a pilot.
+fn figures(record: &Record, analysis: &RecordAnalysis) -> Vec<(String, Figure)> {
+    let file = record.path.file_name().map_or_else(
+        || record.path.display().to_string(),
+        |f| f.to_string_lossy().into_owned(),
+    );
+    let amplitude = per_sweep(analysis, |s| {
+        let t = &s.transfer;
+        (0..t.frequency_hz.len())
+            .filter(|&k| t.amplitude_m_per_n[k] > 0.0)
+            .map(|k| (t.frequency_hz[k], t.amplitude_m_per_n[k]))
+            .collect()
+    });
+    let phase = per_sweep(analysis, |s| {
+        let t = &s.transfer;
+        let wrapped = t.phase_deg.iter().map(|p| p - 360.0 * (p / 360.0).round());
+        t.frequency_hz.iter().copied().zip(wrapped).collect()
+    });
+    let mut out = vec![
+        (
+            "transfer-amplitude".to_string(),
+            chart(
+                format!("Transfer driving force -> plate displacement ({file})"),
+                "frequency (Hz)",
+                "|H| (m/N)",
+                true,
+                amplitude,
+            ),
+        ),
+        (
+            "transfer-phase".to_string(),
+            chart(
+                format!("Transfer phase, wrapped to +-180 deg ({file})"),
+                "frequency (Hz)",
+                "phase (deg)",
+                false,
+                phase,
+            ),
+        ),
+        resonance_figure(analysis, &file),
+        (
+            "ground-force".to_string(),
+            chart(
+                format!("Weighted-sum ground force, envelope ({file})"),
+                "time (s, sweeps in sequence)",
+                "ground force (kN)",
+                false,
+                ground_force_series(analysis),
+            ),
+        ),
+    ];
+    if record.pilot_column.is_some() {
+        let correlation = per_sweep(analysis, |s| match &s.pilot_correlation {
+            Some(c) => c
+                .window_lag_s
+                .iter()
+                .zip(&c.window_coefficient)
+                .map(|(t, r)| (t * 1e3, *r))
+                .collect(),
+            None => Vec::new(),
+        });
+        out.push((
+            "pilot-correlation".to_string(),
+            chart(
+                format!("Ground force correlated with the pilot ({file})"),
+                "lag (ms)",
+                "normalised correlation",
+                false,
+                correlation,
+            ),
+        ));
+    }
+    out
+}
+
+/// F_ws in kN per sweep, the sweeps one after another in time, as the outline of their
+/// envelope.
+fn ground_force_series(analysis: &RecordAnalysis) -> Vec<FigureSeries> {
+    let mut offset_s = 0.0;
+    analysis
+        .sweeps
+        .iter()
+        .enumerate()
+        .map(|(k, s)| {
+            let points: Vec<(f64, f64)> = s
+                .weighted_sum_force_n
+                .iter()
+                .enumerate()
+                .map(|(j, f)| (offset_s + j as f64 / s.sample_rate_hz, f * 1e-3))
+                .collect();
+            offset_s += s.weighted_sum_force_n.len() as f64 / s.sample_rate_hz;
+            FigureSeries::line(
+                series_name(analysis.split_by, s.label),
+                envelope(&points),
+                k,
+            )
+        })
+        .collect()
+}
+
+/// Resonance against drive level (or sweep index), picks on the band edge marked apart.
+fn resonance_figure(analysis: &RecordAnalysis, file: &str) -> (String, Figure) {
+    let by_level = analysis.split_by == SplitBy::DriveLevel;
+    let picks = |edge: bool| -> Vec<(f64, f64)> {
+        analysis
+            .sweeps
+            .iter()
+            .enumerate()
+            .filter(|(_, s)| s.resonance.at_band_edge == edge)
+            .map(|(k, s)| {
+                let x = if by_level { s.label } else { (k + 1) as f64 };
+                (x, s.resonance.frequency_hz)
+            })
+            .collect()
+    };
+    let mut series = Vec::new();
+    let inside = picks(false);
+    if !inside.is_empty() {
+        series.push(FigureSeries::line("", inside.clone(), 0));
+        series.push(FigureSeries::points("resonance", inside, 0));
+    }
+    let edge = picks(true);
+    if !edge.is_empty() {
+        series.push(FigureSeries::points(
+            "at the band edge (no peak inside the search band)",
+            edge,
+            1,
+        ));
+    }
+    let (stem, x_label) = if by_level {
+        ("resonance-vs-drive-level", "drive level (%)")
+    } else {
+        ("resonance-vs-sweep", "sweep (index in the record)")
+    };
+    (
+        stem.to_string(),
+        chart(
+            format!("Resonance frequency ({file})"),
+            x_label,
+            "resonance (Hz)",
+            false,
+            series,
+        ),
+    )
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_envelope_outlines_the_extremes() {
+        let points: Vec<(f64, f64)> = (0..40_000)
+            .map(|k| {
+                (
+                    k as f64,
+                    ((k as f64) * 0.37).sin() * (1.0 + k as f64 * 1e-4),
+                )
+            })
+            .collect();
+        let outline = envelope(&points);
+        assert_eq!(outline.len(), 2 * ENVELOPE_STRETCHES);
+        let (upper, lower) = outline.split_at(ENVELOPE_STRETCHES);
+        assert!(upper.windows(2).all(|w| w[0].0 < w[1].0));
+        assert!(lower.windows(2).all(|w| w[0].0 > w[1].0));
+        let highest = points.iter().map(|p| p.1).fold(f64::MIN, f64::max);
+        let lowest = points.iter().map(|p| p.1).fold(f64::MAX, f64::min);
+        assert_eq!(upper.iter().map(|p| p.1).fold(f64::MIN, f64::max), highest);
+        assert_eq!(lower.iter().map(|p| p.1).fold(f64::MAX, f64::min), lowest);
+        // A stretch of a growing oscillation: its maximum grows along the record.
+        assert!(upper[ENVELOPE_STRETCHES - 1].1 > 4.0 * upper[0].1);
+    }
+}
