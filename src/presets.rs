@@ -21,6 +21,40 @@ pub const SHIPPED: &[(&str, &str)] = &[
         "paper-reference-contact",
         include_str!("../presets/paper-reference-contact.ron"),
     ),
+    (
+        "fig2-power-law",
+        include_str!("../presets/fig2-power-law.ron"),
+    ),
+    (
+        "fig4a-profiles",
+        include_str!("../presets/fig4a-profiles.ron"),
+    ),
+    (
+        "fig4b-max-height",
+        include_str!("../presets/fig4b-max-height.ron"),
+    ),
+    (
+        "fig4c-shear-modulus",
+        include_str!("../presets/fig4c-shear-modulus.ron"),
+    ),
+    (
+        "fig4d-poisson",
+        include_str!("../presets/fig4d-poisson.ron"),
+    ),
+    ("fig4-seeds", include_str!("../presets/fig4-seeds.ron")),
+    (
+        "fig5-single-spring",
+        include_str!("../presets/fig5-single-spring.ron"),
+    ),
+    ("fig7-winkler", include_str!("../presets/fig7-winkler.ron")),
+    (
+        "stiff-gravel-road",
+        include_str!("../presets/stiff-gravel-road.ron"),
+    ),
+    (
+        "soft-wet-clay",
+        include_str!("../presets/soft-wet-clay.ron"),
+    ),
 ];
 
 /// Where a preset comes from.
@@ -94,21 +128,49 @@ pub fn list() -> Vec<PresetEntry> {
     entries
 }
 
-/// Load a preset given as a path (anything with a `/` or ending in `.ron`) or as a name: a
-/// user preset first, then a shipped one.
-pub fn load(name_or_path: &str) -> Result<Scenario> {
+/// A preset's RON text and where it was found.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PresetSource {
+    /// The RON text.
+    pub text: String,
+    /// The file (for a shipped preset, its path in the source tree: `presets/NAME.ron`).
+    pub path: PathBuf,
+    /// Whether it is a shipped preset (compiled in).
+    pub shipped: bool,
+}
+
+/// Whether `name_or_path` names a file rather than a preset: it has a `/` or ends in `.ron`.
+fn is_path(name_or_path: &str) -> bool {
+    name_or_path.contains(std::path::MAIN_SEPARATOR) || name_or_path.ends_with(".ron")
+}
+
+/// The text of a preset given as a path (anything with a `/` or ending in `.ron`) or as a
+/// name: a user preset first, then a shipped one.
+pub fn source(name_or_path: &str) -> Result<PresetSource> {
     let as_path = Path::new(name_or_path);
-    if name_or_path.contains(std::path::MAIN_SEPARATOR) || name_or_path.ends_with(".ron") {
-        return Scenario::load(as_path);
+    let from_file = |path: PathBuf| {
+        let text = std::fs::read_to_string(&path).map_err(|e| Error::io(&path, e))?;
+        Ok(PresetSource {
+            text,
+            path,
+            shipped: false,
+        })
+    };
+    if is_path(name_or_path) {
+        return from_file(as_path.to_path_buf());
     }
     if let Some(dir) = user_preset_dir() {
         let path = dir.join(format!("{name_or_path}.ron"));
         if path.exists() {
-            return Scenario::load(&path);
+            return from_file(path);
         }
     }
     match SHIPPED.iter().find(|(n, _)| *n == name_or_path) {
-        Some((n, text)) => Scenario::from_ron(text, Path::new(&format!("presets/{n}.ron"))),
+        Some((n, text)) => Ok(PresetSource {
+            text: text.to_string(),
+            path: PathBuf::from(format!("presets/{n}.ron")),
+            shipped: true,
+        }),
         None => Err(Error::file(
             as_path,
             format!(
@@ -120,6 +182,17 @@ pub fn load(name_or_path: &str) -> Result<Scenario> {
                     .join(", ")
             ),
         )),
+    }
+}
+
+/// Load a preset given as a path (anything with a `/` or ending in `.ron`) or as a name: a
+/// user preset first, then a shipped one.
+pub fn load(name_or_path: &str) -> Result<Scenario> {
+    let source = source(name_or_path)?;
+    if source.shipped {
+        Scenario::from_ron(&source.text, &source.path)
+    } else {
+        Scenario::from_file_text(&source.text, &source.path)
     }
 }
 

@@ -12,6 +12,10 @@ use crate::error::{Error, Result, require_in_range, require_non_negative, requir
 use crate::material::Material;
 use crate::surface::PaperProfile;
 
+mod variant;
+
+pub use variant::{Problem, Variant, VariantValue};
+
 /// The shipped default preset, compiled in so the binary works from any folder.
 pub const PAPER_REFERENCE_RON: &str = include_str!("../presets/paper-reference.ron");
 
@@ -197,6 +201,10 @@ pub struct Scenario {
     /// Which values were calibrated, how and why (free text).
     #[serde(default)]
     pub calibration: String,
+    /// Named partial overrides of this scenario, drawn as comparison curves (one figure with
+    /// several curves is one preset); see [`Variant`].
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub variants: Vec<Variant>,
 }
 
 impl Scenario {
@@ -210,26 +218,44 @@ impl Scenario {
         .expect("the shipped paper-reference preset is valid (checked by a test)")
     }
 
-    /// Parse a scenario from RON text; `origin` names the file in errors.
+    /// Parse a scenario from RON text; `origin` names the file in errors (the first one found;
+    /// [`Scenario::check_ron`] gives them all).
     pub fn from_ron(text: &str, origin: &Path) -> Result<Self> {
+        Self::check_ron(text, origin).map_err(|mut errors| errors.swap_remove(0))
+    }
+
+    /// Parse and validate RON text, returning every error found: the parse error with its line
+    /// and column, or every invalid section of the base and every invalid variant, each variant
+    /// error at the line and column of its variant (or of the key) in `text`.
+    pub fn check_ron(text: &str, origin: &Path) -> std::result::Result<Self, Vec<Error>> {
         let scenario: Scenario = ron::from_str(text).map_err(|e| {
-            Error::file_at(
+            vec![Error::file_at(
                 origin,
                 e.span.start.line,
                 Some(e.span.start.col),
                 e.code.to_string(),
-            )
+            )]
         })?;
-        scenario
-            .validate()
-            .map_err(|e| Error::file(origin, e.to_string()))?;
-        Ok(scenario)
+        let problems = scenario.problems();
+        if problems.is_empty() {
+            return Ok(scenario);
+        }
+        Err(problems
+            .into_iter()
+            .map(|p| p.located(text, origin, &scenario.variants))
+            .collect())
     }
 
     /// Read and validate a preset file.
     pub fn load(path: &Path) -> Result<Self> {
         let text = std::fs::read_to_string(path).map_err(|e| Error::io(path, e))?;
-        let mut scenario = Self::from_ron(&text, path)?;
+        Self::from_file_text(&text, path)
+    }
+
+    /// Parse and validate `text` read from the file `path`: a relative `imported_path` is taken
+    /// from the file's folder.
+    pub fn from_file_text(text: &str, path: &Path) -> Result<Self> {
+        let mut scenario = Self::from_ron(text, path)?;
         if let (Some(rel), Some(dir)) = (&scenario.surface.imported_path, path.parent())
             && rel.is_relative()
         {
@@ -247,18 +273,51 @@ impl Scenario {
         ron::ser::to_string_pretty(self, config).unwrap_or_default()
     }
 
-    /// Check every parameter against its valid range.
+    /// Check every parameter against its valid range, and every variant; the first error found.
     pub fn validate(&self) -> Result<()> {
-        if self.version != SCHEMA_VERSION {
-            return Err(Error::invalid(
+        match self.problems().into_iter().next() {
+            Some(problem) => Err(problem.error),
+            None => Ok(()),
+        }
+    }
+
+    /// Every error found: the first of each section of the base, then every error of every
+    /// variant (a variant's resulting scenario is reported only where it fails differently
+    /// from the base).
+    pub fn problems(&self) -> Vec<Problem> {
+        let base = self.base_errors();
+        let base_messages: Vec<String> = base.iter().map(ToString::to_string).collect();
+        let mut problems: Vec<Problem> = base.into_iter().map(Problem::base).collect();
+        problems.extend(variant::variant_problems(self, &base_messages));
+        problems
+    }
+
+    /// The first error of each section of the scenario itself (not its variants).
+    fn base_errors(&self) -> Vec<Error> {
+        let version = if self.version == SCHEMA_VERSION {
+            Ok(())
+        } else {
+            Err(Error::invalid(
                 "version",
                 self.version,
                 &format!("{SCHEMA_VERSION} (the schema this build reads)"),
-            ));
-        }
-        self.surface.validate()?;
-        self.soil.validate("soil")?;
-        self.plate.validate("plate")?;
+            ))
+        };
+        let checks = [
+            version,
+            self.surface.validate(),
+            self.soil.validate("soil"),
+            self.plate.validate("plate"),
+            self.validate_curve(),
+            self.validate_loads_and_masses(),
+            self.model.validate(),
+            self.sweep.validate(),
+            validate_levels(&self.drive_levels_pct),
+        ];
+        checks.into_iter().filter_map(|c| c.err()).collect()
+    }
+
+    fn validate_curve(&self) -> Result<()> {
         require_positive("curve.max_force_n", self.curve.max_force_n)?;
         if !(2..=10_000).contains(&self.curve.steps) {
             return Err(Error::invalid(
@@ -267,13 +326,21 @@ impl Scenario {
                 "an integer in [2, 10000]",
             ));
         }
+        Ok(())
+    }
+
+    fn validate_loads_and_masses(&self) -> Result<()> {
         require_positive("loads.static_force_n", self.loads.static_force_n)?;
         require_positive("loads.max_drive_force_n", self.loads.max_drive_force_n)?;
         require_positive("vibrator.plate_mass_kg", self.vibrator.plate_mass_kg)?;
         require_positive("vibrator.reaction_mass_kg", self.vibrator.reaction_mass_kg)?;
-        self.model.validate()?;
-        self.sweep.validate()?;
-        validate_levels(&self.drive_levels_pct)
+        Ok(())
+    }
+
+    /// Variant `index`: this scenario with the variant's overrides applied through the
+    /// parameter registry ([`crate::params`]), without variants of its own, validated.
+    pub fn variant(&self, index: usize) -> Result<Scenario> {
+        variant::apply(self, index)
     }
 }
 

@@ -4,7 +4,9 @@
 mod analyze;
 mod common;
 mod curve;
+mod figures;
 mod power_law;
+mod preset;
 mod surface;
 mod sweep;
 mod winkler;
@@ -43,6 +45,10 @@ enum Command {
     /// Analyse a field record (MODEL.md section 9, Figs 8-11): ground force, transfer
     /// force -> displacement and resonance per sweep, correlation with the pilot, figures.
     Analyze(analyze::AnalyzeArgs),
+    /// List, show and check presets (shipped, saved in the user folder, or any .ron file).
+    Preset(preset::PresetArgs),
+    /// Write the paper's figures (2, 3, 4a-d, 5, 7) or any preset's as PNG, SVG and CSV.
+    Figures(figures::FiguresArgs),
 }
 
 /// Options of `vibrocontact tui`.
@@ -89,6 +95,8 @@ pub fn main() -> ExitCode {
         Some(Command::Sweep(args)) => sweep::run(&args, cli.force),
         Some(Command::Winkler(args)) => winkler::run(&args, cli.force),
         Some(Command::Analyze(args)) => analyze::run(&args, cli.force),
+        Some(Command::Preset(args)) => preset::run(&args),
+        Some(Command::Figures(args)) => figures::run(&args, cli.force),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

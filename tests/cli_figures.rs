@@ -1,0 +1,247 @@
+//! `vibrocontact figures`, run as a user runs it: the files it writes for a variant study, a
+//! power-law study and a dynamics scenario, and its refusal to overwrite.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use vibrocontact::presets::SHIPPED;
+
+fn vibrocontact(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_vibrocontact"))
+        .args(args)
+        .env(
+            "VIBROCONTACT_PRESET_DIR",
+            concat!(env!("CARGO_TARGET_TMPDIR"), "/no-user-presets"),
+        )
+        .output()
+        .expect("the binary runs")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+fn ok(args: &[&str]) -> Output {
+    let out = vibrocontact(args);
+    assert!(
+        out.status.success(),
+        "{args:?} failed: {}",
+        text(&out.stderr)
+    );
+    out
+}
+
+/// Sorted file names in `dir`.
+fn files(dir: &Path) -> Vec<String> {
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    names
+}
+
+/// Check the three files of `stem`: a PNG, an SVG naming `legend`, a CSV with `header`.
+fn check_figure(dir: &Path, stem: &str, header: &str, legend: &str) -> String {
+    let png = std::fs::read(dir.join(format!("{stem}.png"))).unwrap();
+    assert_eq!(&png[..8], b"\x89PNG\r\n\x1a\n", "{stem}.png");
+    let svg = std::fs::read_to_string(dir.join(format!("{stem}.svg"))).unwrap();
+    assert!(
+        svg.starts_with("<svg") && svg.contains(legend),
+        "{stem}.svg"
+    );
+    let csv = std::fs::read_to_string(dir.join(format!("{stem}.csv"))).unwrap();
+    assert_eq!(csv.lines().next(), Some(header), "{stem}.csv");
+    assert!(csv.lines().count() > 2, "{stem}.csv");
+    csv
+}
+
+fn shipped_text(name: &str) -> &'static str {
+    SHIPPED.iter().find(|(n, _)| *n == name).unwrap().1
+}
+
+#[test]
+fn a_variant_study_writes_its_curves_and_height_maps_and_never_overwrites() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("figures");
+    let out = ok(&[
+        "figures",
+        "--preset",
+        "fig4a-profiles",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    let stems = ["fig4a-profiles", "fig4a-profiles-height-maps"];
+    let expected: Vec<String> = {
+        let mut v: Vec<String> = stems
+            .iter()
+            .flat_map(|s| ["csv", "png", "svg"].map(|e| format!("{s}.{e}")))
+            .collect();
+        v.sort();
+        v
+    };
+    assert_eq!(files(&out_dir), expected);
+    let curves = check_figure(
+        &out_dir,
+        "fig4a-profiles",
+        "series,displacement_mm,force_kn",
+        "profile c (reference)",
+    );
+    for label in ["profile a", "profile b", "profile c (reference)", "flat"] {
+        let last = curves
+            .lines()
+            .rfind(|l| l.starts_with(&format!("{label},")))
+            .unwrap_or_else(|| panic!("no {label} rows"));
+        let force_kn: f64 = last.split(',').nth(2).unwrap().parse().unwrap();
+        assert!(force_kn >= 600.0, "{label} ends at {force_kn} kN");
+    }
+    let maps = check_figure(
+        &out_dir,
+        "fig4a-profiles-height-maps",
+        "map,x_mm,y_mm,height_mm",
+        "profile b",
+    );
+    assert_eq!(maps.lines().count(), 1 + 3 * 200 * 360, "three 5 mm maps");
+    let stdout = text(&out.stdout);
+    assert!(
+        stdout.contains("fig4a-profiles-height-maps.{png,svg,csv}"),
+        "{stdout}"
+    );
+    let stderr = text(&out.stderr);
+    assert!(
+        stderr.contains("2 figures (6 files)") && !stderr.contains('\r'),
+        "no progress bar when stderr is not a terminal: {stderr}"
+    );
+
+    let before = std::fs::read(out_dir.join("fig4a-profiles.csv")).unwrap();
+    let again = vibrocontact(&[
+        "figures",
+        "--preset",
+        "fig4a-profiles",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert!(!again.status.success());
+    let err = text(&again.stderr);
+    assert!(
+        err.contains("already exists") && err.contains("--force"),
+        "{err}"
+    );
+    assert_eq!(
+        std::fs::read(out_dir.join("fig4a-profiles.csv")).unwrap(),
+        before
+    );
+    assert_eq!(files(&out_dir), expected, "nothing added or left behind");
+}
+
+#[test]
+fn power_law_and_dynamics_presets_write_their_figures_and_force_replaces_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let coarse = |name: &str, from: &str, to: &str| {
+        let text = shipped_text(name).replacen(from, to, 1);
+        assert_ne!(text, shipped_text(name));
+        let path = dir.path().join(format!("quick-{name}.ron"));
+        std::fs::write(&path, text).unwrap();
+        path.to_string_lossy().into_owned()
+    };
+    let power_law = coarse(
+        "fig2-power-law",
+        "grid_spacing_m: 0.0025",
+        "grid_spacing_m: 0.01",
+    );
+    let dynamics = coarse(
+        "fig7-winkler",
+        "drive_levels_pct: [10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0]",
+        "drive_levels_pct: [10.0, 90.0]",
+    );
+    let out_dir = dir.path().join("out");
+    let args = [
+        "figures",
+        "--preset",
+        &power_law,
+        &dynamics,
+        "--out",
+        out_dir.to_str().unwrap(),
+    ];
+    ok(&args);
+    assert_eq!(files(&out_dir).len(), 3 * 6);
+    let fig2 = check_figure(
+        &out_dir,
+        "quick-fig2-power-law",
+        "series,displacement_mm,force_kn",
+        "n = 8 numeric",
+    );
+    for n in ["1", "2", "4", "8"] {
+        assert!(fig2.contains(&format!("\nn = {n} analytic,")), "n = {n}");
+    }
+    let d = "quick-fig7-winkler";
+    check_figure(
+        &out_dir,
+        &format!("{d}-force-displacement"),
+        "series,displacement_mm,force_kn",
+        "Winkler fit, 50 units",
+    );
+    check_figure(
+        &out_dir,
+        &format!("{d}-acceleration"),
+        "series,time_s,acceleration_per_drive_level_m_per_s2",
+        "90 %",
+    );
+    check_figure(
+        &out_dir,
+        &format!("{d}-transfer-amplitude"),
+        "series,frequency_hz,h_m_per_n",
+        "resonance",
+    );
+    let phase = check_figure(
+        &out_dir,
+        &format!("{d}-transfer-phase"),
+        "series,frequency_hz,phase_deg",
+        "10 %",
+    );
+    assert!(phase.lines().skip(1).all(|l| {
+        let p: f64 = l.split(',').nth(2).unwrap().parse().unwrap();
+        p > -180.0 && p <= 180.0
+    }));
+    let resonance = check_figure(
+        &out_dir,
+        &format!("{d}-resonance"),
+        "series,drive_level_pct,resonance_hz",
+        "resonance",
+    );
+    let picks: Vec<f64> = resonance
+        .lines()
+        .filter(|l| l.starts_with("resonance,"))
+        .map(|l| l.split(',').nth(2).unwrap().parse().unwrap())
+        .collect();
+    assert_eq!(picks.len(), 2);
+    assert!(picks[0] > picks[1] + 10.0, "the resonance falls: {picks:?}");
+
+    let refused = vibrocontact(&args);
+    assert!(!refused.status.success());
+    let mut forced = vec!["--force"];
+    forced.extend_from_slice(&args);
+    ok(&forced);
+    assert_eq!(files(&out_dir).len(), 3 * 6);
+}
+
+#[test]
+fn unknown_presets_are_refused_before_anything_is_written() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("out");
+    let out = vibrocontact(&[
+        "figures",
+        "--preset",
+        "fig4a-profiles",
+        "fig9-nothing",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    assert!(!out.status.success());
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("fig9-nothing") && err.contains("no such preset"),
+        "{err}"
+    );
+    assert!(!out_dir.exists());
+}

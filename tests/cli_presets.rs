@@ -1,0 +1,166 @@
+//! `vibrocontact preset list | show | check`, run as a user runs them, with the user preset
+//! folder pointed at a scratch folder.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use vibrocontact::presets::SHIPPED;
+
+/// Run the binary with `VIBROCONTACT_PRESET_DIR` set to `user_dir`.
+fn vibrocontact(user_dir: &Path, args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_vibrocontact"))
+        .args(args)
+        .env("VIBROCONTACT_PRESET_DIR", user_dir)
+        .output()
+        .expect("the binary runs")
+}
+
+fn text(bytes: &[u8]) -> String {
+    String::from_utf8_lossy(bytes).into_owned()
+}
+
+fn shipped_text(name: &str) -> &'static str {
+    SHIPPED.iter().find(|(n, _)| *n == name).unwrap().1
+}
+
+#[test]
+fn list_shows_shipped_and_user_presets_with_their_origin() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(
+        dir.path().join("my-site.ron"),
+        shipped_text("paper-reference").replace(
+            "description: \"The paper's reference contact:",
+            "description: \"Measured at my site:",
+        ),
+    )
+    .unwrap();
+    std::fs::write(dir.path().join("broken.ron"), "(version: 1,").unwrap();
+    let out = vibrocontact(dir.path(), &["preset", "list"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let listing = text(&out.stdout);
+    for (name, _) in SHIPPED {
+        let line = listing
+            .lines()
+            .find(|l| l.split_whitespace().next() == Some(name))
+            .unwrap_or_else(|| panic!("{name} not listed:\n{listing}"));
+        assert!(line.contains("shipped"), "{line}");
+    }
+    let mine = listing.lines().find(|l| l.starts_with("my-site")).unwrap();
+    assert!(
+        mine.contains("user") && mine.contains("Measured at my site"),
+        "{mine}"
+    );
+    let broken = listing.lines().find(|l| l.starts_with("broken")).unwrap();
+    assert!(
+        broken.contains("INVALID") && broken.contains("broken.ron:1"),
+        "{broken}"
+    );
+    assert!(listing.contains(&dir.path().display().to_string()));
+    assert!(
+        listing.lines().all(|l| l.chars().count() <= 140),
+        "{listing}"
+    );
+}
+
+#[test]
+fn show_prints_the_ron_text_of_a_name_or_a_path() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = vibrocontact(dir.path(), &["preset", "show", "fig4a-profiles"]);
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    assert_eq!(text(&out.stdout), shipped_text("fig4a-profiles"));
+    let path = dir.path().join("copy.ron");
+    std::fs::write(&path, "// my copy\n(version: 1)").unwrap();
+    let out = vibrocontact(dir.path(), &["preset", "show", path.to_str().unwrap()]);
+    assert_eq!(text(&out.stdout), "// my copy\n(version: 1)");
+    let out = vibrocontact(dir.path(), &["preset", "show", "no-such-preset"]);
+    assert!(!out.status.success());
+    let err = text(&out.stderr);
+    assert!(
+        err.contains("no such preset") && err.contains("fig7-winkler"),
+        "{err}"
+    );
+}
+
+#[test]
+fn check_passes_valid_presets() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = vibrocontact(
+        dir.path(),
+        &[
+            "preset",
+            "check",
+            "presets/fig4b-max-height.ron",
+            "paper-reference",
+        ],
+    );
+    assert!(out.status.success(), "{}", text(&out.stderr));
+    let report = text(&out.stdout);
+    assert!(
+        report.contains("presets/fig4b-max-height.ron: ok (4 variants)"),
+        "{report}"
+    );
+    assert!(
+        report.contains("presets/paper-reference.ron: ok (0 variants)"),
+        "{report}"
+    );
+}
+
+#[test]
+fn check_prints_every_error_with_its_position_and_fails() {
+    let dir = tempfile::tempdir().unwrap();
+    let several = dir.path().join("several.ron");
+    let text_with_errors = shipped_text("fig4c-shear-modulus")
+        .replace("poisson_ratio: 0.45", "poisson_ratio: 0.65")
+        .replace(
+            "\"soil.shear_modulus_pa\": 50e6",
+            "\"soil.shear_modulus_pa\": 5e3",
+        )
+        .replace(
+            "\"soil.shear_modulus_pa\": 400e6",
+            "\"soil.shear_modulus\": 400e6",
+        );
+    std::fs::write(&several, &text_with_errors).unwrap();
+    let syntax = dir.path().join("syntax.ron");
+    std::fs::write(
+        &syntax,
+        "(\n    version: 1,\n    name: \"x\"\n    description: \"\",\n)",
+    )
+    .unwrap();
+    let missing = dir.path().join("missing.ron");
+    let good = "presets/fig4d-poisson.ron";
+    let out = vibrocontact(
+        dir.path(),
+        &[
+            "preset",
+            "check",
+            several.to_str().unwrap(),
+            syntax.to_str().unwrap(),
+            missing.to_str().unwrap(),
+            good,
+        ],
+    );
+    assert!(!out.status.success());
+    let err = text(&out.stderr);
+    assert!(!err.contains("panicked"), "{err}");
+    let s = several.display().to_string();
+    let line_of = |needle: &str| {
+        text_with_errors
+            .lines()
+            .position(|l| l.contains(needle))
+            .unwrap()
+            + 1
+    };
+    for needle in [
+        format!("{s}: soil.poisson_ratio = 0.65 is not valid"),
+        format!("{s}:{}:", line_of("\"soil.shear_modulus_pa\": 5e3")),
+        "variants[0] (\"G = 50 MPa\"): soil.shear_modulus_pa = 5000 is not valid: expected 1 to 100000 MPa".to_string(),
+        format!("{s}:{}:", line_of("\"soil.shear_modulus\"")),
+        "'soil.shear_modulus'".to_string(),
+        format!("{}:4:5:", syntax.display()),
+        format!("{}: No such file", missing.display()),
+        "3 of 4 preset(s) failed the check".to_string(),
+    ] {
+        assert!(err.contains(&needle), "'{needle}' not in:\n{err}");
+    }
+    assert!(text(&out.stdout).contains("presets/fig4d-poisson.ron: ok (4 variants)"));
+}
