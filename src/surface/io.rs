@@ -11,19 +11,63 @@ use crate::error::{Error, Result};
 /// The largest surface accepted from a file, in cells (about 50 million: 400 MB of heights).
 pub const MAX_IMPORT_CELLS: usize = 50_000_000;
 
-/// Read a surface from `.npy` or `.csv` (chosen by extension) with the given spacing.
+/// The two height-map formats.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SurfaceFormat {
+    /// NumPy `.npy`: float64 or float32, 2-D, C or Fortran order.
+    Npy,
+    /// Comma-separated grid of numbers, `#` comment lines.
+    Csv,
+}
+
+/// Largest surface file read, in bytes: room for [`MAX_IMPORT_CELLS`] values as CSV text.
+pub const MAX_IMPORT_FILE_BYTES: u64 = MAX_IMPORT_CELLS as u64 * 32;
+
+/// The format a file name asks for, by extension (`.npy`, `.csv` or `.txt`).
+pub fn format_of(path: &Path) -> Result<SurfaceFormat> {
+    match extension(path).as_deref() {
+        Some("npy") => Ok(SurfaceFormat::Npy),
+        Some("csv") | Some("txt") => Ok(SurfaceFormat::Csv),
+        _ => Err(Error::file(
+            path,
+            "unknown surface format: expected a .npy or .csv file",
+        )),
+    }
+}
+
+/// Read a surface from `.npy` or `.csv` (chosen by extension) with the given spacing. Files
+/// larger than [`MAX_IMPORT_FILE_BYTES`] are refused before they are read.
 pub fn read_surface(path: &Path, spacing_m: f64) -> Result<Surface> {
-    let (rows, cols, heights) = match extension(path).as_deref() {
-        Some("npy") => read_npy(path)?,
-        Some("csv") | Some("txt") => read_csv_grid(path)?,
-        _ => {
-            return Err(Error::file(
-                path,
-                "unknown surface format: expected a .npy or .csv file",
-            ));
-        }
+    let format = format_of(path)?;
+    let size = std::fs::metadata(path)
+        .map_err(|e| Error::io(path, e))?
+        .len();
+    if size > MAX_IMPORT_FILE_BYTES {
+        return Err(Error::file(
+            path,
+            format!(
+                "the file holds {} MiB, more than the {} MiB a surface of at most {MAX_IMPORT_CELLS} cells can take",
+                size >> 20,
+                MAX_IMPORT_FILE_BYTES >> 20
+            ),
+        ));
+    }
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    parse_surface(&bytes, format, path, spacing_m)
+}
+
+/// Parse a height map held in memory; `origin` names it in errors.
+pub fn parse_surface(
+    bytes: &[u8],
+    format: SurfaceFormat,
+    origin: &Path,
+    spacing_m: f64,
+) -> Result<Surface> {
+    let (rows, cols, heights) = match format {
+        SurfaceFormat::Npy => parse_npy(bytes, origin)?,
+        SurfaceFormat::Csv => parse_csv_grid(bytes, origin)?,
     };
-    Surface::new(rows, cols, spacing_m, heights).map_err(|e| Error::file(path, e.to_string()))
+    Surface::new(rows, cols, spacing_m, heights).map_err(|e| Error::file(origin, e.to_string()))
 }
 
 /// Write a surface to `.npy` (float64, C order) or `.csv`, chosen by extension.
@@ -44,8 +88,7 @@ fn extension(path: &Path) -> Option<String> {
         .map(|e| e.to_ascii_lowercase())
 }
 
-fn read_npy(path: &Path) -> Result<(usize, usize, Vec<f64>)> {
-    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+fn parse_npy(bytes: &[u8], path: &Path) -> Result<(usize, usize, Vec<f64>)> {
     if bytes.is_empty() {
         return Err(Error::file(path, "the file is empty"));
     }
@@ -137,14 +180,13 @@ fn check_cell_count(path: &Path, rows: usize, cols: usize) -> Result<()> {
     }
 }
 
-fn read_csv_grid(path: &Path) -> Result<(usize, usize, Vec<f64>)> {
+fn parse_csv_grid(bytes: &[u8], path: &Path) -> Result<(usize, usize, Vec<f64>)> {
     let mut reader = csv::ReaderBuilder::new()
         .has_headers(false)
         .flexible(true)
         .comment(Some(b'#'))
         .trim(csv::Trim::All)
-        .from_path(path)
-        .map_err(|e| csv_error(path, e))?;
+        .from_reader(bytes);
     let mut values = Vec::new();
     let mut cols = 0;
     let mut rows = 0;
