@@ -324,15 +324,24 @@ pub fn compute(
             return Err(Error::Cancelled);
         }
         let started = Instant::now();
-        results
-            .variants
-            .push(variant_results(scenario, index, cache, monitor)?);
-        results
-            .timings
-            .push((format!("variant {}", index + 1), started.elapsed()));
-        send(results.clone());
+        // A variant that sets nothing new (the preset's "reference" entry) is this scenario.
+        if let Some(variant) = variant_results(scenario, index, cache, monitor)? {
+            results.variants.push(variant);
+            results
+                .timings
+                .push((format!("variant {}", index + 1), started.elapsed()));
+            send(results.clone());
+        }
     }
     Ok(())
+}
+
+/// The scenario as its variants see it: without the variant list itself.
+fn without_variants(scenario: &Scenario) -> Scenario {
+    Scenario {
+        variants: Vec::new(),
+        ..scenario.clone()
+    }
 }
 
 /// A scenario's surface and curve, through the cache.
@@ -360,14 +369,18 @@ fn cached_curve(s: &Scenario, cache: &mut Cache, monitor: &Monitor) -> Result<Ca
     })
 }
 
-/// Curve and spectra of variant `index` of the (current) scenario, at full resolution.
+/// Curve and spectra of variant `index` of the (current) scenario, at full resolution; None
+/// when the variant is the scenario itself.
 fn variant_results(
     scenario: &Scenario,
     index: usize,
     cache: &mut Cache,
     monitor: &Monitor,
-) -> Result<VariantResults> {
+) -> Result<Option<VariantResults>> {
     let s = scenario.variant(index)?;
+    if s == without_variants(scenario) {
+        return Ok(None);
+    }
     let curve = cached_curve(&s, cache, monitor)?;
     let mut scratch = Results::empty(0, &s);
     dynamics_stage(
@@ -379,11 +392,11 @@ fn variant_results(
         monitor,
         &mut scratch,
     )?;
-    Ok(VariantResults {
+    Ok(Some(VariantResults {
         label: scenario.variants[index].label.clone(),
         curve: curve_points(&curve.run),
         spectra: scratch.spectra,
-    })
+    }))
 }
 
 /// The preview's levels: lowest, middle and highest of the scenario's.
@@ -505,6 +518,13 @@ fn thin(points: Vec<(f64, f64)>, limit: usize) -> Vec<(f64, f64)> {
         .collect()
 }
 
+/// A phase in (−180°, 180°]: the unwrapped phase slips whole turns at deep notches, which
+/// would stretch the axis over several turns.
+fn wrap_degrees(phase_deg: f64) -> f64 {
+    let wrapped = (phase_deg + 180.0).rem_euclid(360.0) - 180.0;
+    if wrapped == -180.0 { 180.0 } else { wrapped }
+}
+
 /// One line about a level's contact: never lost, or for how long and how far.
 fn decoupling_text(d: &Decoupling) -> String {
     if d.decoupled {
@@ -551,7 +571,10 @@ impl Results {
                 LevelSpectrum {
                     level_pct: v.level_pct,
                     log_amplitude: thin(log_amplitude, MAX_SPECTRUM_POINTS),
-                    phase_deg: thin(phase_deg, MAX_SPECTRUM_POINTS),
+                    phase_deg: thin(phase_deg, MAX_SPECTRUM_POINTS)
+                        .into_iter()
+                        .map(|(f, p)| (f, wrap_degrees(p)))
+                        .collect(),
                     resonance_hz: Some(sp.resonance.frequency_hz).filter(|f| f.is_finite()),
                     peak_amplitude_m_per_n: Some(sp.resonance.peak_amplitude_m_per_n)
                         .filter(|a| a.is_finite() && *a > 0.0),
@@ -641,5 +664,19 @@ impl Results {
         self.flat = vec![(0.0, 0.0), (d_flat_mm, f_max_kn)];
         self.curve = curve;
         self.curve_resolution = resolution;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::wrap_degrees;
+
+    #[test]
+    fn phases_are_wrapped_into_one_turn() {
+        assert_eq!(wrap_degrees(-90.0), -90.0);
+        assert_eq!(wrap_degrees(-450.0), -90.0);
+        assert_eq!(wrap_degrees(-180.0), 180.0);
+        assert_eq!(wrap_degrees(540.0), 180.0);
+        assert!((wrap_degrees(-600.0) - 120.0).abs() < 1e-12);
     }
 }
