@@ -173,6 +173,16 @@ fn transfer_goes_to_stdout_without_out_and_files_are_not_overwritten() {
     fails_with(&with_out, &["already exists", "--force"]);
     with_out.push("--force");
     ok(&with_out);
+    // A refused later output must not leave the earlier ones written.
+    let (fresh, summary) = (s.arg("fresh.csv"), s.arg("summary.json"));
+    std::fs::write(&summary, "{}").unwrap();
+    let mut both = args.to_vec();
+    both.extend(["--out", &fresh, "--summary", &summary]);
+    fails_with(&both, &["summary.json", "already exists"]);
+    assert!(
+        !Path::new(&fresh).exists(),
+        "nothing is written when an output is refused"
+    );
 }
 
 #[test]

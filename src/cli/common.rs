@@ -160,6 +160,26 @@ pub fn write_output(
     }
 }
 
+/// Refuse, before any work, output files that exist when `--force` was not given.
+pub fn refuse_existing(paths: &[Option<&Path>], force: bool) -> Result<()> {
+    if force {
+        return Ok(());
+    }
+    let existing: Vec<String> = paths
+        .iter()
+        .flatten()
+        .filter(|p| p.exists() && std::fs::metadata(p).is_ok_and(|m| m.is_file()))
+        .map(|p| p.display().to_string())
+        .collect();
+    if !existing.is_empty() {
+        anyhow::bail!(
+            "{}: already exists; refusing to overwrite it (use --force to replace it)",
+            existing.join(", ")
+        );
+    }
+    Ok(())
+}
+
 /// A value > 0 from the command line, in its display unit, or an error naming the option.
 pub fn positive_option(name: &str, value: f64, unit: &str) -> Result<f64> {
     if value.is_finite() && value > 0.0 {

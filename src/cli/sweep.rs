@@ -23,7 +23,7 @@ use vibrocontact::records::{
 use vibrocontact::scenario::{Damping, ModelKind, Scenario};
 use vibrocontact::spectra::{LevelSpectra, SpectraOptions};
 
-use super::common::{positive_option, timing_line, write_output};
+use super::common::{positive_option, refuse_existing, timing_line, write_output};
 
 /// The dynamic models, as the command line names them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -280,15 +280,17 @@ pub fn run(args: &SweepArgs, force: bool) -> Result<()> {
     let scenario = scenario(args)?;
     let settings = DriveSettings::of(&scenario)?;
     check_decimation(&settings.sweep, args.record_decimate).map_err(record_option_names)?;
-    if let Some(path) = &args.record_out
-        && !force
-        && path.exists()
-    {
-        bail!(
-            "{}: already exists; refusing to overwrite it (use --force to replace it)",
-            path.display()
-        );
-    }
+    // Every output is checked before anything runs, so a refused later file cannot leave the
+    // earlier ones written.
+    refuse_existing(
+        &[
+            args.out.as_deref(),
+            args.summary.as_deref(),
+            args.timeseries.as_deref(),
+            args.record_out.as_deref(),
+        ],
+        force,
+    )?;
     let levels = &scenario.drive_levels_pct;
     let mut timings = Timings::default();
     let (fitted, rule) = fitted_model(args, &scenario, &mut timings)?;
