@@ -46,7 +46,11 @@ fn read_table(path: &Path, required: &[&str], optional: &[&str]) -> Result<Table
         .from_path(path)
         .map_err(csv_error)?;
     let header = reader.headers().map_err(csv_error)?.clone();
-    let header_line = header.position().map_or(1, |p| p.line() as usize);
+    // The csv crate gives the header no position; comment lines may come before it.
+    let header_line = header
+        .position()
+        .map(|p| p.line() as usize)
+        .unwrap_or_else(|| header_line_of(path));
     let known: Vec<&str> = required.iter().chain(optional).copied().collect();
     let mut slot = Vec::with_capacity(header.len());
     for (k, name) in header.iter().enumerate() {
@@ -109,6 +113,21 @@ fn read_table(path: &Path, required: &[&str], optional: &[&str]) -> Result<Table
         lines.push(line);
     }
     Ok(Table { columns, lines })
+}
+
+/// The 1-based line of the first line that is neither blank nor a `#` comment.
+fn header_line_of(path: &Path) -> usize {
+    use std::io::BufRead;
+    std::fs::File::open(path)
+        .map(std::io::BufReader::new)
+        .ok()
+        .and_then(|reader| {
+            reader
+                .lines()
+                .map_while(std::result::Result::ok)
+                .position(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
+        })
+        .map_or(1, |k| k + 1)
 }
 
 fn header_form(required: &[&str], optional: &[&str]) -> String {
@@ -246,6 +265,12 @@ mod tests {
         assert!(
             err.contains(":1:2") && err.contains("unexpected column 'force'"),
             "{err}"
+        );
+        let (_d, p) = file("# measured 2026-12-14\n\n# plate 3\ndisplacement_m,force\n0,0\n");
+        let err = read_curve_csv(&p).unwrap_err().to_string();
+        assert!(
+            err.contains("f.csv:4:2"),
+            "the header follows comments: {err}"
         );
         let (_d, p) = file("displacement_m,force_n\n0,0\n1e-3,1e5\n");
         assert!(
