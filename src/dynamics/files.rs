@@ -46,11 +46,8 @@ fn read_table(path: &Path, required: &[&str], optional: &[&str]) -> Result<Table
         .from_path(path)
         .map_err(csv_error)?;
     let header = reader.headers().map_err(csv_error)?.clone();
-    // The csv crate gives the header no position; comment lines may come before it.
-    let header_line = header
-        .position()
-        .map(|p| p.line() as usize)
-        .unwrap_or_else(|| header_line_of(path));
+    // The csv crate puts the header at line 1 even after comment lines.
+    let header_line = header_line_of(path);
     let known: Vec<&str> = required.iter().chain(optional).copied().collect();
     let mut slot = Vec::with_capacity(header.len());
     for (k, name) in header.iter().enumerate() {
