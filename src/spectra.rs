@@ -404,13 +404,31 @@ pub fn acceleration_window(
     sweep: &Sweep,
     options: &SpectraOptions,
 ) -> AccelerationWindow {
-    let fs = run.sample_rate_hz;
-    let start = (options.acceleration_window_start_s(sweep) * fs).round() as usize;
-    let end = (start + (options.window_length_s * fs).round() as usize + 1).min(run.len());
-    let level = run.level_pct / 100.0;
+    window_of(
+        &run.acceleration_m_per_s2,
+        run.sample_rate_hz,
+        run.level_pct,
+        options.acceleration_window_start_s(sweep),
+        options.window_length_s,
+    )
+}
+
+/// ẍ / L of an acceleration series sampled at `sample_rate_hz`, from `start_s` for `length_s`
+/// (clipped to the series), and its asymmetry (max + min)/(max − min): 0 for a sine.
+pub fn window_of(
+    acceleration_m_per_s2: &[f64],
+    sample_rate_hz: f64,
+    level_pct: f64,
+    start_s: f64,
+    length_s: f64,
+) -> AccelerationWindow {
+    let n = acceleration_m_per_s2.len();
+    let start = ((start_s.max(0.0) * sample_rate_hz).round() as usize).min(n);
+    let end = (start + (length_s.max(0.0) * sample_rate_hz).round() as usize + 1).min(n);
+    let level = level_pct / 100.0;
     let scale = if level > 0.0 { 1.0 / level } else { 1.0 };
-    let time_s: Vec<f64> = (start..end).map(|k| run.time_s(k)).collect();
-    let a: Vec<f64> = run.acceleration_m_per_s2[start.min(end)..end]
+    let time_s: Vec<f64> = (start..end).map(|k| k as f64 / sample_rate_hz).collect();
+    let a: Vec<f64> = acceleration_m_per_s2[start..end]
         .iter()
         .map(|a| a * scale)
         .collect();

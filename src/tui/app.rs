@@ -54,6 +54,10 @@ pub enum Row {
     DriveLevels,
     /// Which drive level is highlighted (load band, time window, spectra).
     SelectedLevel,
+    /// Where the Fig. 5 acceleration window starts, in s.
+    WindowStart,
+    /// The load the contact map is drawn at, in kN.
+    MapLoad,
 }
 
 impl Row {
@@ -61,7 +65,8 @@ impl Row {
     pub fn group(&self) -> &'static str {
         match self {
             Row::Param(p) => p.group,
-            _ => "Drive",
+            Row::DriveLevels | Row::SelectedLevel => "Drive",
+            Row::WindowStart | Row::MapLoad => "View",
         }
     }
 }
@@ -71,8 +76,16 @@ pub fn rows() -> Vec<Row> {
     let mut rows: Vec<Row> = registry().iter().map(Row::Param).collect();
     rows.push(Row::DriveLevels);
     rows.push(Row::SelectedLevel);
+    rows.push(Row::WindowStart);
+    rows.push(Row::MapLoad);
     rows
 }
+
+/// Window start nudge step in s, and map-load step in kN.
+const WINDOW_STEP_S: f64 = 0.5;
+const MAP_LOAD_STEP_KN: f64 = 10.0;
+/// Length of the Fig. 5 window in s (the spectra's default), kept inside the record.
+const WINDOW_LENGTH_S: f64 = 0.1;
 
 /// What the keyboard is doing.
 #[derive(Debug, Clone, PartialEq)]
@@ -187,6 +200,8 @@ pub struct App {
     pub scroll: usize,
     /// Screen rows of the parameter pane's rows, for mouse clicks: (screen y, row index).
     pub row_positions: Vec<(u16, usize)>,
+    /// Where the time window sits and at which load the contact map is drawn.
+    pub view: super::results::ViewSettings,
     /// The presets listed in the picker, read when it opens.
     pub preset_entries: Vec<vibrocontact::presets::PresetEntry>,
 }
@@ -209,6 +224,25 @@ pub fn format_levels(levels: &[f64]) -> String {
         .map(|l| vibrocontact::params::format_number(*l))
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+/// Drive levels for the parameter pane: an even run of four or more as `10…90 by 10`.
+pub fn summarise_levels(levels: &[f64]) -> String {
+    let step = levels.get(1).map(|b| b - levels[0]);
+    let even = step
+        .is_some_and(|st| st > 0.0 && levels.windows(2).all(|w| ((w[1] - w[0]) - st).abs() < 1e-9));
+    match (even && levels.len() >= 4, step) {
+        (true, Some(st)) => {
+            let f = vibrocontact::params::format_number;
+            format!(
+                "{}…{} by {}",
+                f(levels[0]),
+                f(levels[levels.len() - 1]),
+                f(st)
+            )
+        }
+        _ => format_levels(levels),
+    }
 }
 
 /// Parse a comma-separated list of drive levels.
@@ -247,6 +281,7 @@ impl App {
             scroll: 0,
             row_positions: Vec::new(),
             preset_entries: Vec::new(),
+            view: super::results::ViewSettings::default(),
         }
     }
 
@@ -267,17 +302,79 @@ impl App {
             Row::Param(p) => p.display_value(&self.scenario) != p.display_value(&self.preset),
             Row::DriveLevels => self.scenario.drive_levels_pct != self.preset.drive_levels_pct,
             Row::SelectedLevel => false,
+            Row::WindowStart => self.view.window_start_s.is_some(),
+            Row::MapLoad => self.view.map_load_n.is_some(),
         }
+    }
+
+    /// Where the time window starts, in s.
+    pub fn window_start_s(&self) -> f64 {
+        self.view
+            .window_start_s
+            .unwrap_or(super::compute::DEFAULT_WINDOW_FRACTION * self.scenario.sweep.duration_s)
+    }
+
+    /// The load of the contact map, in kN.
+    pub fn map_load_kn(&self) -> f64 {
+        self.view
+            .map_load_n
+            .unwrap_or(self.scenario.loads.static_force_n)
+            * 1e-3
+    }
+
+    /// Valid window starts in s: the window must end inside the record.
+    fn window_range_s(&self) -> (f64, f64) {
+        let sweep = &self.scenario.sweep;
+        (
+            0.0,
+            (sweep.duration_s + sweep.tail_s - WINDOW_LENGTH_S).max(0.0),
+        )
+    }
+
+    /// Valid map loads in kN: up to the top of the curve.
+    fn map_load_range_kn(&self) -> (f64, f64) {
+        (1.0, self.scenario.curve.max_force_n * 1e-3)
+    }
+
+    /// Set a view value if it lies in its range.
+    fn set_view(&mut self, row: Row, value: f64) -> Result<Effect, String> {
+        let (range, unit) = match row {
+            Row::WindowStart => (self.window_range_s(), "s"),
+            _ => (self.map_load_range_kn(), "kN"),
+        };
+        let fmt = vibrocontact::params::format_number;
+        if !(value.is_finite() && value >= range.0 && value <= range.1) {
+            return Err(format!(
+                "{} = {} is not valid: expected {} to {} {unit}",
+                self.row_label(row),
+                fmt(value),
+                fmt(range.0),
+                fmt(range.1)
+            ));
+        }
+        match row {
+            Row::WindowStart => self.view.window_start_s = Some(value),
+            _ => self.view.map_load_n = Some(value * 1e3),
+        }
+        Ok(Effect::Recompute)
     }
 
     /// The row's value as shown.
     pub fn row_value(&self, row: Row) -> String {
         match row {
             Row::Param(p) => p.format_value(&self.scenario),
-            Row::DriveLevels => format!("{} %", format_levels(&self.scenario.drive_levels_pct)),
+            Row::DriveLevels => format!("{} %", summarise_levels(&self.scenario.drive_levels_pct)),
             Row::SelectedLevel => format!(
                 "{} %",
                 vibrocontact::params::format_number(self.selected_level_pct())
+            ),
+            Row::WindowStart => format!(
+                "{} s",
+                vibrocontact::params::format_number(self.window_start_s())
+            ),
+            Row::MapLoad => format!(
+                "{} kN",
+                vibrocontact::params::format_number(self.map_load_kn())
             ),
         }
     }
@@ -288,6 +385,8 @@ impl App {
             Row::Param(p) => p.label,
             Row::DriveLevels => "drive levels",
             Row::SelectedLevel => "selected level",
+            Row::WindowStart => "window at",
+            Row::MapLoad => "map load",
         }
     }
 
@@ -297,6 +396,18 @@ impl App {
             Row::Param(p) => p.range_text(),
             Row::DriveLevels => "comma list, each in (0, 100] %".to_string(),
             Row::SelectedLevel => "one of the drive levels".to_string(),
+            Row::WindowStart => {
+                let (a, b) = self.window_range_s();
+                format!("0 to {} s", vibrocontact::params::format_number(b.max(a)))
+            }
+            Row::MapLoad => {
+                let (a, b) = self.map_load_range_kn();
+                format!(
+                    "{} to {} kN",
+                    vibrocontact::params::format_number(a),
+                    vibrocontact::params::format_number(b)
+                )
+            }
         }
     }
 
@@ -456,6 +567,17 @@ impl App {
                 self.commit(next)
             }
             Row::SelectedLevel => self.move_level(steps.signum() as i64),
+            Row::WindowStart => {
+                let (lo, hi) = self.window_range_s();
+                let next = (self.window_start_s() + steps * WINDOW_STEP_S).clamp(lo, hi);
+                self.set_view(Row::WindowStart, next)
+                    .unwrap_or(Effect::None)
+            }
+            Row::MapLoad => {
+                let (lo, hi) = self.map_load_range_kn();
+                let next = (self.map_load_kn() + steps * MAP_LOAD_STEP_KN).clamp(lo, hi);
+                self.set_view(Row::MapLoad, next).unwrap_or(Effect::None)
+            }
         }
     }
 
@@ -504,6 +626,14 @@ impl App {
                 self.selected_level = self.scenario.drive_levels_pct.len() - 1;
                 return Effect::None;
             }
+            Row::WindowStart => {
+                self.view.window_start_s = None;
+                return Effect::Recompute;
+            }
+            Row::MapLoad => {
+                self.view.map_load_n = None;
+                return Effect::Recompute;
+            }
         }
         self.commit(next)
     }
@@ -516,6 +646,8 @@ impl App {
             },
             Row::DriveLevels => format_levels(&self.scenario.drive_levels_pct),
             Row::SelectedLevel => vibrocontact::params::format_number(self.selected_level_pct()),
+            Row::WindowStart => vibrocontact::params::format_number(self.window_start_s()),
+            Row::MapLoad => vibrocontact::params::format_number(self.map_load_kn()),
         }
     }
 
@@ -579,6 +711,13 @@ impl App {
                     .ok_or_else(|| format!("{wanted} % is not one of the drive levels"))?;
                 self.selected_level = k;
                 return Ok(Effect::None);
+            }
+            row @ (Row::WindowStart | Row::MapLoad) => {
+                let value: f64 = text
+                    .trim()
+                    .parse()
+                    .map_err(|_| format!("'{}' is not a number", text.trim()))?;
+                return self.set_view(row, value);
             }
         }
         next.validate().map_err(|e| e.to_string())?;

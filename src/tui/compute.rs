@@ -14,10 +14,12 @@ use vibrocontact::pipeline::{
     curve_options, damp_model, fit_model, run_level, scenario_contact_modulus_pa,
 };
 use vibrocontact::scenario::{CurveSpec, ModelKind, Scenario, SurfaceKind, SurfaceSpec, SweepSpec};
-use vibrocontact::spectra::{LevelSpectra, SpectraOptions, level_spectra};
+use vibrocontact::spectra::{LevelSpectra, SpectraOptions, level_spectra, window_of};
 use vibrocontact::surface::Surface;
 
-use super::results::{ContactMap, LevelSpectrum, LevelWindow, Resolution, Results, VariantResults};
+use super::results::{
+    ContactMap, LevelSpectrum, LevelWindow, Resolution, Results, VariantResults, ViewSettings,
+};
 
 /// Preview grids are at least this coarse, in m: a 1.8 × 1.0 m plate is then 90 × 50 cells
 /// and its curve takes a few tens of milliseconds.
@@ -53,6 +55,9 @@ const RECENT_RUNS: usize = 80;
 /// Points per spectrum handed to the charts: groups of about 0.5 Hz over the 72 Hz sweep,
 /// finer than a chart column and coarse enough to calm the bin-to-bin scatter.
 const MAX_SPECTRUM_POINTS: usize = 150;
+/// Where the Fig. 5 window starts unless the view says otherwise: three quarters into the
+/// sweep (late, as in the paper), the default of the spectra.
+pub const DEFAULT_WINDOW_FRACTION: f64 = 0.75;
 /// Drive levels of the preview pass: the lowest, a middle one and the highest.
 const PREVIEW_LEVELS: usize = 3;
 
@@ -143,6 +148,9 @@ struct LevelOutcome {
     level_pct: f64,
     decoupling: Decoupling,
     spectra: LevelSpectra,
+    /// The plate acceleration, kept so the Fig. 5 window can move without a rerun.
+    acceleration_m_per_s2: Vec<f64>,
+    sample_rate_hz: f64,
 }
 
 /// What one drive level's run depends on.
@@ -250,6 +258,7 @@ fn contact_map(
 /// Run every stage of `scenario` at each resolution, sending results as they are ready.
 pub fn compute(
     scenario: &Scenario,
+    view: &ViewSettings,
     generation: u64,
     monitor: &Monitor,
     cache: &mut Cache,
@@ -263,6 +272,9 @@ pub fn compute(
         &[false]
     };
     let mut results = Results::empty(generation, scenario);
+    results.window_start_s = view
+        .window_start_s
+        .unwrap_or(DEFAULT_WINDOW_FRACTION * scenario.sweep.duration_s);
     for &preview in passes {
         let (s, resolution) = at_resolution(scenario, preview);
         let checkpoint = || {
@@ -304,7 +316,7 @@ pub fn compute(
         send(results.clone());
         checkpoint()?;
         let started = Instant::now();
-        let load_n = s.loads.static_force_n;
+        let load_n = view.map_load_n.unwrap_or(s.loads.static_force_n);
         let map = cache.maps.get_or_try(
             MapKey {
                 curve: key,
@@ -470,6 +482,8 @@ fn dynamics_stage(
                         level_pct: level_run.level_pct,
                         decoupling: level_run.decoupling,
                         spectra,
+                        sample_rate_hz: level_run.sample_rate_hz,
+                        acceleration_m_per_s2: level_run.acceleration_m_per_s2,
                     }),
                 ))
             })
@@ -583,25 +597,29 @@ impl Results {
                 }
             })
             .collect();
+        let window_length_s = SpectraOptions::default().window_length_s;
         self.windows = per_level
             .iter()
-            .map(|v| LevelWindow {
-                level_pct: v.level_pct,
-                points: v
-                    .spectra
-                    .window
-                    .time_s
-                    .iter()
-                    .zip(&v.spectra.window.acceleration_per_level_m_per_s2)
-                    .filter(|(t, a)| t.is_finite() && a.is_finite())
-                    .map(|(t, a)| (*t, *a))
-                    .collect(),
+            .map(|v| {
+                let w = window_of(
+                    &v.acceleration_m_per_s2,
+                    v.sample_rate_hz,
+                    v.level_pct,
+                    self.window_start_s,
+                    window_length_s,
+                );
+                LevelWindow {
+                    level_pct: v.level_pct,
+                    points: w
+                        .time_s
+                        .iter()
+                        .zip(&w.acceleration_per_level_m_per_s2)
+                        .filter(|(t, a)| t.is_finite() && a.is_finite())
+                        .map(|(t, a)| (*t, *a))
+                        .collect(),
+                }
             })
             .collect();
-        self.window_start_s = per_level
-            .first()
-            .and_then(|v| v.spectra.window.time_s.first().copied())
-            .unwrap_or(0.0);
         self.fit = fitted.fit.as_ref().map(|fit| {
             let d_end = curve.displacement_m().last().copied().unwrap_or(0.0);
             (0..=80)

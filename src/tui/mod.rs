@@ -251,7 +251,7 @@ enum Flow {
 }
 
 fn submit(worker: &mut Worker, app: &mut App) -> Instant {
-    worker.submit(app.scenario.clone());
+    worker.submit(app.scenario.clone(), app.view);
     app.status.busy = true;
     app.status.started = Some(Instant::now());
     app.status.stage = "starting".to_string();

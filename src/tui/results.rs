@@ -3,6 +3,16 @@
 
 use std::time::Duration;
 
+/// How the results are looked at, beyond the scenario itself: where the Fig. 5 window sits
+/// and at which load the contact map is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct ViewSettings {
+    /// Start of the acceleration window in s (None: three quarters into the sweep).
+    pub window_start_s: Option<f64>,
+    /// Load of the contact map in N (None: the static load).
+    pub map_load_n: Option<f64>,
+}
+
 /// Which grid a result was computed on.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Resolution {

@@ -9,7 +9,7 @@ use ratatui::backend::TestBackend;
 use vibrocontact::scenario::Scenario;
 
 use super::app::{App, Effect, Mode, Row, Tab};
-use super::results::{ContactMap, LevelSpectrum, LevelWindow, Resolution, Results};
+use super::results::{ContactMap, LevelSpectrum, LevelWindow, Resolution, Results, ViewSettings};
 use super::theme::Theme;
 use super::view;
 use super::worker::{Update, Worker};
@@ -330,6 +330,53 @@ fn the_preset_picker_lists_the_shipped_presets_and_loads_one() {
 }
 
 #[test]
+fn the_time_window_and_the_map_load_are_chosen_and_checked() {
+    let mut app = app_with_results();
+    app.selected = app
+        .rows
+        .iter()
+        .position(|r| matches!(r, Row::WindowStart))
+        .unwrap();
+    assert_eq!(app.window_start_s(), 9.0);
+    assert_eq!(press(&mut app, KeyCode::Right), Effect::Recompute);
+    assert_eq!(app.view.window_start_s, Some(9.5));
+    press(&mut app, KeyCode::Enter);
+    for _ in 0..10 {
+        press(&mut app, KeyCode::Backspace);
+    }
+    type_text(&mut app, "14");
+    assert_eq!(press(&mut app, KeyCode::Enter), Effect::None);
+    assert!(
+        matches!(&app.mode, Mode::Editing { error: Some(e), .. } if e.contains("0 to 12.9 s")),
+        "{:?}",
+        app.mode
+    );
+    press(&mut app, KeyCode::Esc);
+    assert_eq!(press(&mut app, KeyCode::Char('r')), Effect::Recompute);
+    assert_eq!(app.view.window_start_s, None);
+    press(&mut app, KeyCode::Down);
+    assert!(matches!(app.selected_row(), Row::MapLoad));
+    assert_eq!(app.map_load_kn(), 320.0);
+    app.on_key(KeyEvent::new(KeyCode::Right, KeyModifiers::SHIFT));
+    assert_eq!(app.view.map_load_n, Some(420e3));
+    assert!(app.changed(Row::MapLoad));
+}
+
+#[test]
+fn long_level_lists_are_summarised() {
+    use super::app::summarise_levels;
+    assert_eq!(
+        summarise_levels(&[10.0, 20.0, 30.0, 40.0, 50.0]),
+        "10…50 by 10"
+    );
+    assert_eq!(summarise_levels(&[10.0, 50.0, 90.0]), "10, 50, 90");
+    assert_eq!(
+        summarise_levels(&[10.0, 20.0, 40.0, 80.0]),
+        "10, 20, 40, 80"
+    );
+}
+
+#[test]
 fn save_asks_for_a_valid_name() {
     let mut app = app_with_results();
     press(&mut app, KeyCode::Char('s'));
@@ -387,7 +434,10 @@ fn until_done(worker: &Worker, limit: Duration) -> Vec<Update> {
 fn a_burst_of_changes_gives_one_final_result_for_the_last() {
     let mut worker = Worker::spawn();
     for k in 0..20 {
-        worker.submit(coarse_scenario(1.0 + 0.05 * k as f64));
+        worker.submit(
+            coarse_scenario(1.0 + 0.05 * k as f64),
+            ViewSettings::default(),
+        );
     }
     assert_eq!(worker.generation(), 20);
     let updates = until_done(&worker, Duration::from_secs(60));
@@ -424,7 +474,7 @@ fn a_new_request_cancels_a_full_resolution_solve_quickly() {
     let mut worker = Worker::spawn();
     let mut heavy = Scenario::paper_reference();
     heavy.surface.grid_spacing_m = 0.0022;
-    let first = worker.submit(heavy);
+    let first = worker.submit(heavy, ViewSettings::default());
     // Wait until the full-resolution curve is being solved.
     let deadline = Instant::now() + Duration::from_secs(60);
     loop {
@@ -437,7 +487,7 @@ fn a_new_request_cancels_a_full_resolution_solve_quickly() {
         }
     }
     let cancelled_at = Instant::now();
-    let second = worker.submit(coarse_scenario(1.0));
+    let second = worker.submit(coarse_scenario(1.0), ViewSettings::default());
     let updates = until_done(&worker, Duration::from_secs(60));
     let elapsed = cancelled_at.elapsed();
     assert!(
@@ -460,12 +510,12 @@ fn worker_errors_are_reported_and_the_next_request_works() {
     let mut bad = coarse_scenario(1.0);
     bad.surface.kind = vibrocontact::scenario::SurfaceKind::Imported;
     bad.surface.imported_path = Some("no-such-surface.npy".into());
-    worker.submit(bad);
+    worker.submit(bad, ViewSettings::default());
     let updates = until_done(&worker, Duration::from_secs(30));
     assert!(updates.iter().any(
         |u| matches!(u, Update::Failed { message, .. } if message.contains("no-such-surface.npy"))
     ));
-    worker.submit(coarse_scenario(1.0));
+    worker.submit(coarse_scenario(1.0), ViewSettings::default());
     let updates = until_done(&worker, Duration::from_secs(30));
     assert!(updates.iter().any(|u| matches!(u, Update::Done { .. })));
 }
@@ -605,6 +655,7 @@ fn screenshot_for_the_readme() {
     let mut cache = super::compute::Cache::default();
     super::compute::compute(
         &scenario,
+        &ViewSettings::default(),
         1,
         &vibrocontact::monitor::Monitor::none(),
         &mut cache,

@@ -1064,6 +1064,14 @@ fn draw_help(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
             "selected level (%)".to_string(),
             "The level highlighted in every view: its load band on the curve, its spectrum drawn on top, its time window.".to_string(),
         ),
+        Row::WindowStart => (
+            "window at (s)".to_string(),
+            "Where the 0.1 s window of the Time window view (Fig. 5) starts in the sweep. The sweep frequency rises with time: early windows show slow, near-sinusoidal motion; late, high-drive windows the asymmetric, sawtooth-like acceleration of a plate that loses contact.".to_string(),
+        ),
+        Row::MapLoad => (
+            "map load (kN)".to_string(),
+            "The total force the Contact map view shows the pressure at (the static load until changed). Raise it and watch the contact spots grow and merge; lower it and only the highest asperities carry the plate.".to_string(),
+        ),
     };
     lines.push(Line::styled(title, theme.heading()));
     lines.push(Line::from(format!("range: {}", app.row_range(row))));

@@ -24,7 +24,7 @@ use vibrocontact::monitor::Monitor;
 use vibrocontact::scenario::Scenario;
 
 use super::compute::{Cache, compute};
-use super::results::Results;
+use super::results::{Results, ViewSettings};
 
 /// A request for the results of one scenario.
 #[derive(Debug, Clone)]
@@ -33,6 +33,8 @@ pub struct Request {
     pub generation: u64,
     /// What to compute.
     pub scenario: Scenario,
+    /// How to look at it.
+    pub view: ViewSettings,
     /// When it was submitted (to measure how fast stale work gives way).
     pub submitted: Instant,
 }
@@ -104,7 +106,7 @@ impl Worker {
     }
 
     /// Ask for `scenario`'s results, cancelling whatever runs now. Returns the generation.
-    pub fn submit(&mut self, scenario: Scenario) -> u64 {
+    pub fn submit(&mut self, scenario: Scenario, view: ViewSettings) -> u64 {
         self.generation += 1;
         if let Ok(flag) = self.running.lock() {
             flag.store(true, Ordering::Relaxed);
@@ -114,6 +116,7 @@ impl Worker {
             let _ = tx.send(Request {
                 generation: self.generation,
                 scenario,
+                view,
                 submitted: Instant::now(),
             });
         }
@@ -189,6 +192,7 @@ fn run_one(
     let outcome = catch_unwind(AssertUnwindSafe(|| {
         compute(
             &request.scenario,
+            &request.view,
             generation,
             &monitor,
             cache,
