@@ -450,18 +450,9 @@ pub fn window_of(
 mod tests {
     use super::*;
     use crate::dynamics::Decoupling;
-    use crate::scenario::SweepSpec;
 
     fn sweep() -> Sweep {
-        Sweep::new(&SweepSpec {
-            start_hz: 8.0,
-            end_hz: 80.0,
-            duration_s: 12.0,
-            taper_s: 0.25,
-            tail_s: 1.0,
-            sample_rate_hz: 2000.0,
-        })
-        .unwrap()
+        crate::dynamics::sweep::paper_sweep()
     }
 
     #[test]

@@ -189,20 +189,27 @@ impl Drive {
     }
 }
 
+/// The paper's sweep (MODEL.md §5): 8 → 80 Hz in 12 s, 0.25 s tapers, 1 s tail, 2 kHz; the
+/// fixture of the unit tests here and in the spectra.
+#[cfg(test)]
+pub(crate) fn paper_sweep() -> Sweep {
+    Sweep::new(&SweepSpec {
+        start_hz: 8.0,
+        end_hz: 80.0,
+        duration_s: 12.0,
+        taper_s: 0.25,
+        tail_s: 1.0,
+        sample_rate_hz: 2000.0,
+    })
+    .expect("the paper's sweep is valid")
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     fn sweep() -> Sweep {
-        Sweep::new(&SweepSpec {
-            start_hz: 8.0,
-            end_hz: 80.0,
-            duration_s: 12.0,
-            taper_s: 0.25,
-            tail_s: 1.0,
-            sample_rate_hz: 2000.0,
-        })
-        .unwrap()
+        paper_sweep()
     }
 
     #[test]
