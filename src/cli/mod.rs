@@ -2,6 +2,7 @@
 //! library's pipeline.
 
 mod analyze;
+mod calibrate;
 mod common;
 mod curve;
 mod figures;
@@ -47,6 +48,8 @@ enum Command {
     Analyze(analyze::AnalyzeArgs),
     /// List, show and check presets (shipped, saved in the user folder, or any .ron file).
     Preset(preset::PresetArgs),
+    /// Scan the Winkler model's free choices (plate mass, kc:kg, damping, unit fraction) for the resonance at each drive level: how the presets were calibrated (MODEL.md section 10)
+    Calibrate(calibrate::CalibrateArgs),
     /// Write the paper's figures (2, 3, 4a-d, 5, 7) or any preset's as PNG, SVG and CSV.
     Figures(figures::FiguresArgs),
 }
@@ -97,6 +100,7 @@ pub fn main() -> ExitCode {
         Some(Command::Analyze(args)) => analyze::run(&args, cli.force),
         Some(Command::Preset(args)) => preset::run(&args),
         Some(Command::Figures(args)) => figures::run(&args, cli.force),
+        Some(Command::Calibrate(args)) => calibrate::run(&args),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,

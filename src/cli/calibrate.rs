@@ -1,0 +1,151 @@
+//! `vibrocontact calibrate`: the calibration scan of MODEL.md §10 (docs/dynamics.md). For every
+//! combination of the Winkler model's free choices — plate mass, k_c : k_g, ground damping ratio
+//! (a value or `auto`) and unit-stiffness fraction — fit the model to the scenario's curve and
+//! print the resonance at each drive level and how far the plate decouples at the highest.
+//! This is how the shipped paper-reference presets were calibrated, and how a user calibrates
+//! the model to their own vibrator.
+
+use std::path::PathBuf;
+
+use anyhow::Result;
+use clap::Args;
+use vibrocontact::monitor::Monitor;
+use vibrocontact::pipeline::{
+    DampingRule, DriveSettings, damp_model, fit_model, run_levels, spectra_of_runs,
+    surface_and_curve,
+};
+use vibrocontact::scenario::{Damping, ModelKind, Scenario, validate_levels};
+use vibrocontact::spectra::SpectraOptions;
+
+/// Options of `vibrocontact calibrate`; every list is comma separated.
+#[derive(Debug, Args)]
+#[command(allow_negative_numbers = true)]
+pub struct CalibrateArgs {
+    /// Scenario to calibrate (its curve is solved once) [default: the shipped paper-reference]
+    #[arg(long, value_name = "FILE")]
+    preset: Option<PathBuf>,
+    /// Plate masses to try, in kg [default: the preset's]
+    #[arg(long = "mass-kg", value_name = "M,...", value_delimiter = ',')]
+    masses_kg: Vec<f64>,
+    /// k_c : k_g ratios to try [default: the preset's]
+    #[arg(long = "ratio", value_name = "R,...", value_delimiter = ',')]
+    ratios: Vec<f64>,
+    /// Ground damping ratios to try, each a number or `auto` [default: the preset's]
+    #[arg(long = "damping", value_name = "Z,...", value_delimiter = ',')]
+    damping: Vec<String>,
+    /// Unit-stiffness fractions to try [default: the preset's]
+    #[arg(long = "fraction", value_name = "F,...", value_delimiter = ',')]
+    fractions: Vec<f64>,
+    /// Drive levels to run, in % [default: 10,90]
+    #[arg(
+        long = "levels",
+        value_name = "L,...",
+        value_delimiter = ',',
+        default_value = "10,90"
+    )]
+    levels_pct: Vec<f64>,
+}
+
+fn damping_choice(text: &str) -> Result<Damping> {
+    match text.trim() {
+        "auto" => Ok(Damping::Auto),
+        number => match number.parse::<f64>() {
+            Ok(v) => Ok(Damping::Value(v)),
+            Err(_) => anyhow::bail!(
+                "--damping value '{number}' is not valid: expected a damping ratio >= 0 or auto"
+            ),
+        },
+    }
+}
+
+/// The list given, or the preset's single value.
+fn or_preset<T: Clone>(given: &[T], preset: T) -> Vec<T> {
+    if given.is_empty() {
+        vec![preset]
+    } else {
+        given.to_vec()
+    }
+}
+
+/// Run `vibrocontact calibrate`.
+pub fn run(args: &CalibrateArgs) -> Result<()> {
+    let mut scenario = match &args.preset {
+        Some(path) => Scenario::load(path)?,
+        None => Scenario::paper_reference(),
+    };
+    validate_levels(&args.levels_pct)
+        .map_err(|e| anyhow::anyhow!(e.to_string().replace("drive_levels_pct", "--levels")))?;
+    scenario.model.kind = ModelKind::Winkler;
+    scenario.drive_levels_pct = args.levels_pct.clone();
+    let masses = or_preset(&args.masses_kg, scenario.vibrator.plate_mass_kg);
+    let ratios = or_preset(
+        &args.ratios,
+        scenario.model.contact_to_ground_stiffness_ratio,
+    );
+    let fractions = or_preset(&args.fractions, scenario.model.unit_stiffness_fraction);
+    let damping = if args.damping.is_empty() {
+        vec![scenario.model.ground_damping_ratio]
+    } else {
+        args.damping
+            .iter()
+            .map(|d| damping_choice(d))
+            .collect::<Result<_>>()?
+    };
+    let (_, curve_run) = surface_and_curve(&scenario, &Monitor::none())?;
+    let curve = curve_run.curve;
+    let levels: Vec<String> = args
+        .levels_pct
+        .iter()
+        .map(|l| format!("f{l:.0}_hz"))
+        .collect();
+    println!(
+        "mass_kg  kc:kg  fraction  units  zeta   kept  {}  decoupled_s  separation_mm",
+        levels.join("  ")
+    );
+    for &mass in &masses {
+        for &ratio in &ratios {
+            for &fraction in &fractions {
+                for &ground in &damping {
+                    let mut s = scenario.clone();
+                    s.vibrator.plate_mass_kg = mass;
+                    s.model.contact_to_ground_stiffness_ratio = ratio;
+                    s.model.unit_stiffness_fraction = fraction;
+                    s.model.ground_damping_ratio = ground;
+                    s.validate()?;
+                    let settings = DriveSettings::of(&s)?;
+                    let fitted = fit_model(&s, &curve)?;
+                    let damped = damp_model(
+                        &fitted,
+                        DampingRule::of(&s),
+                        &settings,
+                        &s.drive_levels_pct,
+                        &Monitor::none(),
+                    )?;
+                    let runs = run_levels(
+                        &damped.model,
+                        &settings,
+                        &s.drive_levels_pct,
+                        &Monitor::none(),
+                    )?;
+                    let spectra = spectra_of_runs(&runs, &settings, &SpectraOptions::default())?;
+                    let picks: Vec<String> = spectra
+                        .iter()
+                        .map(|p| format!("{:6.2}", p.resonance.frequency_hz))
+                        .collect();
+                    let top = &runs[runs.len() - 1].decoupling;
+                    let kept = damped.damping.search.is_none_or(|a| a.contact_kept);
+                    println!(
+                        "{mass:7.0}  {ratio:5.2}  {fraction:8.4}  {:5}  {:5.3}  {:4}  {}  {:11.3}  {:13.3}",
+                        damped.model.unit_count(),
+                        damped.damping.value,
+                        if kept { "yes" } else { "no" },
+                        picks.join("  "),
+                        top.decoupled_time_s,
+                        top.max_separation_m * 1e3
+                    );
+                }
+            }
+        }
+    }
+    Ok(())
+}
