@@ -40,7 +40,7 @@ pub fn write_atomically(
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
-    let temp = tempfile::NamedTempFile::new_in(dir).map_err(|e| Error::io(path, e))?;
+    let temp = temp_file_for(path, dir).map_err(|e| Error::io(path, e))?;
     {
         let mut writer = BufWriter::new(temp.as_file());
         fill(&mut writer).map_err(|e| Error::io(path, e))?;
@@ -49,6 +49,31 @@ pub fn write_atomically(
     temp.as_file().sync_all().map_err(|e| Error::io(path, e))?;
     temp.persist(path).map_err(|e| Error::io(path, e.error))?;
     Ok(())
+}
+
+/// A temporary file in `dir` with the mode `path` should end up with: the existing file's, or
+/// for a new file the usual one (0666 less the umask, as `File::create` gives), never the
+/// owner-only mode temporary files are made with.
+fn temp_file_for(path: &Path, dir: &Path) -> std::io::Result<tempfile::NamedTempFile> {
+    let existing = std::fs::metadata(path).ok().map(|m| m.permissions());
+    let temp = new_file_builder().tempfile_in(dir)?;
+    if let Some(permissions) = existing {
+        temp.as_file().set_permissions(permissions)?;
+    }
+    Ok(temp)
+}
+
+#[cfg(unix)]
+fn new_file_builder<'a, 'b>() -> tempfile::Builder<'a, 'b> {
+    use std::os::unix::fs::PermissionsExt;
+    let mut builder = tempfile::Builder::new();
+    builder.permissions(std::fs::Permissions::from_mode(0o666));
+    builder
+}
+
+#[cfg(not(unix))]
+fn new_file_builder<'a, 'b>() -> tempfile::Builder<'a, 'b> {
+    tempfile::Builder::new()
 }
 
 /// Write straight into an existing special file (device or pipe).
@@ -90,6 +115,23 @@ mod tests {
         write_atomically(null, Overwrite::Refuse, |w| w.write_all(b"discarded")).unwrap();
         let meta = std::fs::metadata(null).unwrap();
         assert!(!meta.is_file(), "/dev/null must stay a device");
+    }
+
+    #[cfg(unix)]
+    #[test]
+    fn a_new_file_gets_the_usual_mode_and_a_replaced_one_keeps_its_own() {
+        use std::os::unix::fs::PermissionsExt;
+        let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+        let dir = tempfile::tempdir().unwrap();
+        let created = dir.path().join("created.txt");
+        std::fs::File::create(&created).unwrap();
+        let path = dir.path().join("x.txt");
+        write_atomically(&path, Overwrite::Refuse, |w| w.write_all(b"new")).unwrap();
+        assert_eq!(mode(&path), mode(&created), "as File::create makes it");
+        std::fs::set_permissions(&path, std::fs::Permissions::from_mode(0o640)).unwrap();
+        write_atomically(&path, Overwrite::Allow, |w| w.write_all(b"newer")).unwrap();
+        assert_eq!(mode(&path), 0o640);
+        assert_eq!(std::fs::read_to_string(&path).unwrap(), "newer");
     }
 
     #[test]

@@ -128,12 +128,27 @@ impl Error {
     }
 }
 
+/// A number as errors show it: plainly (`0.25`, `320000`), or with an exponent when plain
+/// digits would run long (`1e300`, `-5e-324`); `NaN`, `inf` and `-inf` as such.
+pub fn number_text(value: f64) -> String {
+    let magnitude = value.abs();
+    if value == 0.0 || !value.is_finite() || (1e-4..1e16).contains(&magnitude) {
+        value.to_string()
+    } else {
+        format!("{value:e}")
+    }
+}
+
 /// Require a finite value strictly greater than zero.
 pub fn require_positive(name: &str, value: f64) -> Result<f64> {
     if value.is_finite() && value > 0.0 {
         Ok(value)
     } else {
-        Err(Error::invalid(name, value, "a finite number > 0"))
+        Err(Error::invalid(
+            name,
+            number_text(value),
+            "a finite number > 0",
+        ))
     }
 }
 
@@ -144,7 +159,7 @@ pub fn require_in_range(name: &str, value: f64, low: f64, high: f64) -> Result<f
     } else {
         Err(Error::invalid(
             name,
-            value,
+            number_text(value),
             &format!("a finite number in [{low}, {high}]"),
         ))
     }
@@ -155,6 +170,10 @@ pub fn require_non_negative(name: &str, value: f64) -> Result<f64> {
     if value.is_finite() && value >= 0.0 {
         Ok(value)
     } else {
-        Err(Error::invalid(name, value, "a finite number >= 0"))
+        Err(Error::invalid(
+            name,
+            number_text(value),
+            "a finite number >= 0",
+        ))
     }
 }

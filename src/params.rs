@@ -4,7 +4,7 @@
 //! The terminal explorer lists these as sliders; values are shown and typed in display units
 //! (mm, MPa, kN, Hz) and stored in SI.
 
-use crate::error::{Error, Result};
+use crate::error::{Error, Result, number_text};
 use crate::scenario::{Damping, ModelKind, Scenario, SurfaceKind};
 
 /// How a parameter's value is edited.
@@ -64,18 +64,53 @@ impl ParamSpec {
         (self.applies)(scenario)
     }
 
-    /// Set from a display value, refusing values outside the range (never clamping).
-    pub fn set_display_value(&self, scenario: &mut Scenario, value: f64) -> Result<()> {
-        let valid = value.is_finite()
+    /// Whether a display value is inside the range (and whole, for integers and choices).
+    pub fn accepts(&self, value: f64) -> bool {
+        value.is_finite()
             && value >= self.min
             && value <= self.max
             && (!matches!(self.kind, ParamKind::Integer | ParamKind::Choice(_))
-                || value.fract() == 0.0);
-        if !valid {
-            return Err(Error::invalid(self.label, value, &self.range_text()));
+                || value.fract() == 0.0)
+    }
+
+    /// Set from a display value, refusing values outside the range (never clamping).
+    pub fn set_display_value(&self, scenario: &mut Scenario, value: f64) -> Result<()> {
+        if !self.accepts(value) {
+            return Err(Error::invalid(
+                self.label,
+                number_text(value),
+                &self.range_text(),
+            ));
         }
         (self.set)(scenario, value * self.scale);
         Ok(())
+    }
+
+    /// Check a value in SI (the unit the key names) against the range; the error names the
+    /// key, the value and the range in display units and in SI.
+    pub fn check_si(&self, value_si: f64) -> Result<()> {
+        if self.accepts(value_si / self.scale) {
+            Ok(())
+        } else {
+            Err(Error::invalid(
+                self.key,
+                number_text(value_si),
+                &self.range_with_si(),
+            ))
+        }
+    }
+
+    /// The range in words, in display units and, where they differ, in SI too.
+    pub fn range_with_si(&self) -> String {
+        match self.kind {
+            ParamKind::Continuous if self.scale != 1.0 => format!(
+                "{} (in SI: {} to {})",
+                self.range_text(),
+                format_number(self.min * self.scale),
+                format_number(self.max * self.scale)
+            ),
+            _ => self.range_text(),
+        }
     }
 
     /// The valid range in words, e.g. `0.001 to 50 mm`.

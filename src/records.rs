@@ -9,7 +9,7 @@
 //! downward, into the soil; forces on the plate and on the ground are positive downward.
 
 use std::f64::consts::PI;
-use std::io::{BufRead, BufReader, Read, Write};
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 use rayon::prelude::*;
@@ -17,9 +17,9 @@ use realfft::RealFftPlanner;
 use realfft::num_complex::Complex64;
 
 use crate::dynamics::{LevelRun, Sweep};
-use crate::error::{Error, Result, require_positive};
+use crate::error::{Error, Result, number_text, require_in_range, require_positive};
 use crate::resources::ensure_fits;
-use crate::scenario::SweepSpec;
+use crate::scenario::{REACTION_MASS_RANGE_KG, SweepSpec};
 use crate::spectra::{
     Resonance, SpectraOptions, Transfer, pick_resonance, spectrum, transfer_of_spectra,
 };
@@ -39,6 +39,11 @@ pub const DEFAULT_PILOT_COLUMN: &str = "pilot";
 /// The required columns, in the order written.
 pub const REQUIRED_COLUMNS: [&str; 3] = [TIME_COLUMN, REACTION_MASS_COLUMN, BASE_PLATE_COLUMN];
 
+/// Largest magnitude of a recorded channel (accelerations in m/s², the pilot in its own unit):
+/// far beyond any sensor, and small enough that the sums of squares of the analysis stay finite.
+pub const MAX_CHANNEL_MAGNITUDE: f64 = 1e12;
+/// Largest magnitude of a sample time, in s.
+pub const MAX_TIME_S: f64 = 1e9;
 /// Largest relative difference between a time step and a segment's first step.
 pub const TIME_STEP_TOLERANCE: f64 = 1e-3;
 /// The low-cut ramp of the double integration rises from this fraction of the sweep start
@@ -177,17 +182,18 @@ fn ensure_record_fits(path: &Path) -> Result<()> {
         .and_then(|f| f.take(ROW_SAMPLE_BYTES).read_to_end(&mut sample))
         .map_err(|e| Error::io(path, e))?;
     let lines = sample.iter().filter(|&&b| b == b'\n').count() as u64;
-    let needed = record_memory_estimate_bytes(file_bytes, sample.len() as u64, lines);
+    let analysis = record_memory_estimate_bytes(file_bytes, sample.len() as u64, lines);
     ensure_fits(
         || {
             format!(
                 "the record {} ({} MiB, about {} rows)",
                 path.display(),
                 file_bytes >> 20,
-                needed / MEMORY_PER_ROW_BYTES
+                analysis / MEMORY_PER_ROW_BYTES
             )
         },
-        needed,
+        // The file is read whole before it is parsed.
+        analysis.saturating_add(file_bytes),
     )
 }
 
@@ -329,8 +335,14 @@ fn quoted(names: &[&str]) -> String {
         .join(", ")
 }
 
-/// The finite number in column `k` of a row at `line`.
-fn number(path: &Path, row: &csv::StringRecord, k: usize, name: &str, line: usize) -> Result<f64> {
+/// The number in column `k` of a row at `line`, finite and of magnitude at most `largest`.
+fn number(
+    path: &Path,
+    row: &csv::StringRecord,
+    (k, name): (usize, &str),
+    line: usize,
+    largest: f64,
+) -> Result<f64> {
     let field = row.get(k).unwrap_or_default();
     let value: f64 = field.parse().map_err(|_| {
         Error::file_at(
@@ -340,16 +352,26 @@ fn number(path: &Path, row: &csv::StringRecord, k: usize, name: &str, line: usiz
             format!("{name}: '{field}' is not a number"),
         )
     })?;
-    if value.is_finite() {
-        Ok(value)
-    } else {
-        Err(Error::file_at(
+    if !value.is_finite() {
+        return Err(Error::file_at(
             path,
             line,
             Some(k + 1),
             format!("{name} = {field} is not a finite number"),
-        ))
+        ));
     }
+    if value.abs() > largest {
+        return Err(Error::file_at(
+            path,
+            line,
+            Some(k + 1),
+            format!(
+                "{name} = {field} is out of range: expected a magnitude of at most {}",
+                number_text(largest)
+            ),
+        ));
+    }
+    Ok(value)
 }
 
 /// A segment being read.
@@ -441,7 +463,20 @@ impl SegmentBuilder {
                 ),
             ));
         }
-        self.segment.sample_rate_hz = (n - 1) as f64 / (self.last_time_s - self.first_time_s);
+        let rate = (n - 1) as f64 / (self.last_time_s - self.first_time_s);
+        if !rate.is_finite() {
+            return Err(Error::file_at(
+                path,
+                self.segment.first_line,
+                None,
+                format!(
+                    "{}: its times span {} s, too short for a sample rate",
+                    describe(split_by, &self.segment),
+                    number_text(self.last_time_s - self.first_time_s)
+                ),
+            ));
+        }
+        self.segment.sample_rate_hz = rate;
         Ok(self.segment)
     }
 }
@@ -476,23 +511,30 @@ fn csv_error(path: &Path, e: csv::Error) -> Error {
 /// Read a field record (MODEL.md §9): a CSV with the header [`REQUIRED_COLUMNS`], perhaps the
 /// pilot column and one split column (`sweep` or `drive_level_pct`: consecutive rows with one
 /// value are one sweep); `#` lines are comments, other columns are ignored. Every sweep must
-/// have uniform, increasing times; errors name the file, the line and the column.
+/// have uniform, increasing times; errors name the file, the line and the column. A record
+/// that would not fit in memory is refused before it is read.
 pub fn read_record(path: &Path, pilot: &PilotColumn) -> Result<Record> {
     ensure_record_fits(path)?;
+    let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
+    parse_record(&bytes, path, pilot)
+}
+
+/// Parse a field record held in memory (the format of [`read_record`]); `origin` names it in
+/// errors and in the record.
+pub fn parse_record(bytes: &[u8], origin: &Path, pilot: &PilotColumn) -> Result<Record> {
     let mut reader = csv::ReaderBuilder::new()
         .trim(csv::Trim::All)
         .comment(Some(b'#'))
-        .from_path(path)
-        .map_err(|e| csv_error(path, e))?;
-    let header = reader.headers().map_err(|e| csv_error(path, e))?.clone();
+        .from_reader(bytes);
+    let header = reader.headers().map_err(|e| csv_error(origin, e))?.clone();
     if header.iter().all(str::is_empty) {
         return Err(Error::file(
-            path,
+            origin,
             format!("the file is empty: expected a header {}", header_form()),
         ));
     }
-    let header_line = header_line(path)?;
-    let cols = columns(path, &header, header_line, pilot)?;
+    let header_line = header_line(bytes);
+    let cols = columns(origin, &header, header_line, pilot)?;
     let mut splitter = Splitter {
         split_by: cols.split_by,
         with_pilot: cols.pilot.is_some(),
@@ -500,13 +542,13 @@ pub fn read_record(path: &Path, pilot: &PilotColumn) -> Result<Record> {
         current: None,
     };
     for row in reader.records() {
-        let row = row.map_err(|e| csv_error(path, e))?;
-        splitter.push(path, cols.row(path, &row)?, cols.time + 1)?;
+        let row = row.map_err(|e| csv_error(origin, e))?;
+        splitter.push(origin, cols.row(origin, &row)?, cols.time + 1)?;
     }
     Ok(Record {
-        path: path.to_path_buf(),
+        path: origin.to_path_buf(),
         split_by: cols.split_by,
-        segments: splitter.finish(path, header_line)?,
+        segments: splitter.finish(origin, header_line)?,
         pilot_column: cols.pilot.map(|(_, name)| name),
         ignored_columns: cols.ignored,
     })
@@ -526,25 +568,20 @@ impl Columns {
     /// The numbers of a data row.
     fn row(&self, path: &Path, row: &csv::StringRecord) -> Result<Row> {
         let line = row.position().map_or(0, |p| p.line() as usize);
+        let channel = |column| number(path, row, column, line, MAX_CHANNEL_MAGNITUDE);
         let pilot = match &self.pilot {
-            Some((k, name)) => Some(number(path, row, *k, name, line)?),
+            Some((k, name)) => Some(channel((*k, name))?),
             None => None,
         };
         let label = match (self.split, self.split_by.record_column()) {
-            (Some(k), Some(name)) => number(path, row, k, name, line)?,
+            (Some(k), Some(name)) => number(path, row, (k, name), line, f64::MAX)?,
             _ => 1.0,
         };
         Ok(Row {
             line,
-            time_s: number(path, row, self.time, TIME_COLUMN, line)?,
-            reaction_mass_accel_m_s2: number(
-                path,
-                row,
-                self.reaction_mass,
-                REACTION_MASS_COLUMN,
-                line,
-            )?,
-            base_plate_accel_m_s2: number(path, row, self.base_plate, BASE_PLATE_COLUMN, line)?,
+            time_s: number(path, row, (self.time, TIME_COLUMN), line, MAX_TIME_S)?,
+            reaction_mass_accel_m_s2: channel((self.reaction_mass, REACTION_MASS_COLUMN))?,
+            base_plate_accel_m_s2: channel((self.base_plate, BASE_PLATE_COLUMN))?,
             pilot,
             label,
         })
@@ -604,16 +641,11 @@ impl Splitter {
 
 /// The 1-based line of the header: the first line that is neither blank nor a `#` comment
 /// (the CSV reader reports line 1 for a header that follows comments).
-fn header_line(path: &Path) -> Result<usize> {
-    let reader = BufReader::new(std::fs::File::open(path).map_err(|e| Error::io(path, e))?);
-    for (k, line) in reader.split(b'\n').enumerate() {
-        let line = line.map_err(|e| Error::io(path, e))?;
-        let blank = line.iter().all(u8::is_ascii_whitespace);
-        if !blank && line.first() != Some(&b'#') {
-            return Ok(k + 1);
-        }
-    }
-    Ok(1)
+fn header_line(bytes: &[u8]) -> usize {
+    bytes
+        .split(|&b| b == b'\n')
+        .position(|line| !line.iter().all(u8::is_ascii_whitespace) && line.first() != Some(&b'#'))
+        .map_or(1, |k| k + 1)
 }
 
 /// A split value may start only one segment.
@@ -670,11 +702,14 @@ impl AnalysisOptions {
         }
     }
 
-    /// Check the options; sweep errors are named `sweep.start_hz`, `sweep.end_hz` and
-    /// `sweep.duration_s`.
+    /// Check the options: the masses in the ranges a scenario allows them, the sweep as a
+    /// scenario's (errors named `sweep.start_hz`, `sweep.end_hz` and `sweep.duration_s`).
     pub fn validate(&self) -> Result<()> {
-        require_positive("reaction_mass_kg", self.reaction_mass_kg)?;
-        require_positive("plate_mass_kg", self.plate_mass_kg)?;
+        let [low, high] = REACTION_MASS_RANGE_KG;
+        require_in_range("reaction_mass_kg", self.reaction_mass_kg, low, high)?;
+        let (low, high) = crate::params::find("vibrator.plate_mass_kg")
+            .map_or((0.0, f64::MAX), |spec| (spec.min, spec.max));
+        require_in_range("plate_mass_kg", self.plate_mass_kg, low, high)?;
         // The sweep as far as the analysis knows it. Its tail, as long as the sweep, only keeps
         // the check of the Fig. 5 acceleration window (unused here) satisfied.
         let nominal = Sweep::new(&SweepSpec {

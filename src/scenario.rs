@@ -8,7 +8,9 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::error::{Error, Result, require_in_range, require_non_negative, require_positive};
+use crate::error::{
+    Error, Result, number_text, require_in_range, require_non_negative, require_positive,
+};
 use crate::material::Material;
 use crate::surface::PaperProfile;
 
@@ -21,6 +23,13 @@ pub const PAPER_REFERENCE_RON: &str = include_str!("../presets/paper-reference.r
 
 /// The schema version this build reads and writes.
 pub const SCHEMA_VERSION: u32 = 1;
+
+/// The registry key of the grid spacing, checked against the footprint and the memory rather
+/// than against the explorer's range.
+const GRID_SPACING_KEY: &str = "surface.grid_spacing_m";
+
+/// Valid reaction masses, in kg (a vibrator's reaction mass is a few tonnes).
+pub const REACTION_MASS_RANGE_KG: [f64; 2] = [100.0, 100_000.0];
 
 /// What the plate is pressed onto.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
@@ -314,7 +323,28 @@ impl Scenario {
             self.sweep.validate(),
             validate_levels(&self.drive_levels_pct),
         ];
-        checks.into_iter().filter_map(|c| c.err()).collect()
+        let mut errors: Vec<Error> = checks.into_iter().filter_map(|c| c.err()).collect();
+        if let Some(error) = self.range_error(&errors) {
+            errors.push(error);
+        }
+        errors
+    }
+
+    /// The first parameter outside the range the parameter registry ([`crate::params`]) gives
+    /// it, among those that apply to this scenario and that no error in `reported` names: the
+    /// ranges within which every stage of the pipeline gives finite results. The grid spacing
+    /// is exempt: its lower limit is the explorer's, and a finer grid is refused only when it
+    /// would not fit in memory.
+    fn range_error(&self, reported: &[Error]) -> Option<Error> {
+        let named = |key: &str| {
+            reported
+                .iter()
+                .any(|e| matches!(e, Error::InvalidParameter { name, .. } if name == key))
+        };
+        crate::params::registry()
+            .iter()
+            .filter(|spec| spec.key != GRID_SPACING_KEY && spec.applies(self) && !named(spec.key))
+            .find_map(|spec| spec.check_si(spec.display_value(self) * spec.scale).err())
     }
 
     fn validate_curve(&self) -> Result<()> {
@@ -333,7 +363,13 @@ impl Scenario {
         require_positive("loads.static_force_n", self.loads.static_force_n)?;
         require_positive("loads.max_drive_force_n", self.loads.max_drive_force_n)?;
         require_positive("vibrator.plate_mass_kg", self.vibrator.plate_mass_kg)?;
-        require_positive("vibrator.reaction_mass_kg", self.vibrator.reaction_mass_kg)?;
+        let [low, high] = REACTION_MASS_RANGE_KG;
+        require_in_range(
+            "vibrator.reaction_mass_kg",
+            self.vibrator.reaction_mass_kg,
+            low,
+            high,
+        )?;
         Ok(())
     }
 
@@ -345,9 +381,22 @@ impl Scenario {
 }
 
 impl SurfaceSpec {
-    /// Check the surface parameters.
+    /// Check the surface parameters: those of its kind against their ranges, and every number
+    /// finite (a preset never holds NaN or infinity, even in a field its kind does not use).
     pub fn validate(&self) -> Result<()> {
         require_positive("surface.grid_spacing_m", self.grid_spacing_m)?;
+        for (name, value) in [
+            ("surface.max_height_m", self.max_height_m),
+            ("surface.lowpass_cutoff_m", self.lowpass_cutoff_m),
+            ("surface.length_x_m", self.length_x_m),
+            ("surface.length_y_m", self.length_y_m),
+            ("surface.power_law_exponent", self.power_law_exponent),
+            ("surface.power_law_alpha_m", self.power_law_alpha_m),
+        ] {
+            if !value.is_finite() {
+                return Err(Error::invalid(name, number_text(value), "a finite number"));
+            }
+        }
         match self.kind {
             SurfaceKind::ProfileA | SurfaceKind::ProfileB | SurfaceKind::ProfileC => {
                 require_positive("surface.max_height_m", self.max_height_m)?;
@@ -359,7 +408,7 @@ impl SurfaceSpec {
                 if !(self.power_law_exponent.is_finite() && self.power_law_exponent >= 1.0) {
                     return Err(Error::invalid(
                         "surface.power_law_exponent",
-                        self.power_law_exponent,
+                        number_text(self.power_law_exponent),
                         "a finite number >= 1",
                     ));
                 }
@@ -367,7 +416,7 @@ impl SurfaceSpec {
                 if self.grid_spacing_m > self.power_law_alpha_m {
                     return Err(Error::invalid(
                         "surface.grid_spacing_m",
-                        self.grid_spacing_m,
+                        number_text(self.grid_spacing_m),
                         &format!("at most power_law_alpha_m = {} m", self.power_law_alpha_m),
                     ));
                 }
@@ -387,17 +436,16 @@ impl SurfaceSpec {
     fn validate_footprint(&self) -> Result<()> {
         require_positive("surface.length_x_m", self.length_x_m)?;
         require_positive("surface.length_y_m", self.length_y_m)?;
-        for (name, length) in [
-            ("surface.length_x_m", self.length_x_m),
-            ("surface.length_y_m", self.length_y_m),
-        ] {
-            if length < self.grid_spacing_m {
-                return Err(Error::invalid(
-                    name,
-                    length,
-                    &format!("at least the grid spacing {} m", self.grid_spacing_m),
-                ));
-            }
+        let smaller = self.length_x_m.min(self.length_y_m);
+        if self.grid_spacing_m > smaller {
+            return Err(Error::invalid(
+                GRID_SPACING_KEY,
+                number_text(self.grid_spacing_m),
+                &format!(
+                    "at most the plate's smaller side, {} m",
+                    number_text(smaller)
+                ),
+            ));
         }
         Ok(())
     }
@@ -438,15 +486,37 @@ impl ModelSpec {
     }
 }
 
+/// Longest quiet tail after a sweep, in s.
+pub const MAX_TAIL_S: f64 = 60.0;
+/// Highest sample rate of a sweep, in Hz.
+pub const MAX_SAMPLE_RATE_HZ: f64 = 100_000.0;
+
 impl SweepSpec {
-    /// Check the sweep: f2 > f1 > 0, T > 0, 0 ≤ τ ≤ T/2, tail ≥ 0, f_s ≥ 4 f2.
+    /// Check the sweep: f2 > f1 > 0, T > 0, 0 ≤ τ ≤ T/2, 0 ≤ tail ≤ [`MAX_TAIL_S`],
+    /// 4 f2 ≤ f_s ≤ [`MAX_SAMPLE_RATE_HZ`], and f1, f2, T and τ inside the ranges of the
+    /// parameter registry ([`crate::params`]).
     pub fn validate(&self) -> Result<()> {
+        self.validate_relations()?;
+        for (key, value) in [
+            ("sweep.start_hz", self.start_hz),
+            ("sweep.end_hz", self.end_hz),
+            ("sweep.duration_s", self.duration_s),
+            ("sweep.taper_s", self.taper_s),
+        ] {
+            if let Some(spec) = crate::params::find(key) {
+                spec.check_si(value)?;
+            }
+        }
+        Ok(())
+    }
+
+    fn validate_relations(&self) -> Result<()> {
         require_positive("sweep.start_hz", self.start_hz)?;
         require_positive("sweep.end_hz", self.end_hz)?;
         if self.end_hz <= self.start_hz {
             return Err(Error::invalid(
                 "sweep.end_hz",
-                self.end_hz,
+                number_text(self.end_hz),
                 &format!("more than sweep.start_hz = {} Hz", self.start_hz),
             ));
         }
@@ -455,17 +525,20 @@ impl SweepSpec {
         if self.taper_s > 0.5 * self.duration_s {
             return Err(Error::invalid(
                 "sweep.taper_s",
-                self.taper_s,
+                number_text(self.taper_s),
                 &format!("at most half the sweep, {} s", 0.5 * self.duration_s),
             ));
         }
-        require_non_negative("sweep.tail_s", self.tail_s)?;
+        require_in_range("sweep.tail_s", self.tail_s, 0.0, MAX_TAIL_S)?;
         require_positive("sweep.sample_rate_hz", self.sample_rate_hz)?;
-        if self.sample_rate_hz < 4.0 * self.end_hz {
+        if self.sample_rate_hz < 4.0 * self.end_hz || self.sample_rate_hz > MAX_SAMPLE_RATE_HZ {
             return Err(Error::invalid(
                 "sweep.sample_rate_hz",
-                self.sample_rate_hz,
-                &format!("at least 4 x sweep.end_hz = {} Hz", 4.0 * self.end_hz),
+                number_text(self.sample_rate_hz),
+                &format!(
+                    "at least 4 x sweep.end_hz = {} Hz and at most {MAX_SAMPLE_RATE_HZ} Hz",
+                    4.0 * self.end_hz
+                ),
             ));
         }
         Ok(())
@@ -485,7 +558,7 @@ pub fn validate_levels(levels_pct: &[f64]) -> Result<()> {
         if !(level.is_finite() && level > 0.0 && level <= 100.0) {
             return Err(Error::invalid(
                 &format!("drive_levels_pct[{k}]"),
-                level,
+                number_text(level),
                 "a percentage in (0, 100]",
             ));
         }

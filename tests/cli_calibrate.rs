@@ -60,10 +60,13 @@ fn bad_scan_values_are_refused() {
     for (args, needle) in [
         (
             vec!["calibrate", "--damping", "lots"],
-            "--damping value 'lots'",
+            "'lots' is not a number: expected 0 to 2",
         ),
         (vec!["calibrate", "--levels", "0,50"], "--levels"),
-        (vec!["calibrate", "--mass-kg", "-5"], "plate_mass_kg"),
+        (
+            vec!["calibrate", "--mass-kg", "-5"],
+            "-5 is outside 100 to 10000 kg",
+        ),
     ] {
         let out = vibrocontact(&args);
         let err = String::from_utf8_lossy(&out.stderr);

@@ -236,27 +236,33 @@ fn surface_summary_and_files() {
 fn bad_input_is_refused_with_name_value_and_range() {
     fails_with(
         &["curve", "--max-height-mm", "-1"],
-        &["--max-height-mm", "-0.001", "> 0"],
+        &["--max-height-mm", "-1 is outside 0.001 to 50 mm"],
     );
     fails_with(
         &["curve", "--soil-poisson", "0.6"],
-        &["--soil-poisson", "0.6", "[0, 0.5]"],
+        &["--soil-poisson", "0.6 is outside 0 to 0.5"],
     );
     fails_with(
         &["curve", "--soil-shear-mpa", "0"],
-        &["--soil-shear-mpa", "> 0"],
+        &["--soil-shear-mpa", "0 is outside 1 to 100000 MPa"],
     );
     fails_with(&["curve", "--grid-mm", "nan"], &["--grid-mm", "NaN"]);
-    fails_with(&["curve", "--steps", "0"], &["--steps", "0", "[2, 10000]"]);
+    fails_with(
+        &["curve", "--steps", "0"],
+        &["--steps", "0 is not a whole number from 2 to 10000"],
+    );
     fails_with(
         &["curve", "--max-force-kn", "-5"],
-        &["--max-force-kn", "-5", "> 0"],
+        &["--max-force-kn", "-5 is outside 10 to 5000 kN"],
     );
     fails_with(
         &["curve", "--grid-mm", "0.001"],
         &["would need about", "MiB", "available"],
     );
-    fails_with(&["power-law", "--n", "0.5"], &["--n", "0.5", ">= 1"]);
+    fails_with(
+        &["power-law", "--n", "0.5"],
+        &["--n", "0.5 is outside 1 to 20"],
+    );
     fails_with(&["power-law", "--poisson", "0.7"], &["--poisson", "0.7"]);
     fails_with(
         &["curve", "--surface", "missing.npy", "--spacing-mm", "5"],

@@ -377,25 +377,37 @@ fn bad_options_and_presets_name_the_parameter_and_range() {
         args.extend_from_slice(extra);
         fails_with(&args, needles);
     };
-    sweep(&["--levels", "0,50"], &["--levels[0] = 0", "(0, 100]"]);
-    sweep(&["--levels", "50,120"], &["--levels[1] = 120", "(0, 100]"]);
-    sweep(&["--plate-mass-kg", "0"], &["--plate-mass-kg = 0", "> 0"]);
+    sweep(
+        &["--levels", "0,50"],
+        &["--levels", "0 is not a percentage in (0, 100]"],
+    );
+    sweep(
+        &["--levels", "50,120"],
+        &["--levels", "120 is not a percentage in (0, 100]"],
+    );
+    sweep(
+        &["--plate-mass-kg", "0"],
+        &["--plate-mass-kg", "0 is outside 100 to 10000 kg"],
+    );
     sweep(
         &["--static-force-kn", "-5"],
-        &["--static-force-kn = -5", "> 0"],
+        &["--static-force-kn", "-5 is outside 1 to 2000 kN"],
     );
-    sweep(&["--max-drive-kn", "0"], &["--max-drive-kn = 0", "> 0"]);
+    sweep(
+        &["--max-drive-kn", "0"],
+        &["--max-drive-kn", "0 is outside 1 to 2000 kN"],
+    );
     sweep(
         &["--damping-ratio", "-0.1"],
-        &["--damping-ratio = -0.1", ">= 0"],
+        &["--damping-ratio", "-0.1 is outside 0 to 2"],
     );
     sweep(
         &["--damping-ratio", "lots"],
-        &["neither a number nor 'auto'"],
+        &["expected 'auto' or a number", "'lots' is not a number"],
     );
     sweep(
         &["--model", "spring", "--damping-ns-per-m", "-1"],
-        &["--damping-ns-per-m = -1"],
+        &["--damping-ns-per-m", "-1 is outside 0 to 10000000 N s/m"],
     );
     sweep(
         &["--model", "spring", "--damping-ratio", "0.2"],

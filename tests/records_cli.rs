@@ -217,7 +217,10 @@ fn bad_records_and_options_are_named() {
     );
     let mut wrong_mass = args.clone();
     wrong_mass[5] = "-5";
-    fails_with(&wrong_mass, &["--plate-mass-kg = -5", "> 0"]);
+    fails_with(
+        &wrong_mass,
+        &["--plate-mass-kg", "-5 is outside 100 to 10000 kg"],
+    );
     let mut wrong_band = args.clone();
     wrong_band.extend(["--start-hz", "90"]);
     fails_with(&wrong_band, &["--end-hz = 80", "more than --start-hz = 90"]);

@@ -1,6 +1,7 @@
 //! End to end: the real binary in a real terminal (tmux, 100 × 30), driven by keys the way a
 //! user drives it. Skipped with a message when tmux is not installed.
 
+use std::path::Path;
 use std::process::Command;
 use std::time::{Duration, Instant};
 
@@ -56,6 +57,13 @@ fn curve_axis_labels(text: &str) -> String {
         .get(k + 2)
         .map(|l| l.chars().skip(30).collect())
         .unwrap_or_default()
+}
+
+/// The shell has printed the explorer's exit and both terminal modes `stty` was asked for
+/// (the screen can be captured between the two).
+fn exited_and_stty_reported(text: &str) -> bool {
+    let line = |a: &str, b: &str| text.lines().any(|l| l.trim() == a || l.trim() == b);
+    text.contains("EXITED") && line("icanon", "-icanon") && line("echo", "-echo")
 }
 
 #[test]
@@ -118,12 +126,12 @@ fn a_user_session_in_tmux() {
     );
 
     keys(&session, &["?"]);
-    let help = wait_for(&session, Duration::from_secs(10), "the help overlay", |t| {
-        t.contains("Help (any key closes)")
-    });
-    assert!(
-        help.contains("raise it") || help.contains("Raise it"),
-        "{help}"
+    // Wait for the whole overlay: a capture can fall between the title and the body.
+    wait_for(
+        &session,
+        Duration::from_secs(10),
+        "the help overlay with the selected parameter's explanation",
+        |t| t.contains("Help (any key closes)") && t.contains("Raise it"),
     );
     keys(&session, &["Escape"]);
     wait_for(
@@ -137,8 +145,8 @@ fn a_user_session_in_tmux() {
     let after = wait_for(
         &session,
         Duration::from_secs(10),
-        "the explorer to exit",
-        |t| t.contains("EXITED"),
+        "the explorer to exit and stty to report",
+        exited_and_stty_reported,
     );
     let alternate = tmux(&["display-message", "-p", "-t", &session, "#{alternate_on}"]);
     let _ = Command::new("tmux")
@@ -306,4 +314,211 @@ fn a_long_session_keeps_memory_and_frame_rate_bounded() {
         .and_then(|s| s.parse().ok())
         .expect("a median");
     assert!(median <= 50.0, "frames slowed down: {interval}");
+}
+
+/// A session running the explorer under a shell that reports, once it exits, its exit code and
+/// the terminal modes; `env` is prefixed to the explorer's command line. Returns the session
+/// name and the explorer's pid, once its first frame is on the screen.
+fn explorer_session(
+    name: &str,
+    (width, height): (u16, u16),
+    env: &str,
+    dir: &std::path::Path,
+) -> (String, u32) {
+    let session = format!("vibrocontact-{name}-{}", std::process::id());
+    let pid_file = dir.join(format!("{name}.pid"));
+    let binary = env!("CARGO_BIN_EXE_vibrocontact");
+    let script = format!(
+        "sh -c 'echo $$ > {pid}; {env} exec {binary} tui'; echo EXITED $?; \
+         stty -a | tr ' ;' '\\n\\n' | grep -x -e icanon -e -icanon -e echo -e -echo; sleep 60",
+        pid = pid_file.display()
+    );
+    let (w, h) = (width.to_string(), height.to_string());
+    let started = Command::new("tmux")
+        .args([
+            "new-session",
+            "-d",
+            "-s",
+            &session,
+            "-x",
+            &w,
+            "-y",
+            &h,
+            &script,
+        ])
+        .status()
+        .expect("tmux starts");
+    assert!(started.success());
+    wait_for(&session, Duration::from_secs(30), "the first frame", |t| {
+        t.contains("Parameters:") || t.contains("EXITED")
+    });
+    let pid = std::fs::read_to_string(&pid_file)
+        .ok()
+        .and_then(|p| p.trim().parse().ok())
+        .expect("the explorer's pid");
+    (session, pid)
+}
+
+/// Wait for the explorer to exit; kill the session; return the screen and whether the
+/// alternate screen was still on.
+fn finished(session: &str) -> (String, bool) {
+    let after = wait_for(
+        session,
+        Duration::from_secs(20),
+        "the explorer to exit and stty to report",
+        exited_and_stty_reported,
+    );
+    let alternate = tmux(&["display-message", "-p", "-t", session, "#{alternate_on}"]);
+    let _ = Command::new("tmux")
+        .args(["kill-session", "-t", session])
+        .status();
+    (after, alternate.trim() == "1")
+}
+
+/// The terminal is back as the shell left it: main screen, line editing and echo on.
+fn assert_restored(what: &str, after: &str, alternate: bool) {
+    assert!(
+        !alternate,
+        "{what}: the alternate screen was left on:\n{after}"
+    );
+    let modes: Vec<&str> = after.lines().map(str::trim).collect();
+    assert!(
+        modes.contains(&"icanon") && modes.contains(&"echo"),
+        "{what}: the terminal is not back in cooked mode:\n{after}"
+    );
+}
+
+fn has_tmux() -> bool {
+    let found = Command::new("tmux").arg("-V").output().is_ok();
+    if !found {
+        eprintln!("skipping a tmux test: tmux is not installed");
+    }
+    found
+}
+
+#[test]
+fn sigterm_sighup_and_sigint_restore_the_terminal() {
+    if !has_tmux() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    for signal in ["TERM", "HUP", "INT"] {
+        let (session, pid) = explorer_session(&signal.to_lowercase(), (100, 30), "", dir.path());
+        let sent = Command::new("kill")
+            .args(["-s", signal, &pid.to_string()])
+            .status()
+            .expect("kill runs");
+        assert!(sent.success());
+        let (after, alternate) = finished(&session);
+        assert!(after.contains("EXITED 0"), "SIG{signal}:\n{after}");
+        assert_restored(&format!("SIG{signal}"), &after, alternate);
+    }
+}
+
+#[test]
+fn a_resize_storm_down_to_one_cell_never_kills_the_explorer() {
+    if !has_tmux() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (session, pid) = explorer_session("resize", (100, 30), "", dir.path());
+    let sizes = [
+        (1, 1),
+        (2, 1),
+        (1, 2),
+        (7, 3),
+        (30, 10),
+        (80, 24),
+        (200, 60),
+        (3, 40),
+        (160, 2),
+        (100, 30),
+    ];
+    let alive = || Path::new(&format!("/proc/{pid}")).exists();
+    // Resize while the worker computes the first result, then again while it refines.
+    for round in 0..6 {
+        for (w, h) in sizes {
+            tmux(&[
+                "resize-window",
+                "-t",
+                &session,
+                "-x",
+                &w.to_string(),
+                "-y",
+                &h.to_string(),
+            ]);
+            std::thread::sleep(Duration::from_millis(15));
+        }
+        assert!(alive(), "the explorer died in round {round}");
+    }
+    wait_for(
+        &session,
+        Duration::from_secs(90),
+        "a result after the storm",
+        |t| t.contains("curve full 5 mm") && t.contains("ready"),
+    );
+    keys(&session, &["q"]);
+    let (after, alternate) = finished(&session);
+    assert!(after.contains("EXITED 0"), "{after}");
+    assert_restored("after the resize storm", &after, alternate);
+}
+
+#[test]
+fn a_ui_panic_restores_the_terminal_and_prints_a_short_report() {
+    if !has_tmux() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let env = "VIBROCONTACT_FAULT=ui-panic RUST_BACKTRACE=0";
+    let (session, _) = explorer_session("ui-panic", (100, 30), env, dir.path());
+    let (after, alternate) = finished(&session);
+    assert!(after.contains("EXITED 101"), "{after}");
+    assert_restored("after a UI panic", &after, alternate);
+    assert!(
+        after.contains("injected fault (VIBROCONTACT_FAULT=ui-panic)")
+            && after.contains("vibrocontact stopped on an internal error"),
+        "{after}"
+    );
+    let report = after
+        .lines()
+        .take_while(|l| !l.starts_with("EXITED"))
+        .filter(|l| !l.trim().is_empty())
+        .count();
+    assert!(report <= 8, "a report of {report} lines:\n{after}");
+}
+
+#[test]
+fn a_worker_panic_leaves_the_explorer_running_with_the_error_shown() {
+    if !has_tmux() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let env = "VIBROCONTACT_FAULT=worker-panic";
+    let (session, _) = explorer_session("worker-panic", (180, 36), env, dir.path());
+    let failed = wait_for(
+        &session,
+        Duration::from_secs(30),
+        "the worker's error in the status line",
+        |t| t.contains("error: internal error in the worker"),
+    );
+    assert!(failed.contains("Parameters:"), "the UI is gone:\n{failed}");
+    // The panic was the worker's: the screen was neither restored nor written over.
+    let alternate = tmux(&["display-message", "-p", "-t", &session, "#{alternate_on}"]);
+    assert_eq!(alternate.trim(), "1", "the explorer lost its screen");
+    assert!(
+        !failed.contains("panicked") && !failed.contains("stopped"),
+        "{failed}"
+    );
+    // A change retries, and the worker computes it.
+    keys(&session, &["S-Right"]);
+    wait_for(
+        &session,
+        Duration::from_secs(90),
+        "the result after the retry",
+        |t| t.contains("curve full 5 mm") && t.contains("ready") && !t.contains("internal error"),
+    );
+    keys(&session, &["q"]);
+    let (after, alternate) = finished(&session);
+    assert!(after.contains("EXITED 0"), "{after}");
+    assert_restored("after a worker panic", &after, alternate);
 }

@@ -15,8 +15,9 @@ use vibrocontact::records::{
     AnalysisOptions, DEFAULT_PILOT_COLUMN, PilotColumn, Record, RecordAnalysis, SplitBy,
     SweepAnalysis, analyze_record, read_record,
 };
+use vibrocontact::scenario::REACTION_MASS_RANGE_KG;
 
-use super::common::write_output;
+use super::common::{number_in, registry_value, write_output};
 
 /// Options of `vibrocontact analyze`.
 #[derive(Debug, Args)]
@@ -27,22 +28,26 @@ pub struct AnalyzeArgs {
     #[arg(value_name = "RECORD.csv")]
     record: PathBuf,
     /// Reaction mass of the vibrator, in kg
-    #[arg(long, value_name = "M")]
+    #[arg(long, allow_hyphen_values = true, value_name = "M",
+          value_parser = number_in(REACTION_MASS_RANGE_KG[0], REACTION_MASS_RANGE_KG[1], "kg"))]
     reaction_mass_kg: f64,
     /// Base-plate mass, in kg
-    #[arg(long, value_name = "M")]
+    #[arg(long, allow_hyphen_values = true, value_name = "M", value_parser = registry_value("vibrator.plate_mass_kg", "kg", 1.0))]
     plate_mass_kg: f64,
     /// Column holding the pilot sweep [default: `pilot`, when the record has it]
     #[arg(long, value_name = "NAME")]
     pilot_column: Option<String>,
     /// Sweep start frequency, in Hz (the transfer starts here, the low-cut ramp ends here)
-    #[arg(long, value_name = "F", default_value_t = 8.0)]
+    #[arg(long, allow_hyphen_values = true, value_name = "F", default_value_t = 8.0,
+          value_parser = registry_value("sweep.start_hz", "Hz", 1.0))]
     start_hz: f64,
     /// Sweep end frequency, in Hz
-    #[arg(long, value_name = "F", default_value_t = 80.0)]
+    #[arg(long, allow_hyphen_values = true, value_name = "F", default_value_t = 80.0,
+          value_parser = registry_value("sweep.end_hz", "Hz", 1.0))]
     end_hz: f64,
     /// Sweep length, in s: every sweep of the record must last at least this long
-    #[arg(long, value_name = "T", default_value_t = 12.0)]
+    #[arg(long, allow_hyphen_values = true, value_name = "T", default_value_t = 12.0,
+          value_parser = registry_value("sweep.duration_s", "s", 1.0))]
     sweep_s: f64,
     /// Folder for the results (created when missing)
     #[arg(long, value_name = "DIR")]

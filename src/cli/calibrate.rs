@@ -14,8 +14,10 @@ use vibrocontact::pipeline::{
     DampingRule, DriveSettings, damp_model, fit_model, run_levels, spectra_of_runs,
     surface_and_curve,
 };
-use vibrocontact::scenario::{Damping, ModelKind, Scenario, validate_levels};
+use vibrocontact::scenario::{ModelKind, Scenario};
 use vibrocontact::spectra::SpectraOptions;
+
+use super::common::{DampingArg, damping, drive_level, registry_value};
 
 /// Options of `vibrocontact calibrate`; every list is comma separated.
 #[derive(Debug, Args)]
@@ -25,37 +27,31 @@ pub struct CalibrateArgs {
     #[arg(long, value_name = "FILE")]
     preset: Option<PathBuf>,
     /// Plate masses to try, in kg [default: the preset's]
-    #[arg(long = "mass-kg", value_name = "M,...", value_delimiter = ',')]
+    #[arg(long = "mass-kg", allow_hyphen_values = true, value_name = "M,...", value_delimiter = ',',
+          value_parser = registry_value("vibrator.plate_mass_kg", "kg", 1.0))]
     masses_kg: Vec<f64>,
     /// k_c : k_g ratios to try [default: the preset's]
-    #[arg(long = "ratio", value_name = "R,...", value_delimiter = ',')]
+    #[arg(long = "ratio", allow_hyphen_values = true, value_name = "R,...", value_delimiter = ',',
+          value_parser = registry_value("model.contact_to_ground_stiffness_ratio", "", 1.0))]
     ratios: Vec<f64>,
     /// Ground damping ratios to try, each a number or `auto` [default: the preset's]
-    #[arg(long = "damping", value_name = "Z,...", value_delimiter = ',')]
-    damping: Vec<String>,
+    #[arg(long = "damping", allow_hyphen_values = true, value_name = "Z,...", value_delimiter = ',',
+          value_parser = damping("model.ground_damping_ratio", "", 1.0))]
+    damping: Vec<DampingArg>,
     /// Unit-stiffness fractions to try [default: the preset's]
-    #[arg(long = "fraction", value_name = "F,...", value_delimiter = ',')]
+    #[arg(long = "fraction", allow_hyphen_values = true, value_name = "F,...", value_delimiter = ',',
+          value_parser = registry_value("model.unit_stiffness_fraction", "", 1.0))]
     fractions: Vec<f64>,
     /// Drive levels to run, in % [default: 10,90]
     #[arg(
         long = "levels",
+        allow_hyphen_values = true,
         value_name = "L,...",
         value_delimiter = ',',
-        default_value = "10,90"
+        default_value = "10,90",
+        value_parser = drive_level
     )]
     levels_pct: Vec<f64>,
-}
-
-fn damping_choice(text: &str) -> Result<Damping> {
-    match text.trim() {
-        "auto" => Ok(Damping::Auto),
-        number => match number.parse::<f64>() {
-            Ok(v) => Ok(Damping::Value(v)),
-            Err(_) => anyhow::bail!(
-                "--damping value '{number}' is not valid: expected a damping ratio >= 0 or auto"
-            ),
-        },
-    }
 }
 
 /// The list given, or the preset's single value.
@@ -73,8 +69,6 @@ pub fn run(args: &CalibrateArgs) -> Result<()> {
         Some(path) => Scenario::load(path)?,
         None => Scenario::paper_reference(),
     };
-    validate_levels(&args.levels_pct)
-        .map_err(|e| anyhow::anyhow!(e.to_string().replace("drive_levels_pct", "--levels")))?;
     scenario.model.kind = ModelKind::Winkler;
     scenario.drive_levels_pct = args.levels_pct.clone();
     let masses = or_preset(&args.masses_kg, scenario.vibrator.plate_mass_kg);
@@ -86,10 +80,7 @@ pub fn run(args: &CalibrateArgs) -> Result<()> {
     let damping = if args.damping.is_empty() {
         vec![scenario.model.ground_damping_ratio]
     } else {
-        args.damping
-            .iter()
-            .map(|d| damping_choice(d))
-            .collect::<Result<_>>()?
+        args.damping.iter().map(|DampingArg(d)| *d).collect()
     };
     let (_, curve_run) = surface_and_curve(&scenario, &Monitor::none())?;
     let curve = curve_run.curve;

@@ -8,7 +8,9 @@ use anyhow::{Context, Result};
 use clap::{Args, ValueEnum};
 use vibrocontact::atomic_file::{Overwrite, write_atomically};
 use vibrocontact::contact::LevelStats;
-use vibrocontact::scenario::{Scenario, SurfaceKind};
+use vibrocontact::error::number_text;
+use vibrocontact::params::{self, ParamKind, format_number};
+use vibrocontact::scenario::{Damping, Scenario, SurfaceKind};
 
 /// The paper's profiles and the flat reference, as the command line names them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -45,28 +47,28 @@ pub struct ScenarioArgs {
     #[arg(long, value_enum)]
     pub profile: Option<ProfileArg>,
     /// Seed of the random lattices of the rough profiles
-    #[arg(long, value_name = "N")]
+    #[arg(long, allow_hyphen_values = true, value_name = "N", value_parser = whole_in(0u64, u64::from(u32::MAX)))]
     pub seed: Option<u64>,
     /// Maximum height of the rough profile, in mm
-    #[arg(long, value_name = "H")]
+    #[arg(long, allow_hyphen_values = true, value_name = "H", value_parser = registry_value("surface.max_height_m", "mm", 1e-3))]
     pub max_height_mm: Option<f64>,
     /// Grid spacing, in mm
-    #[arg(long, value_name = "D")]
+    #[arg(long, allow_hyphen_values = true, value_name = "D", value_parser = grid_spacing_mm)]
     pub grid_mm: Option<f64>,
     /// Low-pass cutoff wavelength of the rough profiles, in mm
-    #[arg(long, value_name = "L")]
+    #[arg(long, allow_hyphen_values = true, value_name = "L", value_parser = registry_value("surface.lowpass_cutoff_m", "mm", 1e-3))]
     pub lowpass_mm: Option<f64>,
     /// Soil shear modulus G, in MPa
-    #[arg(long, value_name = "G")]
+    #[arg(long, allow_hyphen_values = true, value_name = "G", value_parser = registry_value("soil.shear_modulus_pa", "MPa", 1e6))]
     pub soil_shear_mpa: Option<f64>,
     /// Soil Poisson ratio, in [0, 0.5]
-    #[arg(long, value_name = "NU")]
+    #[arg(long, allow_hyphen_values = true, value_name = "NU", value_parser = registry_value("soil.poisson_ratio", "", 1.0))]
     pub soil_poisson: Option<f64>,
     /// Import a measured height map (.npy float64/float32, or .csv; heights in m)
     #[arg(long, value_name = "FILE", requires = "spacing_mm", conflicts_with_all = ["profile", "seed", "max_height_mm", "grid_mm", "lowpass_mm"])]
     pub surface: Option<PathBuf>,
     /// Grid spacing of the imported height map, in mm
-    #[arg(long, value_name = "D", requires = "surface")]
+    #[arg(long, allow_hyphen_values = true, value_name = "D", requires = "surface", value_parser = grid_spacing_mm)]
     pub spacing_mm: Option<f64>,
 }
 
@@ -180,12 +182,125 @@ pub fn refuse_existing(paths: &[Option<&Path>], force: bool) -> Result<()> {
     Ok(())
 }
 
-/// A value > 0 from the command line, in its display unit, or an error naming the option.
-pub fn positive_option(name: &str, value: f64, unit: &str) -> Result<f64> {
-    if value.is_finite() && value > 0.0 {
+// Value parsers: every numeric option is checked as it is parsed, so that a bad value is
+// refused before any work with an error naming the option, the value as given and the range.
+
+/// A number from option text, or why it is not one (with the range expected).
+fn parse_number(text: &str, range: &str) -> std::result::Result<f64, String> {
+    text.trim()
+        .parse::<f64>()
+        .map_err(|_| format!("'{text}' is not a number: expected {range}"))
+}
+
+/// A value parser for an option in `unit` (`si_per_unit` SI units each) that sets the registry
+/// parameter `key` ([`vibrocontact::params`]): the value as given, refused outside the
+/// parameter's range (stated in the option's unit).
+pub fn registry_value(
+    key: &'static str,
+    unit: &'static str,
+    si_per_unit: f64,
+) -> impl Fn(&str) -> std::result::Result<f64, String> + Clone + Send + Sync + 'static {
+    move |text: &str| {
+        let spec = params::find(key).ok_or_else(|| format!("{key} is not a parameter"))?;
+        let per_display_unit = spec.scale / si_per_unit;
+        let range = match spec.kind {
+            ParamKind::Continuous => format!(
+                "{} to {} {unit}",
+                format_number(spec.min * per_display_unit),
+                format_number(spec.max * per_display_unit)
+            )
+            .trim_end()
+            .to_string(),
+            _ => spec.range_text(),
+        };
+        let value = parse_number(text, &range)?;
+        if spec.accepts(value / per_display_unit) {
+            Ok(value)
+        } else {
+            Err(format!("{} is outside {range}", number_text(value)))
+        }
+    }
+}
+
+/// A value parser for a number in `[low, high]` of `unit`.
+pub fn number_in(
+    low: f64,
+    high: f64,
+    unit: &'static str,
+) -> impl Fn(&str) -> std::result::Result<f64, String> + Clone + Send + Sync + 'static {
+    move |text: &str| {
+        let range = format!("{} to {} {unit}", number_text(low), number_text(high))
+            .trim_end()
+            .to_string();
+        let value = parse_number(text, &range)?;
+        if value.is_finite() && (low..=high).contains(&value) {
+            Ok(value)
+        } else {
+            Err(format!("{} is outside {range}", number_text(value)))
+        }
+    }
+}
+
+/// A value parser for a grid spacing in mm: above 0 and at most the explorer's coarsest grid
+/// (a finer grid than the explorer's is refused only when it would not fit in memory).
+pub fn grid_spacing_mm(text: &str) -> std::result::Result<f64, String> {
+    let coarsest = params::find("surface.grid_spacing_m").map_or(50.0, |spec| spec.max);
+    let range = format!("a number above 0 and at most {coarsest} mm");
+    let value = parse_number(text, &range)?;
+    if value.is_finite() && value > 0.0 && value <= coarsest {
         Ok(value)
     } else {
-        anyhow::bail!("{name} = {value} is not valid: expected a finite number > 0 ({unit})")
+        Err(format!("{} is not {range}", number_text(value)))
+    }
+}
+
+/// A value parser for a whole number in `[low, high]`.
+pub fn whole_in<T>(
+    low: T,
+    high: T,
+) -> impl Fn(&str) -> std::result::Result<T, String> + Clone + Send + Sync + 'static
+where
+    T: std::str::FromStr + PartialOrd + std::fmt::Display + Copy + Send + Sync + 'static,
+{
+    move |text: &str| {
+        let range = format!("a whole number from {low} to {high}");
+        match text.trim().parse::<T>() {
+            Ok(value) if (low..=high).contains(&value) => Ok(value),
+            Ok(value) => Err(format!("{value} is not {range}")),
+            Err(_) => Err(format!("'{text}' is not {range}")),
+        }
+    }
+}
+
+/// A damping given as a number or `auto`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct DampingArg(pub Damping);
+
+/// A value parser for a damping in `unit` (`si_per_unit` SI units each) of the registry
+/// parameter `key`: `auto`, or a number in the parameter's range.
+pub fn damping(
+    key: &'static str,
+    unit: &'static str,
+    si_per_unit: f64,
+) -> impl Fn(&str) -> std::result::Result<DampingArg, String> + Clone + Send + Sync + 'static {
+    let number = registry_value(key, unit, si_per_unit);
+    move |text: &str| {
+        if text.trim().eq_ignore_ascii_case("auto") {
+            return Ok(DampingArg(Damping::Auto));
+        }
+        number(text)
+            .map(|v| DampingArg(Damping::Value(v * si_per_unit)))
+            .map_err(|e| format!("expected 'auto' or a number: {e}"))
+    }
+}
+
+/// A value parser for one drive level, in (0, 100] %.
+pub fn drive_level(text: &str) -> std::result::Result<f64, String> {
+    const RANGE: &str = "a percentage in (0, 100]";
+    match text.trim().parse::<f64>() {
+        Ok(level) if level.is_finite() && level > 0.0 && level <= 100.0 => Ok(level),
+        Ok(level) => Err(format!("{} is not {RANGE}", number_text(level))),
+        Err(_) => Err(format!("'{text}' is not a number: expected {RANGE}")),
     }
 }
 

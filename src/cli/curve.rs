@@ -11,7 +11,9 @@ use vibrocontact::monitor::Monitor;
 use vibrocontact::pipeline::{build_surface, curve_options, scenario_contact_modulus_pa};
 use vibrocontact::scenario::Scenario;
 
-use super::common::{ScenarioArgs, positive_option, timing_levels, timing_line, write_output};
+use super::common::{
+    ScenarioArgs, registry_value, timing_levels, timing_line, whole_in, write_output,
+};
 
 /// Options of `vibrocontact curve`.
 #[derive(Debug, Args)]
@@ -20,11 +22,11 @@ pub struct CurveArgs {
     #[command(flatten)]
     scenario: ScenarioArgs,
     /// Stop once the force exceeds this, in kN [default: the preset's, 600]
-    #[arg(long, value_name = "F")]
+    #[arg(long, allow_hyphen_values = true, value_name = "F", value_parser = registry_value("curve.max_force_n", "kN", 1e3))]
     max_force_kn: Option<f64>,
     /// Base number of displacement steps; more are added where the curve bends [default: the preset's, 40]
-    #[arg(long, value_name = "N")]
-    steps: Option<i64>,
+    #[arg(long, allow_hyphen_values = true, value_name = "N", value_parser = whole_in(2usize, 10_000))]
+    steps: Option<usize>,
     /// Write the CSV here instead of standard output
     #[arg(long, value_name = "FILE")]
     out: Option<PathBuf>,
@@ -37,13 +39,10 @@ pub struct CurveArgs {
 fn scenario(args: &CurveArgs) -> Result<Scenario> {
     let mut scenario = args.scenario.scenario()?;
     if let Some(f) = args.max_force_kn {
-        scenario.curve.max_force_n = positive_option("--max-force-kn", f, "kN")? * 1e3;
+        scenario.curve.max_force_n = f * 1e3;
     }
     if let Some(steps) = args.steps {
-        if !(2..=10_000).contains(&steps) {
-            anyhow::bail!("--steps = {steps} is not valid: expected an integer in [2, 10000]");
-        }
-        scenario.curve.steps = steps as usize;
+        scenario.curve.steps = steps;
     }
     Ok(scenario)
 }

@@ -13,7 +13,9 @@ use vibrocontact::material::{Material, contact_modulus_pa};
 use vibrocontact::monitor::Monitor;
 use vibrocontact::surface::Surface;
 
-use super::common::{positive_option, timing_levels, timing_line, write_output};
+use super::common::{
+    grid_spacing_mm, registry_value, timing_levels, timing_line, whole_in, write_output,
+};
 
 /// Options of `vibrocontact power-law`.
 #[derive(Debug, Args)]
@@ -21,33 +23,38 @@ use super::common::{positive_option, timing_levels, timing_line, write_output};
 pub struct PowerLawArgs {
     /// Exponents n >= 1 of the bodies h(r) = alpha^(1-n) r^n, comma separated
     #[arg(
-        long = "n",
+        long = "n", allow_hyphen_values = true,
         value_name = "N,...",
         value_delimiter = ',',
-        default_value = "1,2,4,8"
+        default_value = "1,2,4,8",
+        value_parser = registry_value("surface.power_law_exponent", "", 1.0)
     )]
     exponents: Vec<f64>,
     /// alpha, the bodies' radius (and their height at that radius), in mm
-    #[arg(long, value_name = "A", default_value_t = 250.0)]
+    #[arg(long, allow_hyphen_values = true, value_name = "A", default_value_t = 250.0,
+          value_parser = registry_value("surface.power_law_alpha_m", "mm", 1e-3))]
     alpha_mm: f64,
     /// Also solve each body numerically with the contact solver
     #[arg(long)]
     numeric: bool,
     /// Grid spacing of the numeric solution, in mm
-    #[arg(long, value_name = "D", default_value_t = 2.5)]
+    #[arg(long, allow_hyphen_values = true, value_name = "D", default_value_t = 2.5, value_parser = grid_spacing_mm)]
     grid_mm: f64,
     /// Shear modulus of body and half-space (the same material, as in the paper), in MPa
-    #[arg(long, value_name = "G", default_value_t = 200.0)]
+    #[arg(long, allow_hyphen_values = true, value_name = "G", default_value_t = 200.0,
+          value_parser = registry_value("soil.shear_modulus_pa", "MPa", 1e6))]
     shear_mpa: f64,
     /// Poisson ratio of body and half-space, in [0, 0.5]
-    #[arg(long, value_name = "NU", default_value_t = 0.45)]
+    #[arg(long, allow_hyphen_values = true, value_name = "NU", default_value_t = 0.45,
+          value_parser = registry_value("soil.poisson_ratio", "", 1.0))]
     poisson: f64,
     /// Largest force of each curve, in kN
-    #[arg(long, value_name = "F", default_value_t = 600.0)]
+    #[arg(long, allow_hyphen_values = true, value_name = "F", default_value_t = 600.0,
+          value_parser = registry_value("curve.max_force_n", "kN", 1e3))]
     max_force_kn: f64,
     /// Points per curve, spaced evenly in log(displacement) over two decades (less with
     /// --numeric where the smallest contact radius would span fewer than 6 cells)
-    #[arg(long, value_name = "N", default_value_t = 12)]
+    #[arg(long, allow_hyphen_values = true, value_name = "N", default_value_t = 12, value_parser = whole_in(2usize, 1000))]
     points: usize,
     /// Write the CSV here instead of standard output
     #[arg(long, value_name = "FILE")]
@@ -73,23 +80,10 @@ pub fn run(args: &PowerLawArgs, force: bool) -> Result<()> {
         shear_modulus_pa: args.shear_mpa * 1e6,
         poisson_ratio: args.poisson,
     };
-    material.validate("body").map_err(|e| {
-        anyhow::anyhow!(
-            e.to_string()
-                .replace("body.shear_modulus_pa", "--shear-mpa (in Pa here)")
-                .replace("body.poisson_ratio", "--poisson")
-        )
-    })?;
     let e_star = contact_modulus_pa(&material, &material);
-    let alpha_m = positive_option("--alpha-mm", args.alpha_mm, "mm")? * 1e-3;
-    let max_force_n = positive_option("--max-force-kn", args.max_force_kn, "kN")? * 1e3;
-    let spacing_m = positive_option("--grid-mm", args.grid_mm, "mm")? * 1e-3;
-    if !(2..=1000).contains(&args.points) {
-        anyhow::bail!(
-            "--points = {} is not valid: expected an integer in [2, 1000]",
-            args.points
-        );
-    }
+    let alpha_m = args.alpha_mm * 1e-3;
+    let max_force_n = args.max_force_kn * 1e3;
+    let spacing_m = args.grid_mm * 1e-3;
     if args.exponents.is_empty() {
         anyhow::bail!("--n needs at least one exponent >= 1");
     }

@@ -20,10 +20,13 @@ use vibrocontact::pipeline::{
 use vibrocontact::records::{
     SyntheticRecord, SyntheticRecordSpec, check_decimation, synthetic_record,
 };
-use vibrocontact::scenario::{Damping, ModelKind, Scenario};
+use vibrocontact::scenario::{ModelKind, Scenario};
 use vibrocontact::spectra::{LevelSpectra, SpectraOptions};
 
-use super::common::{positive_option, refuse_existing, timing_line, write_output};
+use super::common::{
+    DampingArg, damping, drive_level, refuse_existing, registry_value, timing_line, whole_in,
+    write_output,
+};
 
 /// The dynamic models, as the command line names them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -32,19 +35,6 @@ pub enum ModelArg {
     Spring,
     /// The fitted Winkler multispring model (Figs 6-7).
     Winkler,
-}
-
-/// A damping given as a number or `auto`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub struct DampingArg(Damping);
-
-fn parse_damping(text: &str) -> std::result::Result<DampingArg, String> {
-    if text.eq_ignore_ascii_case("auto") {
-        return Ok(DampingArg(Damping::Auto));
-    }
-    text.parse::<f64>()
-        .map(|v| DampingArg(Damping::Value(v)))
-        .map_err(|_| format!("'{text}' is neither a number nor 'auto'"))
 }
 
 /// Options shared by `sweep` and `winkler`: the scenario, the curve and the loads.
@@ -58,19 +48,19 @@ pub struct DynamicsArgs {
     #[arg(long, value_name = "FILE.csv")]
     pub curve: Option<PathBuf>,
     /// Drive levels in % of the maximum drive force, each in (0, 100], comma separated
-    #[arg(long, value_name = "PCT,...", value_delimiter = ',')]
+    #[arg(long, allow_hyphen_values = true, value_name = "PCT,...", value_delimiter = ',', value_parser = drive_level)]
     pub levels: Option<Vec<f64>>,
     /// Base-plate mass, in kg
-    #[arg(long, value_name = "M")]
+    #[arg(long, allow_hyphen_values = true, value_name = "M", value_parser = registry_value("vibrator.plate_mass_kg", "kg", 1.0))]
     pub plate_mass_kg: Option<f64>,
     /// Static hold-down force on the plate, in kN
-    #[arg(long, value_name = "F")]
+    #[arg(long, allow_hyphen_values = true, value_name = "F", value_parser = registry_value("loads.static_force_n", "kN", 1e3))]
     pub static_force_kn: Option<f64>,
     /// Peak driving force at 100 % drive, in kN
-    #[arg(long, value_name = "F")]
+    #[arg(long, allow_hyphen_values = true, value_name = "F", value_parser = registry_value("loads.max_drive_force_n", "kN", 1e3))]
     pub max_drive_kn: Option<f64>,
-    /// Damping ratio of the Winkler ground units (a number >= 0, or auto)
-    #[arg(long, value_name = "ZETA|auto", value_parser = parse_damping)]
+    /// Damping ratio of the Winkler ground units (a number in [0, 2], or auto)
+    #[arg(long, allow_hyphen_values = true, value_name = "ZETA|auto", value_parser = damping("model.ground_damping_ratio", "", 1.0))]
     pub damping_ratio: Option<DampingArg>,
 }
 
@@ -85,13 +75,13 @@ impl DynamicsArgs {
             scenario.drive_levels_pct = levels.clone();
         }
         if let Some(m) = self.plate_mass_kg {
-            scenario.vibrator.plate_mass_kg = positive_option("--plate-mass-kg", m, "kg")?;
+            scenario.vibrator.plate_mass_kg = m;
         }
         if let Some(f) = self.static_force_kn {
-            scenario.loads.static_force_n = positive_option("--static-force-kn", f, "kN")? * 1e3;
+            scenario.loads.static_force_n = f * 1e3;
         }
         if let Some(f) = self.max_drive_kn {
-            scenario.loads.max_drive_force_n = positive_option("--max-drive-kn", f, "kN")? * 1e3;
+            scenario.loads.max_drive_force_n = f * 1e3;
         }
         if let Some(DampingArg(d)) = self.damping_ratio {
             scenario.model.ground_damping_ratio = d;
@@ -141,8 +131,8 @@ pub struct SweepArgs {
     /// fitting one; its dampers are kept unless --damping-ratio is given
     #[arg(long, value_name = "FILE.csv", conflicts_with = "curve")]
     springs: Option<PathBuf>,
-    /// Viscous damping of the single spring, in N s/m (a number >= 0, or auto)
-    #[arg(long, value_name = "C|auto", value_parser = parse_damping)]
+    /// Viscous damping of the single spring, in N s/m (a number in [0, 1e7], or auto)
+    #[arg(long, allow_hyphen_values = true, value_name = "C|auto", value_parser = damping("model.spring_damping_ns_per_m", "N s/m", 1.0))]
     damping_ns_per_m: Option<DampingArg>,
     /// Write the transfer spectra here (CSV) instead of standard output
     #[arg(long, value_name = "FILE.csv")]
@@ -158,7 +148,8 @@ pub struct SweepArgs {
     #[arg(long, value_name = "FILE.csv")]
     record_out: Option<PathBuf>,
     /// Keep every N-th sample in --record-out, after an anti-alias low-pass
-    #[arg(long, value_name = "N", default_value_t = 1, requires = "record_out")]
+    #[arg(long, allow_hyphen_values = true, value_name = "N", default_value_t = 1, requires = "record_out",
+          value_parser = whole_in(1usize, 1000))]
     record_decimate: usize,
     /// Print each stage's wall time to standard error
     #[arg(long)]

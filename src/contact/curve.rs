@@ -24,7 +24,7 @@ use rayon::prelude::*;
 use super::convolution::{HalfSpaceKernel, Threads};
 use super::force_displacement::ForceDisplacement;
 use super::solver::{ContactSolver, SolveReport, Tolerance};
-use crate::error::{Error, Result, require_positive};
+use crate::error::{Error, Result, number_text, require_positive};
 use crate::monitor::Monitor;
 use crate::resources::ensure_fits;
 use crate::surface::Surface;
@@ -39,6 +39,8 @@ const BEND_REFINE_DEGREES: f64 = 4.0;
 /// Secant search target: the last planned point lies between 1 and this many times the
 /// maximum force.
 const END_FORCE_MARGIN: f64 = 1.03;
+/// Secant iterations of the search for the curve's last displacement.
+const END_SEARCH_ITERATIONS: usize = 60;
 /// Tolerance of the planning grid when it is coarser than the requested one: its forces only
 /// lay out the steps and its pressures only start the fine chains.
 const PLAN_TOLERANCE: f64 = 1e-4;
@@ -651,7 +653,21 @@ fn find_end_displacement(
     let relief = chain.solver.max_initial_gap_m();
     let mut d = options.max_force_n / flat_stiffness + 0.5 * relief;
     let mut previous: Option<(f64, f64)> = None;
-    for _ in 0..60 {
+    let not_converged = |iterations: usize, f: f64, d: f64| Error::NotConverged {
+        solver: "curve end search (secant)",
+        iterations,
+        residual: (f / options.max_force_n - 1.0).abs(),
+        tolerance: END_FORCE_MARGIN - 1.0,
+        context: format!(
+            " looking for F = {} N (last: F = {} N at d = {} m)",
+            number_text(options.max_force_n),
+            number_text(f),
+            number_text(d)
+        ),
+    };
+    let mut iteration = 0;
+    loop {
+        iteration += 1;
         chain.history.clear();
         let f = chain
             .solve_next(d, None, contact_modulus_pa, tolerance, monitor)?
@@ -663,18 +679,14 @@ fn find_end_displacement(
             Some((dp, fp)) if f != fp && d != dp => (f - fp) / (d - dp),
             _ => flat_stiffness,
         };
-        previous = Some((d, f));
         let next = d + (target - f) / slope.max(1e-12 * flat_stiffness);
+        if !next.is_finite() || iteration == END_SEARCH_ITERATIONS {
+            return Err(not_converged(iteration, f, d));
+        }
+        previous = Some((d, f));
         // Never step to d ≤ 0 and never more than a factor of 4 at once.
         d = next.clamp(0.25 * d, 4.0 * d);
     }
-    Err(Error::NotConverged {
-        solver: "curve end search (secant)",
-        iterations: 60,
-        residual: f64::NAN,
-        tolerance: END_FORCE_MARGIN - 1.0,
-        context: format!(" looking for F = {} N", options.max_force_n),
-    })
 }
 
 /// Keep stepping with the last step length until the force exceeds the maximum (the fine

@@ -25,6 +25,13 @@ pub const DEFAULT_STEPS_PER_SAMPLE: usize = 2;
 /// Samples between two cancel checks (a few ms of work for the largest models).
 const CHECK_EVERY_SAMPLES: usize = 256;
 
+/// Largest |λ| h an RK4 step h may take on the model's fastest rate λ: RK4 is stable to about
+/// 2.8 on the real and the imaginary axis, and this margin keeps the fastest mode accurate.
+const MAX_RATE_TIMES_STEP: f64 = 2.0;
+/// Most RK4 steps per output sample taken to follow a stiff model; a model that needs more is
+/// refused with an explanation.
+pub const MAX_STEPS_PER_SAMPLE: usize = 1024;
+
 /// The contact state of the plate at one instant.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Contact {
@@ -48,6 +55,10 @@ pub trait ContactModel: Sync {
     fn contact(&self, state: &[f64]) -> Contact;
     /// Static hold-down force F_s in N.
     fn static_force_n(&self) -> f64;
+    /// An estimate from above of the fastest rate of the linearised model with every contact
+    /// closed, max |λ| in 1/s (stiffness and damping, by rows: damping / mass + √(stiffness /
+    /// mass)): the integrator shortens its step to follow it.
+    fn fastest_rate_per_s(&self) -> f64;
 }
 
 /// A model under a drive: the ODE system ẏ = f(t, y) the integrator steps.
@@ -94,9 +105,35 @@ impl RunOptions {
         Ok(())
     }
 
-    /// The RK4 step for a sweep, in s.
+    /// The RK4 step for a sweep, in s (a stiff model may need a shorter one: see
+    /// [`RunOptions::steps_for`]).
     pub fn step_s(&self, sweep: &Sweep) -> f64 {
         sweep.sample_interval_s() / self.steps_per_sample as f64
+    }
+
+    /// Steps per sample for `model` on `sweep`: the requested number, or more where the model's
+    /// fastest rate needs a shorter step to stay stable (a very stiff soil under a light
+    /// plate, or a strong damper). Refused beyond [`MAX_STEPS_PER_SAMPLE`].
+    pub fn steps_for<M: ContactModel>(&self, model: &M, sweep: &Sweep) -> Result<usize> {
+        self.validate()?;
+        let rate = model.fastest_rate_per_s();
+        let needed = (rate * sweep.sample_interval_s() / MAX_RATE_TIMES_STEP).ceil();
+        if !(needed.is_finite() && needed <= MAX_STEPS_PER_SAMPLE as f64) {
+            return Err(Error::invalid(
+                "dynamic model",
+                format!(
+                    "a mode with rate {} 1/s ({:.0} Hz)",
+                    crate::error::number_text(rate),
+                    rate / (2.0 * std::f64::consts::PI)
+                ),
+                &format!(
+                    "a model the RK4 integrator can follow with at most {MAX_STEPS_PER_SAMPLE} \
+                     steps per sample at {} Hz: a softer soil, a heavier plate or less damping",
+                    sweep.sample_rate_hz()
+                ),
+            ));
+        }
+        Ok(self.steps_per_sample.max(needed as usize))
     }
 }
 
@@ -289,14 +326,14 @@ fn integrate<M: ContactModel>(
     mode: Mode,
     monitor: &Monitor,
 ) -> Result<LevelRun> {
-    options.validate()?;
     let sweep = drive.sweep();
+    let steps_per_sample = options.steps_for(model, sweep)?;
     let samples = sweep.sample_count();
     let mut stepper = Stepper {
         system: Driven { model, drive },
         rk: Rk4::new(model.dimension()),
-        step_s: options.step_s(sweep),
-        steps_per_sample: options.steps_per_sample,
+        step_s: sweep.sample_interval_s() / steps_per_sample as f64,
+        steps_per_sample,
         tracker: DecouplingTracker::new(),
     };
     let mut state = model.static_state();

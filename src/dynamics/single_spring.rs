@@ -143,6 +143,14 @@ impl ContactModel for SingleSpring {
     fn static_force_n(&self) -> f64 {
         self.static_force_n
     }
+
+    fn fastest_rate_per_s(&self) -> f64 {
+        let (d, f) = (self.curve.displacement_m(), self.curve.force_n());
+        let stiffest = (1..d.len())
+            .map(|k| (f[k] - f[k - 1]) / (d[k] - d[k - 1]))
+            .fold(0.0, f64::max);
+        (self.damping_ns_per_m + (stiffest * self.plate_mass_kg).sqrt()) / self.plate_mass_kg
+    }
 }
 
 #[cfg(test)]

@@ -456,6 +456,18 @@ impl ContactModel for Winkler {
     fn static_force_n(&self) -> f64 {
         self.static_force_n
     }
+
+    fn fastest_rate_per_s(&self) -> f64 {
+        let contact: f64 = self.k_contact_n_per_m.iter().sum();
+        let plate = (2.0 * contact / self.plate_mass_kg).sqrt();
+        (0..self.unit_count())
+            .map(|i| {
+                let m = self.inverse_mass_per_kg[i];
+                let stiffness = 2.0 * self.k_contact_n_per_m[i] + self.k_ground_n_per_m[i];
+                self.c_ground_ns_per_m[i] * m + (stiffness * m).sqrt()
+            })
+            .fold(plate, f64::max)
+    }
 }
 
 #[cfg(test)]

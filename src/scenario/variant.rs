@@ -12,7 +12,7 @@ use serde::{Deserialize, Serialize};
 
 use super::{Scenario, validate_levels};
 use crate::error::{Error, Result};
-use crate::params::{self, ParamKind, ParamSpec, format_number};
+use crate::params::{self, ParamKind, ParamSpec};
 
 /// The special key that sets the drive levels (a list, given as text: `"10, 50, 90"`).
 pub const DRIVE_LEVELS_KEY: &str = "drive_levels_pct";
@@ -94,21 +94,6 @@ fn valid_keys() -> String {
     keys.join(", ")
 }
 
-/// The range of a parameter in words, in display and SI units.
-fn range_in_si(spec: &ParamSpec) -> String {
-    match spec.kind {
-        ParamKind::Choice(_) => spec.range_text(),
-        ParamKind::Integer => spec.range_text(),
-        ParamKind::Continuous if spec.scale == 1.0 => spec.range_text(),
-        ParamKind::Continuous => format!(
-            "{} (in SI: {} to {})",
-            spec.range_text(),
-            format_number(spec.min * spec.scale),
-            format_number(spec.max * spec.scale)
-        ),
-    }
-}
-
 /// The display value `value` stands for under `spec`, or why it cannot be set.
 fn display_value(spec: &ParamSpec, value: &VariantValue) -> std::result::Result<f64, String> {
     match (spec.kind, value) {
@@ -120,7 +105,7 @@ fn display_value(spec: &ParamSpec, value: &VariantValue) -> std::result::Result<
         (ParamKind::Choice(_), VariantValue::Number(_)) => {
             Err(format!("a choice name, {}", spec.range_text()))
         }
-        (_, VariantValue::Text(_)) => Err(format!("a number in SI, {}", range_in_si(spec))),
+        (_, VariantValue::Text(_)) => Err(format!("a number in SI, {}", spec.range_with_si())),
         (_, VariantValue::Number(v)) => Ok(v / spec.scale),
     }
 }
@@ -141,7 +126,7 @@ fn set_key(scenario: &mut Scenario, key: &str, value: &VariantValue) -> Result<O
     let refuse = |expected: &str| Error::invalid(key, value, expected);
     let display = display_value(spec, value).map_err(|expected| refuse(&expected))?;
     spec.set_display_value(scenario, display)
-        .map_err(|_| refuse(&range_in_si(spec)))?;
+        .map_err(|_| refuse(&spec.range_with_si()))?;
     Ok(Some(display))
 }
 

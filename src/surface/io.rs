@@ -92,7 +92,20 @@ fn parse_npy(bytes: &[u8], path: &Path) -> Result<(usize, usize, Vec<f64>)> {
     if bytes.is_empty() {
         return Err(Error::file(path, "the file is empty"));
     }
-    let npy = npyz::NpyFile::new(&bytes[..])
+    // The reader allocates the header's stated length before reading it: a damaged length
+    // field would ask for up to 4 GiB.
+    if bytes.starts_with(NPY_MAGIC) && header_length(bytes) > bytes.len() {
+        return Err(Error::file(
+            path,
+            format!(
+                "not a valid .npy file: its header claims {} bytes, the file holds {}",
+                header_length(bytes),
+                bytes.len()
+            ),
+        ));
+    }
+    check_header_nesting(bytes, path)?;
+    let npy = npyz::NpyFile::new(bytes)
         .map_err(|e| Error::file(path, format!("not a valid .npy file: {e}")))?;
     let shape = npy.shape().to_vec();
     let (rows, cols) = match shape[..] {
@@ -128,7 +141,7 @@ fn parse_npy(bytes: &[u8], path: &Path) -> Result<(usize, usize, Vec<f64>)> {
         }
     };
     let expected = rows * cols * item_bytes;
-    let available = bytes.len().saturating_sub(header_length(&bytes));
+    let available = bytes.len().saturating_sub(header_length(bytes));
     if available < expected {
         return Err(Error::file(
             path,
@@ -153,6 +166,44 @@ fn parse_npy(bytes: &[u8], path: &Path) -> Result<(usize, usize, Vec<f64>)> {
         values
     };
     Ok((rows, cols, values))
+}
+
+/// The first bytes of every .npy file.
+const NPY_MAGIC: &[u8] = b"\x93NUMPY";
+
+/// Deepest bracket nesting of a .npy header this reader accepts: a header is a dictionary
+/// holding a tuple (a structured dtype, refused anyway, nests a little deeper).
+const MAX_HEADER_NESTING: usize = 4;
+
+/// Refuse a header whose brackets nest deeper than [`MAX_HEADER_NESTING`]: the header parser
+/// backtracks exponentially in the depth (20 levels took 20 s).
+fn check_header_nesting(bytes: &[u8], path: &Path) -> Result<()> {
+    let start = if bytes.get(6) == Some(&1) { 10 } else { 12 };
+    let header = bytes.get(start..header_length(bytes)).unwrap_or_default();
+    let (mut depth, mut deepest, mut quote) = (0usize, 0usize, None);
+    for &b in header {
+        match (quote, b) {
+            (Some(q), _) if b == q => quote = None,
+            (Some(_), _) => {}
+            (None, b'\'' | b'"') => quote = Some(b),
+            (None, b'(' | b'[' | b'{') => {
+                depth += 1;
+                deepest = deepest.max(depth);
+            }
+            (None, b')' | b']' | b'}') => depth = depth.saturating_sub(1),
+            _ => {}
+        }
+    }
+    if deepest > MAX_HEADER_NESTING {
+        return Err(Error::file(
+            path,
+            format!(
+                "not a valid .npy file: its header nests {deepest} brackets deep (at most \
+                 {MAX_HEADER_NESTING} expected)"
+            ),
+        ));
+    }
+    Ok(())
 }
 
 /// Length of the .npy magic + header, from the version and header-length fields.

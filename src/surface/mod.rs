@@ -11,7 +11,8 @@ mod lowpass;
 pub use generator::{PaperProfile, lattice_values, paper_profile};
 pub use lowpass::{lowpass_mirrored, mirrored_spectrum_energy_above};
 
-use crate::error::{Error, Result, require_positive};
+use crate::error::{Error, Result, number_text, require_positive};
+use crate::resources::ensure_fits;
 
 /// A height map on a square grid.
 #[derive(Debug, Clone, PartialEq)]
@@ -91,6 +92,14 @@ impl Surface {
         }
         require_positive("power-law alpha (m)", alpha_m)?;
         require_positive("grid spacing (m)", spacing_m)?;
+        let side = 2.0 * (alpha_m / spacing_m).round() + 1.0;
+        ensure_fits(
+            || {
+                let side = number_text(side);
+                format!("a power-law body of {side} x {side} cells")
+            },
+            (side * side * 8.0).min(u64::MAX as f64) as u64,
+        )?;
         let half = (alpha_m / spacing_m).round() as usize;
         let n = 2 * half + 1;
         let c = alpha_m.powf(1.0 - exponent);

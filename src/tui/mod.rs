@@ -4,6 +4,7 @@
 pub mod app;
 mod charts;
 mod compute;
+pub mod fault;
 pub mod results;
 pub mod theme;
 pub mod view;
@@ -25,6 +26,7 @@ use vibrocontact::presets;
 use vibrocontact::scenario::Scenario;
 
 use app::{App, Effect, Mode};
+use fault::Fault;
 use theme::Theme;
 use worker::{Update, Worker};
 
@@ -133,15 +135,16 @@ pub fn run(options: &Options) -> Result<()> {
     ] {
         signal_hook::flag::register(signal, stop.clone()).context("installing signal handlers")?;
     }
-    install_panic_report();
+    let fault = Fault::from_env();
     let mut terminal = ratatui::try_init().context("opening the terminal")?;
+    install_panic_report(std::thread::current().id());
     let _ = execute!(std::io::stdout(), EnableMouseCapture);
     let mut log = TimingLog::default();
     let outcome = event_loop(
         &mut terminal,
         App::new(scenario, path),
         &theme,
-        &stop,
+        (&stop, fault),
         &mut log,
     );
     let _ = execute!(std::io::stdout(), DisableMouseCapture);
@@ -152,18 +155,23 @@ pub fn run(options: &Options) -> Result<()> {
     outcome
 }
 
-/// On a panic: release the mouse and say what happened in a few lines (ratatui's own hook,
-/// installed after this one, restores the screen first).
-fn install_panic_report() {
+/// On a panic of the UI thread `ui`: release the mouse, restore the screen (ratatui's hook,
+/// installed before this one), print the panic and say in a few lines what happened. A panic
+/// on any other thread is the worker's (or one of its threads'): it is caught there and shown
+/// in the status line, so nothing is printed over the screen and the terminal stays as it is.
+fn install_panic_report(ui: std::thread::ThreadId) {
     let previous = std::panic::take_hook();
     std::panic::set_hook(Box::new(move |info| {
+        if std::thread::current().id() != ui {
+            return;
+        }
         let _ = execute!(std::io::stdout(), DisableMouseCapture);
+        previous(info);
         let _ = writeln!(
             std::io::stderr(),
             "vibrocontact stopped on an internal error; the terminal has been restored.\n\
              Please report it with the scenario you were exploring."
         );
-        previous(info);
     }));
 }
 
@@ -197,10 +205,10 @@ fn event_loop(
     terminal: &mut DefaultTerminal,
     mut app: App,
     theme: &Theme,
-    stop: &AtomicBool,
+    (stop, fault): (&AtomicBool, Fault),
     log: &mut TimingLog,
 ) -> Result<()> {
-    let mut worker = Worker::spawn();
+    let mut worker = Worker::spawn(fault);
     let input = spawn_input();
     let mut submitted = submit(&mut worker, &mut app);
     let mut dirty = true;
@@ -209,6 +217,9 @@ fn event_loop(
         if dirty && last_draw.elapsed() >= MIN_FRAME_INTERVAL {
             let started = Instant::now();
             terminal.draw(|frame| view::draw(frame, &mut app, theme))?;
+            if fault == Fault::UiPanic {
+                panic!("injected fault ({}=ui-panic)", fault::VARIABLE);
+            }
             log.drew(started, app.status.busy);
             last_draw = started;
             dirty = false;

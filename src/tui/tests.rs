@@ -9,6 +9,7 @@ use ratatui::backend::TestBackend;
 use vibrocontact::scenario::Scenario;
 
 use super::app::{App, Effect, Mode, Row, Tab};
+use super::fault::Fault;
 use super::results::{ContactMap, LevelSpectrum, LevelWindow, Resolution, Results, ViewSettings};
 use super::theme::Theme;
 use super::view;
@@ -432,7 +433,7 @@ fn until_done(worker: &Worker, limit: Duration) -> Vec<Update> {
 
 #[test]
 fn a_burst_of_changes_gives_one_final_result_for_the_last() {
-    let mut worker = Worker::spawn();
+    let mut worker = Worker::spawn(Fault::None);
     for k in 0..20 {
         worker.submit(
             coarse_scenario(1.0 + 0.05 * k as f64),
@@ -471,7 +472,7 @@ fn a_burst_of_changes_gives_one_final_result_for_the_last() {
 
 #[test]
 fn a_new_request_cancels_a_full_resolution_solve_quickly() {
-    let mut worker = Worker::spawn();
+    let mut worker = Worker::spawn(Fault::None);
     let mut heavy = Scenario::paper_reference();
     heavy.surface.grid_spacing_m = 0.0022;
     let first = worker.submit(heavy, ViewSettings::default());
@@ -506,7 +507,7 @@ fn a_new_request_cancels_a_full_resolution_solve_quickly() {
 
 #[test]
 fn worker_errors_are_reported_and_the_next_request_works() {
-    let mut worker = Worker::spawn();
+    let mut worker = Worker::spawn(Fault::None);
     let mut bad = coarse_scenario(1.0);
     bad.surface.kind = vibrocontact::scenario::SurfaceKind::Imported;
     bad.surface.imported_path = Some("no-such-surface.npy".into());
@@ -515,6 +516,21 @@ fn worker_errors_are_reported_and_the_next_request_works() {
     assert!(updates.iter().any(
         |u| matches!(u, Update::Failed { message, .. } if message.contains("no-such-surface.npy"))
     ));
+    worker.submit(coarse_scenario(1.0), ViewSettings::default());
+    let updates = until_done(&worker, Duration::from_secs(30));
+    assert!(updates.iter().any(|u| matches!(u, Update::Done { .. })));
+}
+
+#[test]
+fn a_worker_panic_is_reported_and_the_next_request_works() {
+    let mut worker = Worker::spawn(Fault::WorkerPanic);
+    worker.submit(coarse_scenario(1.0), ViewSettings::default());
+    let updates = until_done(&worker, Duration::from_secs(30));
+    assert!(
+        updates.iter().any(|u| matches!(u, Update::Failed { message, .. }
+            if message.contains("internal error in the worker") && message.contains("injected fault"))),
+        "{updates:?}"
+    );
     worker.submit(coarse_scenario(1.0), ViewSettings::default());
     let updates = until_done(&worker, Duration::from_secs(30));
     assert!(updates.iter().any(|u| matches!(u, Update::Done { .. })));

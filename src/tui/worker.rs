@@ -24,6 +24,7 @@ use vibrocontact::monitor::Monitor;
 use vibrocontact::scenario::Scenario;
 
 use super::compute::{Cache, compute};
+use super::fault::Fault;
 use super::results::{Results, ViewSettings};
 
 /// A request for the results of one scenario.
@@ -86,15 +87,16 @@ pub struct Worker {
 }
 
 impl Worker {
-    /// Start the worker thread.
-    pub fn spawn() -> Self {
+    /// Start the worker thread; `fault` may make it panic on its first request
+    /// ([`Fault::WorkerPanic`]).
+    pub fn spawn(fault: Fault) -> Self {
         let (request_tx, request_rx) = unbounded::<Request>();
         let (update_tx, update_rx) = unbounded::<Update>();
         let running = Arc::new(Mutex::new(Arc::new(AtomicBool::new(false))));
         let shared = running.clone();
         let thread = std::thread::Builder::new()
             .name("vibrocontact-worker".to_string())
-            .spawn(move || serve(&request_rx, &update_tx, &shared))
+            .spawn(move || serve(&request_rx, &update_tx, &shared, fault))
             .ok();
         Worker {
             requests: Some(request_tx),
@@ -147,8 +149,14 @@ impl Drop for Worker {
 }
 
 /// The worker thread: take the newest request, compute it, repeat until the channel closes.
-fn serve(requests: &Receiver<Request>, updates: &Sender<Update>, running: &Mutex<Arc<AtomicBool>>) {
+fn serve(
+    requests: &Receiver<Request>,
+    updates: &Sender<Update>,
+    running: &Mutex<Arc<AtomicBool>>,
+    fault: Fault,
+) {
     let mut cache = Cache::default();
+    let mut panic_next = fault == Fault::WorkerPanic;
     while let Ok(mut request) = requests.recv() {
         while let Ok(newer) = requests.try_recv() {
             request = newer;
@@ -160,7 +168,15 @@ fn serve(requests: &Receiver<Request>, updates: &Sender<Update>, running: &Mutex
         if !requests.is_empty() {
             continue;
         }
-        run_one(&request, cancel, requests, updates, &mut cache);
+        let inject_panic = std::mem::take(&mut panic_next);
+        run_one(
+            &request,
+            cancel,
+            requests,
+            updates,
+            &mut cache,
+            inject_panic,
+        );
     }
 }
 
@@ -170,6 +186,7 @@ fn run_one(
     requests: &Receiver<Request>,
     updates: &Sender<Update>,
     cache: &mut Cache,
+    inject_panic: bool,
 ) {
     let generation = request.generation;
     let started = Instant::now();
@@ -190,6 +207,9 @@ fn run_one(
         let _ = updates.send(Update::Results(Box::new(results)));
     };
     let outcome = catch_unwind(AssertUnwindSafe(|| {
+        if inject_panic {
+            panic!("injected fault ({}=worker-panic)", super::fault::VARIABLE);
+        }
         compute(
             &request.scenario,
             &request.view,

@@ -2,11 +2,11 @@
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
-use std::path::Path;
-use vibrocontact::surface::io::{SurfaceFormat, parse_surface};
+use vibrocontact::surface::io::SurfaceFormat;
 
-fuzz_target!(|data: &[u8]| {
-    if let Ok(surface) = parse_surface(data, SurfaceFormat::Npy, Path::new("fuzz.npy"), 0.005) {
-        assert!(surface.heights_m().iter().all(|h| h.is_finite()));
-    }
-});
+// Each target uses one of the shared checks.
+#[allow(dead_code)]
+#[path = "../checks.rs"]
+mod checks;
+
+fuzz_target!(|data: &[u8]| checks::surface(data, SurfaceFormat::Npy));
