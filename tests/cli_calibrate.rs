@@ -1,13 +1,7 @@
 //! `vibrocontact calibrate`: the calibration scan the presets were made with.
 
-use std::process::Command;
-
-fn vibrocontact(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_vibrocontact"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
+mod common;
+use common::cli::vibrocontact;
 
 #[test]
 fn the_scan_reproduces_the_paper_reference_calibration() {

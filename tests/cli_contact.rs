@@ -2,38 +2,9 @@
 //! CSV they write and the errors bad input gets.
 
 use std::path::Path;
-use std::process::{Command, Output};
 
-fn vibrocontact(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_vibrocontact"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stdout(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stdout).into_owned()
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn ok(args: &[&str]) -> Output {
-    let out = vibrocontact(args);
-    assert!(out.status.success(), "{args:?} failed: {}", stderr(&out));
-    out
-}
-
-fn fails_with(args: &[&str], needles: &[&str]) {
-    let out = vibrocontact(args);
-    assert!(!out.status.success(), "{args:?} should fail");
-    let err = stderr(&out);
-    for needle in needles {
-        assert!(err.contains(needle), "{args:?}: '{needle}' not in: {err}");
-    }
-    assert!(!err.contains("panicked"), "{err}");
-}
+mod common;
+use common::cli::{fails_with, ok, stderr, stdout};
 
 /// Rows of a CSV body as numbers.
 fn rows(csv: &str) -> Vec<Vec<f64>> {

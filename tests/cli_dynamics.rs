@@ -2,36 +2,11 @@
 //! write, and the errors bad input gets.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
 use vibrocontact::scenario::PAPER_REFERENCE_RON;
 
-fn vibrocontact(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_vibrocontact"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
-
-fn ok(args: &[&str]) -> Output {
-    let out = vibrocontact(args);
-    assert!(out.status.success(), "{args:?} failed: {}", stderr(&out));
-    out
-}
-
-fn fails_with(args: &[&str], needles: &[&str]) {
-    let out = vibrocontact(args);
-    assert!(!out.status.success(), "{args:?} should fail");
-    let err = stderr(&out);
-    for needle in needles {
-        assert!(err.contains(needle), "{args:?}: '{needle}' not in: {err}");
-    }
-    assert!(!err.contains("panicked"), "{err}");
-}
+mod common;
+use common::cli::{fails_with, ok, stderr};
 
 /// A scratch folder with a quick (20 mm grid) paper-reference curve in it.
 struct Scratch {

@@ -4,18 +4,9 @@
 //! panic, and no output file. Outputs never replace an existing file without `--force`.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-fn vibrocontact(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_vibrocontact"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
-}
-
-fn stderr(out: &Output) -> String {
-    String::from_utf8_lossy(&out.stderr).into_owned()
-}
+mod common;
+use common::cli::{stderr, vibrocontact};
 
 /// A folder with the inputs the commands read, and a folder for their outputs.
 struct Scratch {

@@ -5,7 +5,6 @@
 //! CSV, a JSON summary or a preset.
 
 use std::path::Path;
-use std::process::Command;
 
 use vibrocontact::contact::{ForceDisplacement, Tolerance, forces_at_displacements};
 use vibrocontact::dynamics::{RunOptions, Unit, Winkler};
@@ -15,6 +14,9 @@ use vibrocontact::pipeline::{
     DriveSettings, DynamicsRun, build_surface, run_dynamics, surface_and_curve,
 };
 use vibrocontact::scenario::{Damping, ModelKind, Scenario};
+
+mod common;
+use common::cli::vibrocontact;
 
 /// The paper reference on a 25 mm grid with three drive levels up to 100 %.
 fn coarse(model: ModelKind) -> Scenario {
@@ -198,13 +200,6 @@ fn a_solver_that_does_not_converge_says_so_with_its_iteration_count() {
         message.contains("did not converge") && message.contains("3 iterations"),
         "{message}"
     );
-}
-
-fn vibrocontact(args: &[&str]) -> std::process::Output {
-    Command::new(env!("CARGO_BIN_EXE_vibrocontact"))
-        .args(args)
-        .output()
-        .expect("the binary runs")
 }
 
 /// Every field of every data row of a CSV is a finite number.

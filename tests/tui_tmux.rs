@@ -15,6 +15,18 @@ fn screen(session: &str) -> String {
 }
 
 /// Poll the screen until `accept` holds, or panic with the last screen after `limit`.
+/// Kills its tmux session when dropped, so that a failed assertion leaves no explorer running.
+struct SessionGuard(String);
+
+impl Drop for SessionGuard {
+    fn drop(&mut self) {
+        let _ = Command::new("tmux")
+            .args(["kill-session", "-t", &self.0])
+            .stderr(std::process::Stdio::null())
+            .status();
+    }
+}
+
 fn wait_for(session: &str, limit: Duration, what: &str, accept: impl Fn(&str) -> bool) -> String {
     let deadline = Instant::now() + limit;
     loop {
@@ -73,6 +85,7 @@ fn a_user_session_in_tmux() {
         return;
     }
     let session = format!("vibrocontact-e2e-{}", std::process::id());
+    let _guard = SessionGuard(session.clone());
     let binary = env!("CARGO_BIN_EXE_vibrocontact");
     let script = format!(
         "{binary} tui; echo EXITED $?; stty -a | tr ' ;' '\\n\\n' | grep -x -e icanon -e -icanon -e echo -e -echo; sleep 60"
@@ -188,6 +201,7 @@ fn a_long_session_keeps_memory_and_frame_rate_bounded() {
         .and_then(|s| s.parse().ok())
         .unwrap_or(20);
     let session = format!("vibrocontact-long-{}", std::process::id());
+    let _guard = SessionGuard(session.clone());
     let dir = tempfile::tempdir().unwrap();
     let log = dir.path().join("timing.log");
     let pid_file = dir.path().join("pid");
@@ -270,8 +284,10 @@ fn a_long_session_keeps_memory_and_frame_rate_bounded() {
         };
         keys(&session, keys_now);
         changes += 1;
+        // Every 25 changes all parameters go back to the preset and the pins are cleared, so
+        // that the walk measures what the session keeps, not a drift to a 5 m plate.
         if changes % 25 == 0 {
-            keys(&session, &["C"]);
+            keys(&session, &["R", "C"]);
             if let Some(m) = rss_mib(pid) {
                 samples.push(m);
             }
@@ -280,9 +296,6 @@ fn a_long_session_keeps_memory_and_frame_rate_bounded() {
     }
     keys(&session, &["q"]);
     std::thread::sleep(Duration::from_millis(800));
-    let _ = Command::new("tmux")
-        .args(["kill-session", "-t", &session])
-        .status();
     let report = std::fs::read_to_string(&log).unwrap_or_default();
     eprintln!("{changes} changes in {seconds} s; RSS samples (MiB): {samples:.0?}\n{report}");
     assert!(samples.len() >= 4, "too few memory samples: {samples:?}");
@@ -404,6 +417,7 @@ fn sigterm_sighup_and_sigint_restore_the_terminal() {
     let dir = tempfile::tempdir().unwrap();
     for signal in ["TERM", "HUP", "INT"] {
         let (session, pid) = explorer_session(&signal.to_lowercase(), (100, 30), "", dir.path());
+        let _guard = SessionGuard(session.clone());
         let sent = Command::new("kill")
             .args(["-s", signal, &pid.to_string()])
             .status()
@@ -422,6 +436,7 @@ fn a_resize_storm_down_to_one_cell_never_kills_the_explorer() {
     }
     let dir = tempfile::tempdir().unwrap();
     let (session, pid) = explorer_session("resize", (100, 30), "", dir.path());
+    let _guard = SessionGuard(session.clone());
     let sizes = [
         (1, 1),
         (2, 1),
@@ -471,6 +486,7 @@ fn a_ui_panic_restores_the_terminal_and_prints_a_short_report() {
     let dir = tempfile::tempdir().unwrap();
     let env = "VIBROCONTACT_FAULT=ui-panic RUST_BACKTRACE=0";
     let (session, _) = explorer_session("ui-panic", (100, 30), env, dir.path());
+    let _guard = SessionGuard(session.clone());
     let (after, alternate) = finished(&session);
     assert!(after.contains("EXITED 101"), "{after}");
     assert_restored("after a UI panic", &after, alternate);
@@ -495,6 +511,7 @@ fn a_worker_panic_leaves_the_explorer_running_with_the_error_shown() {
     let dir = tempfile::tempdir().unwrap();
     let env = "VIBROCONTACT_FAULT=worker-panic";
     let (session, _) = explorer_session("worker-panic", (180, 36), env, dir.path());
+    let _guard = SessionGuard(session.clone());
     let failed = wait_for(
         &session,
         Duration::from_secs(30),

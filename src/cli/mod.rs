@@ -110,3 +110,63 @@ pub fn main() -> ExitCode {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use clap::error::ErrorKind;
+    use clap::{CommandFactory, Parser};
+    use proptest::prelude::*;
+
+    use super::Cli;
+
+    /// Every subcommand with the long names of its options taking a value.
+    fn options_with_values() -> Vec<(String, Vec<String>)> {
+        Cli::command()
+            .get_subcommands()
+            .map(|sub| {
+                let longs = sub
+                    .get_arguments()
+                    .filter(|a| a.get_action().takes_values())
+                    .filter_map(|a| a.get_long().map(|l| format!("--{l}")))
+                    .collect();
+                (sub.get_name().to_string(), longs)
+            })
+            .filter(|(_, longs): &(String, Vec<String>)| !longs.is_empty())
+            .collect()
+    }
+
+    /// Option values: numbers ordinary and extreme, special words, lists and arbitrary text.
+    fn value_text() -> impl Strategy<Value = String> {
+        prop_oneof![
+            any::<f64>().prop_map(|v| v.to_string()),
+            any::<i64>().prop_map(|v| v.to_string()),
+            prop::sample::select(vec![
+                "nan", "-inf", "inf", "1e309", "-0", "auto", "", ",", "1,,2", "0x10", "1_000",
+            ])
+            .prop_map(str::to_string),
+            "[-+0-9.e,]{0,12}",
+            "\\PC{0,16}",
+        ]
+    }
+
+    proptest! {
+        #![proptest_config(ProptestConfig { cases: 2000, ..ProptestConfig::default() })]
+
+        /// Any value for any option of any subcommand is parsed or refused, never a panic; a
+        /// refused value is named in the error together with its option.
+        #[test]
+        fn every_option_value_is_parsed_or_refused_naming_the_option(
+            (sub, option) in prop::sample::select(options_with_values())
+                .prop_flat_map(|(sub, options)| (Just(sub), prop::sample::select(options))),
+            value in value_text(),
+        ) {
+            let parsed = Cli::try_parse_from(["vibrocontact", &sub, &option, &value]);
+            if let Err(e) = parsed
+                && matches!(e.kind(), ErrorKind::ValueValidation | ErrorKind::InvalidValue)
+            {
+                let message = e.to_string();
+                prop_assert!(message.contains(&option), "{sub} {option} {value:?}: {message}");
+            }
+        }
+    }
+}

@@ -179,16 +179,29 @@ fn contact_map_tab() {
 fn too_small_screen_and_tiny_terminals_never_panic() {
     let mut app = app_with_results();
     insta::assert_snapshot!(render(&mut app, 60, 20));
-    for (w, h) in [
-        (1, 1),
-        (2, 1),
-        (1, 30),
-        (79, 24),
-        (80, 23),
-        (80, 24),
-        (300, 90),
-    ] {
+    for (w, h) in [(1, 30), (300, 90), (1000, 2), (2, 1000)] {
         render(&mut app, w, h);
+    }
+    // Every size up to 81 x 25, in each lower view and with each overlay open.
+    let screens: [&[KeyCode]; 7] = [
+        &[],
+        &[KeyCode::Char('2')],
+        &[KeyCode::Char('3')],
+        &[KeyCode::Char('4')],
+        &[KeyCode::Char('?')],
+        &[KeyCode::Char('p')],
+        &[KeyCode::Enter],
+    ];
+    for keys in screens {
+        let mut app = app_with_results();
+        for &code in keys {
+            press(&mut app, code);
+        }
+        for w in 1..=81 {
+            for h in 1..=25 {
+                render(&mut app, w, h);
+            }
+        }
     }
 }
 
