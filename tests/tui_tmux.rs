@@ -80,8 +80,7 @@ fn exited_and_stty_reported(text: &str) -> bool {
 
 #[test]
 fn a_user_session_in_tmux() {
-    if Command::new("tmux").arg("-V").output().is_err() {
-        eprintln!("skipping the tmux end-to-end test: tmux is not installed");
+    if !has_tmux() {
         return;
     }
     let session = format!("vibrocontact-e2e-{}", std::process::id());
@@ -192,8 +191,7 @@ fn rss_mib(pid: u32) -> Option<f64> {
 /// docs/robustness.md).
 #[test]
 fn a_long_session_keeps_memory_and_frame_rate_bounded() {
-    if Command::new("tmux").arg("-V").output().is_err() {
-        eprintln!("skipping the long-session test: tmux is not installed");
+    if !has_tmux() {
         return;
     }
     let seconds: u64 = std::env::var("VIBROCONTACT_SESSION_S")
@@ -329,17 +327,24 @@ fn a_long_session_keeps_memory_and_frame_rate_bounded() {
     assert!(median <= 50.0, "frames slowed down: {interval}");
 }
 
+/// An explorer running in its own tmux session, killed when dropped.
+struct Explorer {
+    session: String,
+    pid: u32,
+    _guard: SessionGuard,
+    _dir: tempfile::TempDir,
+}
+
 /// A session running the explorer under a shell that reports, once it exits, its exit code and
-/// the terminal modes; `env` is prefixed to the explorer's command line. Returns the session
-/// name and the explorer's pid, once its first frame is on the screen.
-fn explorer_session(
-    name: &str,
-    (width, height): (u16, u16),
-    env: &str,
-    dir: &std::path::Path,
-) -> (String, u32) {
+/// the terminal modes; `env` is prefixed to the explorer's command line. Returns it once its
+/// first frame is on the screen; None (the test is skipped) without tmux.
+fn explorer_session(name: &str, (width, height): (u16, u16), env: &str) -> Option<Explorer> {
+    if !has_tmux() {
+        return None;
+    }
+    let dir = tempfile::tempdir().unwrap();
     let session = format!("vibrocontact-{name}-{}", std::process::id());
-    let pid_file = dir.join(format!("{name}.pid"));
+    let pid_file = dir.path().join(format!("{name}.pid"));
     let binary = env!("CARGO_BIN_EXE_vibrocontact");
     let script = format!(
         "sh -c 'echo $$ > {pid}; {env} exec {binary} tui'; echo EXITED $?; \
@@ -362,6 +367,7 @@ fn explorer_session(
         .status()
         .expect("tmux starts");
     assert!(started.success());
+    let guard = SessionGuard(session.clone());
     wait_for(&session, Duration::from_secs(30), "the first frame", |t| {
         t.contains("Parameters:") || t.contains("EXITED")
     });
@@ -369,7 +375,12 @@ fn explorer_session(
         .ok()
         .and_then(|p| p.trim().parse().ok())
         .expect("the explorer's pid");
-    (session, pid)
+    Some(Explorer {
+        session,
+        pid,
+        _guard: guard,
+        _dir: dir,
+    })
 }
 
 /// Wait for the explorer to exit; kill the session; return the screen and whether the
@@ -411,13 +422,11 @@ fn has_tmux() -> bool {
 
 #[test]
 fn sigterm_sighup_and_sigint_restore_the_terminal() {
-    if !has_tmux() {
-        return;
-    }
-    let dir = tempfile::tempdir().unwrap();
     for signal in ["TERM", "HUP", "INT"] {
-        let (session, pid) = explorer_session(&signal.to_lowercase(), (100, 30), "", dir.path());
-        let _guard = SessionGuard(session.clone());
+        let Some(explorer) = explorer_session(&signal.to_lowercase(), (100, 30), "") else {
+            return;
+        };
+        let (session, pid) = (explorer.session.clone(), explorer.pid);
         let sent = Command::new("kill")
             .args(["-s", signal, &pid.to_string()])
             .status()
@@ -431,12 +440,10 @@ fn sigterm_sighup_and_sigint_restore_the_terminal() {
 
 #[test]
 fn a_resize_storm_down_to_one_cell_never_kills_the_explorer() {
-    if !has_tmux() {
+    let Some(explorer) = explorer_session("resize", (100, 30), "") else {
         return;
-    }
-    let dir = tempfile::tempdir().unwrap();
-    let (session, pid) = explorer_session("resize", (100, 30), "", dir.path());
-    let _guard = SessionGuard(session.clone());
+    };
+    let (session, pid) = (explorer.session.clone(), explorer.pid);
     let sizes = [
         (1, 1),
         (2, 1),
@@ -480,13 +487,11 @@ fn a_resize_storm_down_to_one_cell_never_kills_the_explorer() {
 
 #[test]
 fn a_ui_panic_restores_the_terminal_and_prints_a_short_report() {
-    if !has_tmux() {
-        return;
-    }
-    let dir = tempfile::tempdir().unwrap();
     let env = "VIBROCONTACT_FAULT=ui-panic RUST_BACKTRACE=0";
-    let (session, _) = explorer_session("ui-panic", (100, 30), env, dir.path());
-    let _guard = SessionGuard(session.clone());
+    let Some(explorer) = explorer_session("ui-panic", (100, 30), env) else {
+        return;
+    };
+    let session = explorer.session.clone();
     let (after, alternate) = finished(&session);
     assert!(after.contains("EXITED 101"), "{after}");
     assert_restored("after a UI panic", &after, alternate);
@@ -505,13 +510,11 @@ fn a_ui_panic_restores_the_terminal_and_prints_a_short_report() {
 
 #[test]
 fn a_worker_panic_leaves_the_explorer_running_with_the_error_shown() {
-    if !has_tmux() {
-        return;
-    }
-    let dir = tempfile::tempdir().unwrap();
     let env = "VIBROCONTACT_FAULT=worker-panic";
-    let (session, _) = explorer_session("worker-panic", (180, 36), env, dir.path());
-    let _guard = SessionGuard(session.clone());
+    let Some(explorer) = explorer_session("worker-panic", (180, 36), env) else {
+        return;
+    };
+    let session = explorer.session.clone();
     let failed = wait_for(
         &session,
         Duration::from_secs(30),
