@@ -241,6 +241,14 @@ fn draw_chart(
     y: ([f64; 2], Vec<Line<'static>>, &str),
     theme: &Theme,
 ) {
+    // Ratatui draws the legend over the plot without clearing it: names padded to one width
+    // cover the whole box, so no plotted dot shows through beside a short name.
+    let legend_width = series
+        .iter()
+        .filter(|s| !s.points.is_empty())
+        .filter_map(|s| s.name.as_deref().map(|n| Line::from(n).width()))
+        .max()
+        .unwrap_or(0);
     let datasets: Vec<Dataset> = series
         .iter()
         .filter(|s| !s.points.is_empty())
@@ -259,7 +267,7 @@ fn draw_chart(
                     GraphType::Line
                 });
             match &s.name {
-                Some(n) => d.name(n.clone()),
+                Some(n) => d.name(format!("{n:<legend_width$}")),
                 None => d,
             }
         })
@@ -1083,4 +1091,54 @@ fn draw_help(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
             .block(pane_block("Help (any key closes)", theme)),
         rect,
     );
+}
+
+#[cfg(test)]
+mod tests {
+    use ratatui::Terminal;
+    use ratatui::backend::TestBackend;
+
+    use super::*;
+
+    /// Lines drawn right through the legend box do not show beside the shorter names.
+    #[test]
+    fn the_legend_box_is_covered_whole() {
+        let theme = Theme {
+            colour: false,
+            ascii: false,
+        };
+        // A zigzag that fills the whole plot, legend corner included.
+        let dense: Vec<(f64, f64)> = (0..=400)
+            .map(|i| (f64::from(i) / 400.0, f64::from(i % 2)))
+            .collect();
+        let series = [
+            Series::line(dense.clone(), Style::default(), Some("short".into())),
+            Series::line(dense, Style::default(), Some("a much longer name".into())),
+        ];
+        let mut terminal = Terminal::new(TestBackend::new(60, 12)).unwrap();
+        terminal
+            .draw(|frame| {
+                draw_chart(
+                    frame,
+                    frame.area(),
+                    Block::bordered(),
+                    &series,
+                    ([0.0, 1.0], vec![], "x"),
+                    ([0.0, 1.0], vec![], "y"),
+                    &theme,
+                );
+            })
+            .unwrap();
+        let screen = terminal.backend().to_string();
+        let row = screen
+            .lines()
+            .find(|l| l.contains("short"))
+            .expect("the legend");
+        let after = row.split("short").nth(1).unwrap();
+        let inside = after.split('│').next().unwrap();
+        assert!(
+            inside.chars().all(|c| c == ' '),
+            "plotted cells show in the legend: {row}"
+        );
+    }
 }
