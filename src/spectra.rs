@@ -245,6 +245,14 @@ pub fn transfer_of_spectra(
     out
 }
 
+/// A phase in degrees wrapped to (−180°, 180°], for display: the transfer's phase is unwrapped
+/// from the lowest bin and slips by whole turns at the deep notches of high drive levels,
+/// which a chart would show as jumps of 360°.
+pub fn wrapped_phase_deg(phase_deg: f64) -> f64 {
+    let wrapped = (phase_deg + 180.0).rem_euclid(360.0) - 180.0;
+    if wrapped == -180.0 { 180.0 } else { wrapped }
+}
+
 /// Forward real FFT of `signal` zero-padded to `n` (n / 2 + 1 bins; `signal` must not be
 /// longer than `n`).
 pub fn spectrum(signal: &[f64], n: usize) -> Vec<Complex64> {
@@ -448,6 +456,19 @@ pub fn window_of(
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn phases_are_wrapped_to_a_half_open_turn() {
+        use super::wrapped_phase_deg as w;
+        assert_eq!(w(-90.0), -90.0);
+        assert_eq!(w(-450.0), -90.0);
+        assert_eq!(w(-500.0), -140.0);
+        assert_eq!(w(190.0), -170.0);
+        assert_eq!(w(-180.0), 180.0);
+        assert_eq!(w(180.0), 180.0);
+        assert_eq!(w(540.0), 180.0);
+        assert!((w(-600.0) - 120.0).abs() < 1e-12);
+    }
+
     use super::*;
     use crate::dynamics::Decoupling;
 

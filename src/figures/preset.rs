@@ -24,7 +24,7 @@ use crate::pipeline::{
     DynamicModel, DynamicsRun, run_dynamics, scenario_contact_modulus_pa, surface_and_curve,
 };
 use crate::scenario::{Scenario, SurfaceKind};
-use crate::spectra::SpectraOptions;
+use crate::spectra::{SpectraOptions, wrapped_phase_deg};
 use crate::surface::Surface;
 
 use super::{Emphasis, Figure, FigureSeries, Layout, LegendPosition, MapFigure, MapStack};
@@ -464,7 +464,7 @@ fn dynamics_figures(plan: &Plan, run: &CurveRun, dynamics: &DynamicsRun) -> Vec<
             .amplitude_m_per_n
             .iter()
             .zip(&t.phase_deg)
-            .map(|(&a, &p)| if amplitude { a } else { wrapped_deg(p) });
+            .map(|(&a, &p)| if amplitude { a } else { wrapped_phase_deg(p) });
         t.frequency_hz.iter().copied().zip(y).collect()
     };
     let picks: Vec<(f64, f64)> = spectra
@@ -500,13 +500,6 @@ fn dynamics_figures(plan: &Plan, run: &CurveRun, dynamics: &DynamicsRun) -> Vec<
         phase,
         resonance_figure(plan, dynamics),
     ]
-}
-
-/// A phase in degrees wrapped to (−180, 180]: the unwrapped phase of §8 slips by whole turns
-/// at the deep notches of high drive levels, which a chart would show as jumps of 360°.
-fn wrapped_deg(phase_deg: f64) -> f64 {
-    let w = (phase_deg + 180.0).rem_euclid(360.0) - 180.0;
-    if w == -180.0 { 180.0 } else { w }
 }
 
 /// A wrapped phase series cut into pieces where it jumps by more than half a turn (the wrap),
@@ -683,15 +676,6 @@ mod tests {
         let lengths: Vec<usize> = pieces.iter().map(|p| p.points.len()).collect();
         assert_eq!(lengths, [2, 2, 1]);
         assert!(pieces.iter().all(|p| p.name == "90 %"));
-    }
-
-    #[test]
-    fn phases_are_wrapped_to_a_half_open_turn() {
-        assert_eq!(wrapped_deg(-500.0), -140.0);
-        assert_eq!(wrapped_deg(190.0), -170.0);
-        assert_eq!(wrapped_deg(-180.0), 180.0);
-        assert_eq!(wrapped_deg(180.0), 180.0);
-        assert_eq!(wrapped_deg(-45.0), -45.0);
     }
 
     #[test]

@@ -14,7 +14,9 @@ use vibrocontact::pipeline::{
     curve_options, damp_model, fit_model, run_level, scenario_contact_modulus_pa,
 };
 use vibrocontact::scenario::{CurveSpec, ModelKind, Scenario, SurfaceKind, SurfaceSpec, SweepSpec};
-use vibrocontact::spectra::{LevelSpectra, SpectraOptions, level_spectra, window_of};
+use vibrocontact::spectra::{
+    LevelSpectra, SpectraOptions, level_spectra, window_of, wrapped_phase_deg,
+};
 use vibrocontact::surface::Surface;
 
 use super::results::{
@@ -532,13 +534,6 @@ fn thin(points: Vec<(f64, f64)>, limit: usize) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// A phase in (−180°, 180°]: the unwrapped phase slips whole turns at deep notches, which
-/// would stretch the axis over several turns.
-fn wrap_degrees(phase_deg: f64) -> f64 {
-    let wrapped = (phase_deg + 180.0).rem_euclid(360.0) - 180.0;
-    if wrapped == -180.0 { 180.0 } else { wrapped }
-}
-
 /// One line about a level's contact: never lost, or for how long and how far.
 fn decoupling_text(d: &Decoupling) -> String {
     if d.decoupled {
@@ -587,7 +582,7 @@ impl Results {
                     log_amplitude: thin(log_amplitude, MAX_SPECTRUM_POINTS),
                     phase_deg: thin(phase_deg, MAX_SPECTRUM_POINTS)
                         .into_iter()
-                        .map(|(f, p)| (f, wrap_degrees(p)))
+                        .map(|(f, p)| (f, wrapped_phase_deg(p)))
                         .collect(),
                     resonance_hz: Some(sp.resonance.frequency_hz).filter(|f| f.is_finite()),
                     peak_amplitude_m_per_n: Some(sp.resonance.peak_amplitude_m_per_n)
@@ -682,19 +677,5 @@ impl Results {
         self.flat = vec![(0.0, 0.0), (d_flat_mm, f_max_kn)];
         self.curve = curve;
         self.curve_resolution = resolution;
-    }
-}
-
-#[cfg(test)]
-mod tests {
-    use super::wrap_degrees;
-
-    #[test]
-    fn phases_are_wrapped_into_one_turn() {
-        assert_eq!(wrap_degrees(-90.0), -90.0);
-        assert_eq!(wrap_degrees(-450.0), -90.0);
-        assert_eq!(wrap_degrees(-180.0), 180.0);
-        assert_eq!(wrap_degrees(540.0), 180.0);
-        assert!((wrap_degrees(-600.0) - 120.0).abs() < 1e-12);
     }
 }
