@@ -30,6 +30,36 @@ pub fn write_atomically(
     {
         return write_in_place(path, fill);
     }
+    let temp = temp_file_beside(path, overwrite, "")?;
+    {
+        let mut writer = BufWriter::new(temp.as_file());
+        fill(&mut writer).map_err(|e| Error::io(path, e))?;
+        writer.flush().map_err(|e| Error::io(path, e))?;
+    }
+    move_into_place(temp, path)
+}
+
+/// Write `path` atomically with a writer that takes a file name rather than a stream (an image
+/// encoder): `fill` writes the temporary file it is given, named with `suffix` (its format may
+/// be chosen by it), which then replaces `path`.
+pub fn write_atomically_to_path(
+    path: &Path,
+    overwrite: Overwrite,
+    suffix: &str,
+    fill: impl FnOnce(&Path) -> Result<()>,
+) -> Result<()> {
+    let temp = temp_file_beside(path, overwrite, suffix)?;
+    fill(temp.path())?;
+    move_into_place(temp, path)
+}
+
+/// The temporary file that will replace `path`: in its folder, with its future mode; an
+/// existing `path` is refused unless `overwrite` allows it.
+fn temp_file_beside(
+    path: &Path,
+    overwrite: Overwrite,
+    suffix: &str,
+) -> Result<tempfile::NamedTempFile> {
     if overwrite == Overwrite::Refuse && path.exists() {
         return Err(Error::file(
             path,
@@ -40,12 +70,11 @@ pub fn write_atomically(
         Some(p) if !p.as_os_str().is_empty() => p,
         _ => Path::new("."),
     };
-    let temp = temp_file_for(path, dir).map_err(|e| Error::io(path, e))?;
-    {
-        let mut writer = BufWriter::new(temp.as_file());
-        fill(&mut writer).map_err(|e| Error::io(path, e))?;
-        writer.flush().map_err(|e| Error::io(path, e))?;
-    }
+    temp_file_for(path, dir, suffix).map_err(|e| Error::io(path, e))
+}
+
+/// Sync the finished temporary file and rename it over `path`.
+fn move_into_place(temp: tempfile::NamedTempFile, path: &Path) -> Result<()> {
     temp.as_file().sync_all().map_err(|e| Error::io(path, e))?;
     temp.persist(path).map_err(|e| Error::io(path, e.error))?;
     Ok(())
@@ -54,9 +83,13 @@ pub fn write_atomically(
 /// A temporary file in `dir` with the mode `path` should end up with: the existing file's, or
 /// for a new file the usual one (0666 less the umask, as `File::create` gives), never the
 /// owner-only mode temporary files are made with.
-fn temp_file_for(path: &Path, dir: &Path) -> std::io::Result<tempfile::NamedTempFile> {
+fn temp_file_for(
+    path: &Path,
+    dir: &Path,
+    suffix: &str,
+) -> std::io::Result<tempfile::NamedTempFile> {
     let existing = std::fs::metadata(path).ok().map(|m| m.permissions());
-    let temp = new_file_builder().tempfile_in(dir)?;
+    let temp = new_file_builder().suffix(suffix).tempfile_in(dir)?;
     if let Some(permissions) = existing {
         temp.as_file().set_permissions(permissions)?;
     }

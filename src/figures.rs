@@ -12,7 +12,7 @@ use plotters::coord::Shift;
 use plotters::coord::ranged1d::ValueFormatter;
 use plotters::prelude::*;
 
-use crate::atomic_file::{Overwrite, write_atomically};
+use crate::atomic_file::{Overwrite, write_atomically, write_atomically_to_path};
 use crate::error::{Error, Result};
 
 pub mod preset;
@@ -614,29 +614,12 @@ fn write_png_with(
     size: (u32, u32),
     draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, Shift>) -> std::result::Result<(), String>,
 ) -> Result<()> {
-    if overwrite == Overwrite::Refuse && path.exists() {
-        return Err(Error::file(
-            path,
-            "already exists; refusing to overwrite it (use --force to replace it)",
-        ));
-    }
-    let dir = match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    };
-    let temp = tempfile::Builder::new()
-        .prefix(".vibrocontact-")
-        .suffix(".png")
-        .tempfile_in(dir)
-        .map_err(|e| Error::io(path, e))?;
-    {
-        let root = BitMapBackend::new(temp.path(), size).into_drawing_area();
+    // The PNG encoder writes by file name (and picks the format by its extension).
+    write_atomically_to_path(path, overwrite, ".png", |temp| {
+        let root = BitMapBackend::new(temp, size).into_drawing_area();
         draw(&root).map_err(|e| plot_error(path, e))?;
-        root.present().map_err(|e| plot_error(path, e))?;
-    }
-    temp.as_file().sync_all().map_err(|e| Error::io(path, e))?;
-    temp.persist(path).map_err(|e| Error::io(path, e.error))?;
-    Ok(())
+        root.present().map_err(|e| plot_error(path, e))
+    })
 }
 
 /// A perceptually ordered colour ramp (viridis at five stops), t in [0, 1].

@@ -60,6 +60,22 @@ fn shipped_text(name: &str) -> &'static str {
     SHIPPED.iter().find(|(n, _)| *n == name).unwrap().1
 }
 
+/// Every file in `dir` has the mode a newly created file gets (not a temporary file's 0600).
+fn assert_usual_modes(dir: &Path) {
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        let mode = |p: &Path| std::fs::metadata(p).unwrap().permissions().mode() & 0o777;
+        let created = tempfile::tempdir().unwrap();
+        let usual = created.path().join("created");
+        std::fs::File::create(&usual).unwrap();
+        for entry in std::fs::read_dir(dir).unwrap() {
+            let path = entry.unwrap().path();
+            assert_eq!(mode(&path), mode(&usual), "{}", path.display());
+        }
+    }
+}
+
 #[test]
 fn a_variant_study_writes_its_curves_and_height_maps_and_never_overwrites() {
     let dir = tempfile::tempdir().unwrap();
@@ -81,6 +97,7 @@ fn a_variant_study_writes_its_curves_and_height_maps_and_never_overwrites() {
         v
     };
     assert_eq!(files(&out_dir), expected);
+    assert_usual_modes(&out_dir);
     let curves = check_figure(
         &out_dir,
         "fig4a-profiles",
