@@ -99,9 +99,11 @@ fn preset_versions() -> [Scenario; 2] {
     [old, new]
 }
 
-/// The child's work when `VIBROCONTACT_TEST_SAVER` is set: save the two versions of preset
-/// `killed` in turn, forever, until it is killed. Without the variable it does nothing.
+/// Not a test: the child process of the test below, run with `VIBROCONTACT_TEST_SAVER` set. It
+/// saves the two versions of preset `killed` in turn, forever, until it is killed; without the
+/// variable it does nothing.
 #[test]
+#[ignore = "the child process of a_process_killed_while_saving_a_preset_leaves_the_old_or_the_new_one_whole"]
 fn preset_saver_child() {
     if std::env::var_os(SAVER).is_none() {
         return;
@@ -127,7 +129,7 @@ fn a_process_killed_while_saving_a_preset_leaves_the_old_or_the_new_one_whole() 
         state ^= state >> 7;
         state ^= state << 17;
         let mut child = Command::new(std::env::current_exe().unwrap())
-            .args(["--exact", "preset_saver_child", "--nocapture"])
+            .args(["--exact", "preset_saver_child", "--ignored", "--nocapture"])
             .env(SAVER, "1")
             .env("VIBROCONTACT_PRESET_DIR", dir.path())
             .stdout(Stdio::null())
@@ -149,4 +151,5 @@ fn a_process_killed_while_saving_a_preset_leaves_the_old_or_the_new_one_whole() 
         }
     }
     eprintln!("after the kills: {old_seen} x old, {new_seen} x new");
+    assert!(new_seen > 0, "the child never saved the new version");
 }

@@ -154,23 +154,9 @@ fn a_user_session_in_tmux() {
     );
 
     keys(&session, &["q"]);
-    let after = wait_for(
-        &session,
-        Duration::from_secs(10),
-        "the explorer to exit and stty to report",
-        exited_and_stty_reported,
-    );
-    let alternate = tmux(&["display-message", "-p", "-t", &session, "#{alternate_on}"]);
-    let _ = Command::new("tmux")
-        .args(["kill-session", "-t", &session])
-        .status();
+    let (after, alternate) = finished(&session);
     assert!(after.contains("EXITED 0"), "{after}");
-    assert_eq!(alternate.trim(), "0", "the alternate screen was left");
-    let modes: Vec<&str> = after.lines().map(str::trim).collect();
-    assert!(
-        modes.contains(&"icanon") && modes.contains(&"echo"),
-        "the terminal is back in cooked mode: {after}"
-    );
+    assert_restored("after q", &after, alternate);
 }
 
 /// Resident memory of a process in MiB (Linux /proc), if readable.
@@ -383,8 +369,8 @@ fn explorer_session(name: &str, (width, height): (u16, u16), env: &str) -> Optio
     })
 }
 
-/// Wait for the explorer to exit; kill the session; return the screen and whether the
-/// alternate screen was still on.
+/// Wait for the explorer to exit; return the screen and whether the alternate screen was still
+/// on (the session goes with its [`Explorer`]).
 fn finished(session: &str) -> (String, bool) {
     let after = wait_for(
         session,
@@ -393,9 +379,6 @@ fn finished(session: &str) -> (String, bool) {
         exited_and_stty_reported,
     );
     let alternate = tmux(&["display-message", "-p", "-t", session, "#{alternate_on}"]);
-    let _ = Command::new("tmux")
-        .args(["kill-session", "-t", session])
-        .status();
     (after, alternate.trim() == "1")
 }
 
