@@ -62,14 +62,15 @@ pub enum Error {
     /// The work was cancelled through its cancel flag.
     #[error("cancelled")]
     Cancelled,
-    /// An I/O error on a named file.
-    #[error("{}: {source}", path.display())]
+    /// An I/O error on a named file. Its message already ends with the I/O error's text, so
+    /// the I/O error is not also given as this error's source: a report that prints the chain
+    /// of causes (`{:#}`) would print it twice.
+    #[error("{}: {cause}", path.display())]
     Io {
         /// The file.
         path: PathBuf,
         /// The underlying error.
-        #[source]
-        source: std::io::Error,
+        cause: std::io::Error,
     },
 }
 
@@ -123,7 +124,7 @@ impl Error {
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Error::Io {
             path: path.into(),
-            source,
+            cause: source,
         }
     }
 }
@@ -175,5 +176,19 @@ pub fn require_non_negative(name: &str, value: f64) -> Result<f64> {
             number_text(value),
             "a finite number >= 0",
         ))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Error;
+
+    #[test]
+    fn an_io_error_reports_its_cause_once_in_a_chain() {
+        let missing = std::io::Error::new(std::io::ErrorKind::NotFound, "no such thing here");
+        let error = anyhow::Error::from(Error::io("presets/missing.ron", missing));
+        let chain = format!("{error:#}");
+        assert_eq!(chain, "presets/missing.ron: no such thing here");
+        assert_eq!(chain.matches("no such thing here").count(), 1);
     }
 }

@@ -196,6 +196,15 @@ pub fn load(name_or_path: &str) -> Result<Scenario> {
     }
 }
 
+/// The scenario a command starts from: the preset given (name or path, as [`load`]) or, without
+/// one, the shipped paper-reference scenario.
+pub fn load_or_default(name_or_path: Option<&str>) -> Result<Scenario> {
+    match name_or_path {
+        Some(name_or_path) => load(name_or_path),
+        None => Ok(Scenario::paper_reference()),
+    }
+}
+
 /// A preset name a user may save under: letters, digits, `-`, `_`, `.`, not empty.
 pub fn validate_name(name: &str) -> Result<()> {
     let ok = !name.is_empty()

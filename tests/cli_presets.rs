@@ -164,3 +164,116 @@ fn check_prints_every_error_with_its_position_and_fails() {
     }
     assert!(text(&out.stdout).contains("presets/fig4d-poisson.ron: ok (4 variants)"));
 }
+
+/// The subcommands `vibrocontact --help` lists.
+fn subcommands(user_dir: &Path) -> Vec<String> {
+    let help = text(&vibrocontact(user_dir, &["--help"]).stdout);
+    help.lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .filter_map(|l| l.split_whitespace().next())
+        .filter(|name| *name != "help")
+        .map(str::to_string)
+        .collect()
+}
+
+/// The extra options that keep a command with a preset fast and its output in `out`; a
+/// command that gains `--preset` must be added here.
+fn quick_options(command: &str, out: &Path) -> Vec<String> {
+    let file = |name: &str| out.join(name).display().to_string();
+    let options: Vec<String> = match command {
+        "curve" => vec![
+            "--grid-mm".into(),
+            "20".into(),
+            "--out".into(),
+            file("c.csv"),
+        ],
+        "surface" => vec![
+            "--grid-mm".into(),
+            "20".into(),
+            "--out".into(),
+            file("s.npy"),
+        ],
+        "sweep" => vec![
+            "--levels".into(),
+            "50".into(),
+            "--out".into(),
+            file("t.csv"),
+        ],
+        "winkler" => vec!["--out".into(), file("u.csv")],
+        "calibrate" => vec!["--levels".into(), "50".into()],
+        "figures" => vec!["--out".into(), out.display().to_string()],
+        "tui" => vec![],
+        other => panic!("`{other}` takes --preset: add its quick options to this test"),
+    };
+    options
+}
+
+#[test]
+fn every_command_with_a_preset_option_takes_a_preset_name() {
+    let user_dir = tempfile::tempdir().unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let mut checked = Vec::new();
+    for command in subcommands(user_dir.path()) {
+        let help = text(&vibrocontact(user_dir.path(), &[&command, "--help"]).stdout);
+        if !help.contains("--preset <NAME|FILE>") {
+            assert!(
+                !help.contains("--preset"),
+                "{command}: --preset is not spelled NAME|FILE:\n{help}"
+            );
+            continue;
+        }
+        let mut args = vec![command.clone(), "--preset".into(), "fig7-winkler".into()];
+        args.extend(quick_options(&command, out.path()));
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let run = vibrocontact(user_dir.path(), &args);
+        let stderr = text(&run.stderr);
+        if command == "tui" {
+            // Without a terminal the explorer refuses to start, after the option was accepted;
+            // opening a preset by name in a terminal is the tmux suite's.
+            assert!(stderr.contains("needs a terminal"), "tui: {stderr}");
+        } else {
+            assert!(run.status.success(), "{args:?} failed:\n{stderr}");
+        }
+        checked.push(command);
+    }
+    for expected in [
+        "curve",
+        "surface",
+        "sweep",
+        "winkler",
+        "calibrate",
+        "figures",
+        "tui",
+    ] {
+        assert!(
+            checked.iter().any(|c| c == expected),
+            "{expected} was not checked: {checked:?}"
+        );
+    }
+}
+
+#[test]
+fn a_missing_preset_file_names_its_cause_once() {
+    let user_dir = tempfile::tempdir().unwrap();
+    let missing = user_dir.path().join("no-such-preset.ron");
+    let missing = missing.display().to_string();
+    for command in ["curve", "sweep", "calibrate"] {
+        let run = vibrocontact(user_dir.path(), &[command, "--preset", &missing]);
+        let stderr = text(&run.stderr);
+        assert!(!run.status.success(), "{command}: {stderr}");
+        assert!(stderr.contains(&missing), "{command}: {stderr}");
+        assert_eq!(
+            stderr.matches("No such file or directory").count(),
+            1,
+            "{command}: the cause is not given exactly once:\n{stderr}"
+        );
+    }
+    let run = vibrocontact(user_dir.path(), &["sweep", "--preset", "no-such-name"]);
+    let stderr = text(&run.stderr);
+    assert!(
+        stderr.contains("no such preset") && stderr.contains("fig7-winkler"),
+        "{stderr}"
+    );
+}

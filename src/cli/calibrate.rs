@@ -5,8 +5,6 @@
 //! This is how the shipped paper-reference presets were calibrated, and how a user calibrates
 //! the model to their own vibrator.
 
-use std::path::PathBuf;
-
 use anyhow::Result;
 use clap::Args;
 use vibrocontact::monitor::Monitor;
@@ -14,18 +12,17 @@ use vibrocontact::pipeline::{
     DampingRule, DriveSettings, damp_model, fit_model, run_levels, spectra_of_runs,
     surface_and_curve,
 };
-use vibrocontact::scenario::{ModelKind, Scenario};
+use vibrocontact::scenario::ModelKind;
 use vibrocontact::spectra::SpectraOptions;
 
-use super::common::{DampingArg, damping, drive_level, registry_value};
+use super::common::{DampingArg, PresetArg, damping, drive_level, registry_value};
 
 /// Options of `vibrocontact calibrate`; every list is comma separated.
 #[derive(Debug, Args)]
 #[command(allow_negative_numbers = true)]
 pub struct CalibrateArgs {
-    /// Scenario to calibrate (its curve is solved once) [default: the shipped paper-reference]
-    #[arg(long, value_name = "FILE")]
-    preset: Option<PathBuf>,
+    #[command(flatten)]
+    preset: PresetArg,
     /// Plate masses to try, in kg [default: the preset's]
     #[arg(long = "mass-kg", allow_hyphen_values = true, value_name = "M,...", value_delimiter = ',',
           value_parser = registry_value("vibrator.plate_mass_kg", "kg", 1.0))]
@@ -65,10 +62,7 @@ fn or_preset<T: Clone>(given: &[T], preset: T) -> Vec<T> {
 
 /// Run `vibrocontact calibrate`.
 pub fn run(args: &CalibrateArgs) -> Result<()> {
-    let mut scenario = match &args.preset {
-        Some(path) => Scenario::load(path)?,
-        None => Scenario::paper_reference(),
-    };
+    let mut scenario = args.preset.scenario()?;
     scenario.model.kind = ModelKind::Winkler;
     scenario.drive_levels_pct = args.levels_pct.clone();
     let masses = or_preset(&args.masses_kg, scenario.vibrator.plate_mass_kg);

@@ -10,6 +10,7 @@ use vibrocontact::atomic_file::{Overwrite, write_atomically};
 use vibrocontact::contact::LevelStats;
 use vibrocontact::error::number_text;
 use vibrocontact::params::{self, ParamKind, format_number};
+use vibrocontact::presets;
 use vibrocontact::scenario::{Damping, Scenario, SurfaceKind};
 
 /// The paper's profiles and the flat reference, as the command line names them.
@@ -36,13 +37,28 @@ impl ProfileArg {
     }
 }
 
+/// The `--preset` option of every command that starts from a scenario, read the same way
+/// everywhere: a preset's name (shipped or saved) or a .ron file.
+#[derive(Debug, Clone, Default, Args)]
+pub struct PresetArg {
+    /// Scenario preset to start from: the name of a shipped or saved preset (see `vibrocontact preset list`) or a .ron file [default: paper-reference]
+    #[arg(long, value_name = "NAME|FILE")]
+    pub preset: Option<String>,
+}
+
+impl PresetArg {
+    /// The preset's scenario, or the paper-reference scenario without one.
+    pub fn scenario(&self) -> Result<Scenario> {
+        Ok(presets::load_or_default(self.preset.as_deref())?)
+    }
+}
+
 /// The scenario and surface options of `curve` and `surface`. Options override the preset;
 /// without a preset the paper-reference scenario is used.
 #[derive(Debug, Clone, Args)]
 pub struct ScenarioArgs {
-    /// Scenario preset (RON) to start from [default: the shipped paper-reference]
-    #[arg(long, value_name = "FILE")]
-    pub preset: Option<PathBuf>,
+    #[command(flatten)]
+    pub preset: PresetArg,
     /// Surface profile
     #[arg(long, value_enum)]
     pub profile: Option<ProfileArg>,
@@ -75,10 +91,7 @@ pub struct ScenarioArgs {
 impl ScenarioArgs {
     /// The preset (or the default) with every given option applied, validated.
     pub fn scenario(&self) -> Result<Scenario> {
-        let mut scenario = match &self.preset {
-            Some(path) => Scenario::load(path)?,
-            None => Scenario::paper_reference(),
-        };
+        let mut scenario = self.preset.scenario()?;
         let s = &mut scenario.surface;
         if let Some(p) = self.profile {
             s.kind = p.kind();

@@ -18,9 +18,9 @@ use vibrocontact::presets::{self, SHIPPED};
 /// Options of `vibrocontact figures`.
 #[derive(Debug, Args)]
 pub struct FiguresArgs {
-    /// Presets to draw: .ron files or names of shipped or saved presets [default: every
+    /// Presets to draw: names of shipped or saved presets, or .ron files [default: every
     /// shipped preset]
-    #[arg(long, value_name = "FILE|NAME", num_args = 1..)]
+    #[arg(long, value_name = "NAME|FILE", num_args = 1..)]
     preset: Vec<String>,
     /// Folder to write the figures into (created if missing)
     #[arg(long, value_name = "DIR")]

@@ -57,9 +57,8 @@ enum Command {
 /// Options of `vibrocontact tui`.
 #[derive(Debug, clap::Args)]
 struct TuiArgs {
-    /// Preset to open: a .ron file or the name of a shipped or saved preset [default: paper-reference]
-    #[arg(long, value_name = "FILE|NAME")]
-    preset: Option<String>,
+    #[command(flatten)]
+    preset: common::PresetArg,
     /// Draw with plain characters instead of Braille dots
     #[arg(long)]
     ascii: bool,
@@ -75,7 +74,7 @@ fn run_tui(args: &TuiArgs) -> anyhow::Result<()> {
         );
     }
     crate::tui::run(&crate::tui::Options {
-        preset: args.preset.clone(),
+        preset: args.preset.preset.clone(),
         ascii: args.ascii,
         timing: args.timing,
     })
@@ -86,7 +85,7 @@ pub fn main() -> ExitCode {
     let cli = Cli::parse();
     let outcome = match cli.command {
         None if crate::tui::has_terminal() => run_tui(&TuiArgs {
-            preset: None,
+            preset: common::PresetArg::default(),
             ascii: false,
             timing: false,
         }),

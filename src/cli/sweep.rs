@@ -24,8 +24,8 @@ use vibrocontact::scenario::{ModelKind, Scenario};
 use vibrocontact::spectra::{LevelSpectra, SpectraOptions};
 
 use super::common::{
-    DampingArg, damping, drive_level, refuse_existing, registry_value, timing_line, whole_in,
-    write_output,
+    DampingArg, PresetArg, damping, drive_level, refuse_existing, registry_value, timing_line,
+    whole_in, write_output,
 };
 
 /// The dynamic models, as the command line names them.
@@ -40,9 +40,8 @@ pub enum ModelArg {
 /// Options shared by `sweep` and `winkler`: the scenario, the curve and the loads.
 #[derive(Debug, Clone, Args)]
 pub struct DynamicsArgs {
-    /// Scenario preset (RON) to start from [default: the shipped paper-reference]
-    #[arg(long, value_name = "FILE")]
-    pub preset: Option<PathBuf>,
+    #[command(flatten)]
+    pub preset: PresetArg,
     /// Use this force-displacement curve (CSV: displacement_m,force_n[,contact_fraction])
     /// instead of solving the contact
     #[arg(long, value_name = "FILE.csv")]
@@ -67,10 +66,7 @@ pub struct DynamicsArgs {
 impl DynamicsArgs {
     /// The preset (or the default) with these options applied, validated.
     pub fn scenario(&self) -> Result<Scenario> {
-        let mut scenario = match &self.preset {
-            Some(path) => Scenario::load(path)?,
-            None => Scenario::paper_reference(),
-        };
+        let mut scenario = self.preset.scenario()?;
         if let Some(levels) = &self.levels {
             scenario.drive_levels_pct = levels.clone();
         }
