@@ -421,23 +421,30 @@ impl HalfSpaceOperator {
 mod tests {
     use super::*;
 
-    /// Direct O(N²) sum of the same influence coefficients: the reference for the FFT path.
-    fn direct(pressure: &[f64], rows: usize, cols: usize, spacing: f64) -> Vec<f64> {
-        let mut u = vec![0.0; rows * cols];
-        for i in 0..rows {
-            for j in 0..cols {
-                let mut sum = 0.0;
-                for k in 0..rows {
-                    for l in 0..cols {
-                        let dx = (j as f64 - l as f64) * spacing;
-                        let dy = (i as f64 - k as f64) * spacing;
-                        sum += square_cell_influence_m(dx, dy, spacing) * pressure[k * cols + l];
-                    }
-                }
-                u[i * cols + j] = sum;
+    /// Direct O(N) sum of the same influence coefficients at cell (i, j): the reference for
+    /// the FFT path.
+    fn direct_at(
+        pressure: &[f64],
+        (rows, cols): (usize, usize),
+        spacing: f64,
+        (i, j): (usize, usize),
+    ) -> f64 {
+        let mut sum = 0.0;
+        for k in 0..rows {
+            for l in 0..cols {
+                let dx = (j as f64 - l as f64) * spacing;
+                let dy = (i as f64 - k as f64) * spacing;
+                sum += square_cell_influence_m(dx, dy, spacing) * pressure[k * cols + l];
             }
         }
-        u
+        sum
+    }
+
+    /// The direct sum at every cell.
+    fn direct(pressure: &[f64], rows: usize, cols: usize, spacing: f64) -> Vec<f64> {
+        (0..rows * cols)
+            .map(|c| direct_at(pressure, (rows, cols), spacing, (c / cols, c % cols)))
+            .collect()
     }
 
     fn pseudo_random_pressure(rows: usize, cols: usize) -> Vec<f64> {
@@ -478,14 +485,7 @@ mod tests {
         let mut u = vec![0.0; rows * cols];
         op.apply(&pressure, &mut u);
         for &(i, j) in &[(0, 0), (200, 202), (100, 3), (7, 150), (199, 1)] {
-            let mut sum = 0.0;
-            for k in 0..rows {
-                for l in 0..cols {
-                    let dx = (j as f64 - l as f64) * spacing;
-                    let dy = (i as f64 - k as f64) * spacing;
-                    sum += square_cell_influence_m(dx, dy, spacing) * pressure[k * cols + l];
-                }
-            }
+            let sum = direct_at(&pressure, (rows, cols), spacing, (i, j));
             assert!(
                 (u[i * cols + j] - sum).abs() < 1e-12 * sum,
                 "({i},{j}): {} {sum}",

@@ -6,7 +6,8 @@
 //!
 //! n = 1 is the cone, n = 2 Hertz (c = 1/(2R)), n → ∞ the flat punch F = 2 E* a d.
 
-use crate::error::{Error, Result, require_positive};
+use crate::error::Result;
+use crate::surface::power_law_coefficient;
 
 /// An axisymmetric body f(r) = c rⁿ, with c = α^(1−n) as in Fig. 2.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -20,17 +21,9 @@ pub struct PowerLawBody {
 impl PowerLawBody {
     /// The body of Fig. 2: f(r) = α^(1−n) rⁿ, so f(α) = α.
     pub fn from_alpha(exponent: f64, alpha_m: f64) -> Result<Self> {
-        if !(exponent.is_finite() && exponent >= 1.0) {
-            return Err(Error::invalid(
-                "power-law exponent n",
-                exponent,
-                "a finite number >= 1",
-            ));
-        }
-        require_positive("power-law alpha (m)", alpha_m)?;
         Ok(PowerLawBody {
             exponent,
-            coefficient: alpha_m.powf(1.0 - exponent),
+            coefficient: power_law_coefficient(exponent, alpha_m)?,
         })
     }
 

@@ -83,14 +83,7 @@ impl Surface {
     /// The axisymmetric body f(r) = α^(1−n) rⁿ of Fig. 2, as heights h = −f on an odd square
     /// grid covering r ≤ α, so that one cell centre sits on the tip.
     pub fn power_law(exponent: f64, alpha_m: f64, spacing_m: f64) -> Result<Self> {
-        if !(exponent.is_finite() && exponent >= 1.0) {
-            return Err(Error::invalid(
-                "power-law exponent n",
-                exponent,
-                "a finite number >= 1",
-            ));
-        }
-        require_positive("power-law alpha (m)", alpha_m)?;
+        let c = power_law_coefficient(exponent, alpha_m)?;
         require_positive("grid spacing (m)", spacing_m)?;
         let side = 2.0 * (alpha_m / spacing_m).round() + 1.0;
         ensure_fits(
@@ -102,7 +95,6 @@ impl Surface {
         )?;
         let half = (alpha_m / spacing_m).round() as usize;
         let n = 2 * half + 1;
-        let c = alpha_m.powf(1.0 - exponent);
         let heights = (0..n * n)
             .map(|k| {
                 let x = (k % n) as f64 - half as f64;
@@ -254,6 +246,20 @@ pub fn normalise_to_range(values: &mut [f64], max: f64) {
             0.0
         };
     }
+}
+
+/// The shape factor c = α^(1−n) of the power-law body f(r) = c rⁿ of Fig. 2 (f(α) = α),
+/// refusing an exponent below 1 or a non-positive α.
+pub fn power_law_coefficient(exponent: f64, alpha_m: f64) -> Result<f64> {
+    if !(exponent.is_finite() && exponent >= 1.0) {
+        return Err(Error::invalid(
+            "power-law exponent n",
+            exponent,
+            "a finite number >= 1",
+        ));
+    }
+    require_positive("power-law alpha (m)", alpha_m)?;
+    Ok(alpha_m.powf(1.0 - exponent))
 }
 
 #[cfg(test)]

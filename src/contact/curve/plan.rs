@@ -1,0 +1,195 @@
+//! The curve's plan on the coarse grid: the end displacement (a secant search for F just above
+//! the maximum), the step layout d_k = d_end (k/K)^1.5 refined where the curve bends, and the
+//! extension of a fine curve that ends below the maximum force.
+
+use super::Chain;
+use super::{CurveOptions, SolveReport, Tolerance};
+use crate::error::{Error, Result, number_text};
+use crate::monitor::Monitor;
+
+/// Bend angle (degrees, in coordinates normalised by the curve's end point) above which both
+/// neighbouring steps are halved.
+const BEND_REFINE_DEGREES: f64 = 4.0;
+/// Secant search target: the last planned point lies between 1 and this many times the
+/// maximum force.
+const END_FORCE_MARGIN: f64 = 1.03;
+/// Secant iterations of the search for the curve's last displacement.
+const END_SEARCH_ITERATIONS: usize = 60;
+
+/// The planning grid's pass: displacements, pressures and reports at every planned step.
+pub(super) struct Plan {
+    pub(super) displacements: Vec<f64>,
+    pub(super) pressures: Vec<Vec<f64>>,
+    pub(super) reports: Vec<SolveReport>,
+}
+
+pub(super) fn plan_steps(
+    coarse: &mut Chain,
+    options: &CurveOptions,
+    tol: &Tolerance,
+    contact_modulus_pa: f64,
+    monitor: &Monitor,
+) -> Result<Plan> {
+    let tol = *tol;
+    let d_end = find_end_displacement(coarse, options, &tol, contact_modulus_pa, monitor)?;
+    coarse.history.clear();
+    coarse.current.fill(0.0);
+    let k = options.steps;
+    let mut displacements: Vec<f64> = (1..=k)
+        .map(|i| d_end * (i as f64 / k as f64).powf(1.5))
+        .collect();
+    let mut pressures = Vec::with_capacity(3 * k);
+    let mut reports = Vec::with_capacity(3 * k);
+    for &d in &displacements {
+        reports.push(coarse.solve_next(d, None, contact_modulus_pa, &tol, monitor)?);
+        pressures.push(coarse.current.clone());
+    }
+    for _pass in 0..2 {
+        let inserts = bend_midpoints(&displacements, &reports);
+        if inserts.is_empty() || displacements.len() + inserts.len() > 3 * k {
+            break;
+        }
+        for (at, d) in inserts.into_iter().rev() {
+            let start: Vec<f64> = if at == 0 {
+                pressures[0]
+                    .iter()
+                    .map(|p| p * d / displacements[0])
+                    .collect()
+            } else {
+                pressures[at - 1].clone()
+            };
+            coarse.current.copy_from_slice(&start);
+            let report =
+                coarse
+                    .solver
+                    .solve(d, &mut coarse.current, contact_modulus_pa, &tol, monitor)?;
+            coarse.stats.record(&report);
+            displacements.insert(at, d);
+            reports.insert(at, report);
+            pressures.insert(at, coarse.current.clone());
+        }
+    }
+    Ok(Plan {
+        displacements,
+        pressures,
+        reports,
+    })
+}
+
+/// Midpoints to insert where the normalised curve turns by more than the bend threshold:
+/// `(index to insert at, displacement)`, in increasing order.
+fn bend_midpoints(d: &[f64], reports: &[SolveReport]) -> Vec<(usize, f64)> {
+    let (d_end, f_end) = (d[d.len() - 1], reports[reports.len() - 1].force_n);
+    let point = |i: usize| -> (f64, f64) {
+        if i == 0 {
+            (0.0, 0.0)
+        } else {
+            (d[i - 1] / d_end, reports[i - 1].force_n / f_end)
+        }
+    };
+    let n = d.len() + 1;
+    let mut refine = vec![false; n - 1];
+    for i in 1..n - 1 {
+        let (a, b, c) = (point(i - 1), point(i), point(i + 1));
+        let turn = ((c.1 - b.1).atan2(c.0 - b.0) - (b.1 - a.1).atan2(b.0 - a.0))
+            .abs()
+            .to_degrees();
+        if turn > BEND_REFINE_DEGREES {
+            refine[i - 1] = true;
+            refine[i] = true;
+        }
+    }
+    refine
+        .iter()
+        .enumerate()
+        .filter(|(_, r)| **r)
+        .map(|(s, _)| {
+            let lo = if s == 0 { 0.0 } else { d[s - 1] };
+            (s, 0.5 * (lo + d[s]))
+        })
+        .collect()
+}
+
+/// Secant search on the planning grid for d_end with F_max ≤ F(d_end) ≤ 1.03 F_max.
+fn find_end_displacement(
+    chain: &mut Chain,
+    options: &CurveOptions,
+    tolerance: &Tolerance,
+    contact_modulus_pa: f64,
+    monitor: &Monitor,
+) -> Result<f64> {
+    let target = 0.5 * (1.0 + END_FORCE_MARGIN) * options.max_force_n;
+    let area = (chain.stats.rows * chain.stats.cols) as f64 * chain.stats.spacing_m.powi(2);
+    let flat_stiffness = 1.13 * contact_modulus_pa * area.sqrt();
+    let relief = chain.solver.max_initial_gap_m();
+    let mut d = options.max_force_n / flat_stiffness + 0.5 * relief;
+    let mut previous: Option<(f64, f64)> = None;
+    let not_converged = |iterations: usize, f: f64, d: f64| Error::NotConverged {
+        solver: "curve end search (secant)",
+        iterations,
+        residual: (f / options.max_force_n - 1.0).abs(),
+        tolerance: END_FORCE_MARGIN - 1.0,
+        context: format!(
+            " looking for F = {} N (last: F = {} N at d = {} m)",
+            number_text(options.max_force_n),
+            number_text(f),
+            number_text(d)
+        ),
+    };
+    let mut iteration = 0;
+    loop {
+        iteration += 1;
+        chain.history.clear();
+        let f = chain
+            .solve_next(d, None, contact_modulus_pa, tolerance, monitor)?
+            .force_n;
+        if f >= options.max_force_n && f <= END_FORCE_MARGIN * options.max_force_n {
+            return Ok(d);
+        }
+        let slope = match previous {
+            Some((dp, fp)) if f != fp && d != dp => (f - fp) / (d - dp),
+            _ => flat_stiffness,
+        };
+        let next = d + (target - f) / slope.max(1e-12 * flat_stiffness);
+        if !next.is_finite() || iteration == END_SEARCH_ITERATIONS {
+            return Err(not_converged(iteration, f, d));
+        }
+        previous = Some((d, f));
+        // Never step to d ≤ 0 and never more than a factor of 4 at once.
+        d = next.clamp(0.25 * d, 4.0 * d);
+    }
+}
+
+/// Keep stepping with the last step length until the force exceeds the maximum (the fine
+/// grid may be softer than the planning grid).
+pub(super) fn extend_to_max_force(
+    chain: &mut Chain,
+    points: &mut Vec<(f64, f64, f64)>,
+    contact_modulus_pa: f64,
+    options: &CurveOptions,
+    monitor: &Monitor,
+) -> Result<()> {
+    let mut extra = 0;
+    while points[points.len() - 1].1 < options.max_force_n {
+        let n = points.len();
+        let (d_last, f_last, _) = points[n - 1];
+        let (d_prev, f_prev, _) = points[n - 2];
+        let slope = (f_last - f_prev) / (d_last - d_prev);
+        let to_go = (options.max_force_n * (0.5 + 0.5 * END_FORCE_MARGIN) - f_last)
+            / slope.max(f64::MIN_POSITIVE);
+        let d = d_last + to_go.clamp(1e-3 * (d_last - d_prev), d_last - d_prev);
+        let report = chain.solve_next(d, None, contact_modulus_pa, &options.tolerance, monitor)?;
+        points.push((d, report.force_n, report.contact_fraction));
+        extra += 1;
+        if extra > 2 * options.steps {
+            return Err(Error::NotConverged {
+                solver: "curve extension",
+                iterations: extra,
+                residual: report.force_n / options.max_force_n,
+                tolerance: 1.0,
+                context: " (force did not reach the maximum)".to_string(),
+            });
+        }
+    }
+    Ok(())
+}
