@@ -2,8 +2,8 @@
 //! the maximum), the step layout d_k = d_end (k/K)^1.5 refined where the curve bends, and the
 //! extension of a fine curve that ends below the maximum force.
 
-use super::Chain;
-use super::{CurveOptions, SolveReport, Tolerance};
+use super::chain::{Chain, CurveOptions};
+use crate::contact::solver::{SolveReport, Tolerance};
 use crate::error::{Error, Result, number_text};
 use crate::monitor::Monitor;
 
