@@ -7,6 +7,7 @@
 
 pub mod atomic_file;
 pub mod contact;
+pub mod csv_cells;
 pub mod dynamics;
 pub mod error;
 pub mod figures;

@@ -1,5 +1,6 @@
-//! Reading field records (MODEL.md §9): the split into sweeps, the pilot correlation of a
-//! record with itself, and every bad record refused with the file and line named.
+//! Reading field records (docs/model.md#field-records): the split into sweeps, the pilot
+//! correlation of a record with itself, and every bad record refused with the file and line
+//! named.
 
 use std::f64::consts::PI;
 use std::path::{Path, PathBuf};
@@ -219,7 +220,7 @@ fn bad_numbers_name_the_line_and_column() {
         read_error(
             &text(HEADER, &body),
             5,
-            &[":5:3", "base_plate_accel_m_s2", "not a finite number"],
+            &[":5:3", "base_plate_accel_m_s2", "is not finite"],
         );
     }
     let mut body = rows(5);

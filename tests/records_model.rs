@@ -1,7 +1,7 @@
-//! The field-record path (MODEL.md §9) against the model it was written from: a synthetic
-//! record of the paper-reference Winkler runs, read back and analysed, must give the model's
-//! own transfer within 1 % in the swept band, and its weighted-sum ground force must be the
-//! model's dynamic contact force.
+//! The field-record path (docs/model.md#field-records) against the model it was written from:
+//! a synthetic record of the paper-reference Winkler runs, read back and analysed, must give
+//! the model's own transfer within 1 % in the swept band, and its weighted-sum ground force
+//! must be the model's dynamic contact force.
 
 mod common;
 
@@ -11,11 +11,13 @@ use vibrocontact::dynamics::LevelRun;
 use vibrocontact::monitor::Monitor;
 use vibrocontact::pipeline::{DampingRule, DriveSettings, damp_model, fit_model, run_levels};
 use vibrocontact::records::{
-    AnalysisOptions, PilotColumn, RecordAnalysis, SyntheticRecordSpec, analyze_record,
-    inverse_spectrum, low_cut_weight, read_record, synthetic_record,
+    AnalysisOptions, PilotColumn, RecordAnalysis, SyntheticRecordSpec, analyze_record, read_record,
+    synthetic_record,
 };
 use vibrocontact::scenario::Scenario;
-use vibrocontact::spectra::{SpectraOptions, Transfer, level_spectra, spectrum, transfer};
+use vibrocontact::spectra::{
+    SpectraOptions, Transfer, inverse_spectrum, level_spectra, low_cut_weight, spectrum, transfer,
+};
 
 const LEVELS_PCT: [f64; 3] = [10.0, 50.0, 90.0];
 

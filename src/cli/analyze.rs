@@ -1,7 +1,7 @@
-//! `vibrocontact analyze`: the field-record processing of MODEL.md §9 applied to a user's own
-//! record (or a synthetic one written by `sweep --record-out`): per sweep the transfer
-//! force → displacement, its resonance, the correlation of the ground force with the pilot,
-//! the derived time series and the figures.
+//! `vibrocontact analyze`: the field-record processing of docs/model.md#field-records applied
+//! to a user's own record (or a synthetic one written by `sweep --record-out`): per sweep the
+//! transfer force → displacement, its resonance, the correlation of the ground force with the
+//! pilot, the derived time series and the figures.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -16,6 +16,7 @@ use vibrocontact::records::{
     SweepAnalysis, analyze_record, read_record,
 };
 use vibrocontact::scenario::REACTION_MASS_RANGE_KG;
+use vibrocontact::spectra::wrapped_phase_deg;
 
 use super::common::{number_in, registry_value, write_output};
 
@@ -406,7 +407,7 @@ fn figures(record: &Record, analysis: &RecordAnalysis) -> Vec<(String, Figure)> 
     });
     let phase = per_sweep(analysis, |s| {
         let t = &s.transfer;
-        let wrapped = t.phase_deg.iter().map(|p| p - 360.0 * (p / 360.0).round());
+        let wrapped = t.phase_deg.iter().copied().map(wrapped_phase_deg);
         t.frequency_hz.iter().copied().zip(wrapped).collect()
     });
     let mut out = vec![

@@ -8,6 +8,7 @@ use std::path::Path;
 
 use super::winkler::Unit;
 use crate::contact::ForceDisplacement;
+use crate::csv_cells::{csv_error, header_line, parse_number_cell, reader_builder};
 use crate::error::{Error, Result};
 
 /// Header of a curve file (the third column is optional).
@@ -36,18 +37,10 @@ impl Table {
 /// Read a CSV with a header naming `required` columns (any order) and perhaps some of
 /// `optional`; every other column, blank field or non-finite number is an error.
 fn read_table(path: &Path, required: &[&str], optional: &[&str]) -> Result<Table> {
-    let csv_error = |e: csv::Error| match e.position() {
-        Some(p) => Error::file_at(path, p.line() as usize, None, e.to_string()),
-        None => Error::file(path, e.to_string()),
-    };
-    let mut reader = csv::ReaderBuilder::new()
-        .trim(csv::Trim::All)
-        .comment(Some(b'#'))
-        .from_path(path)
-        .map_err(csv_error)?;
+    let csv_error = |e| csv_error(path, e);
+    let mut reader = reader_builder().from_path(path).map_err(csv_error)?;
     let header = reader.headers().map_err(csv_error)?.clone();
-    // The csv crate puts the header at line 1 even after comment lines.
-    let header_line = header_line_of(path);
+    let header_line = std::fs::File::open(path).map_or(1, header_line);
     let known: Vec<&str> = required.iter().chain(optional).copied().collect();
     let mut slot = Vec::with_capacity(header.len());
     for (k, name) in header.iter().enumerate() {
@@ -87,22 +80,7 @@ fn read_table(path: &Path, required: &[&str], optional: &[&str]) -> Result<Table
         let record = record.map_err(csv_error)?;
         let line = record.position().map_or(0, |p| p.line() as usize);
         for (k, field) in record.iter().enumerate() {
-            let value: f64 = field.parse().map_err(|_| {
-                Error::file_at(
-                    path,
-                    line,
-                    Some(k + 1),
-                    format!("{}: '{field}' is not a number", known[slot[k]]),
-                )
-            })?;
-            if !value.is_finite() {
-                return Err(Error::file_at(
-                    path,
-                    line,
-                    Some(k + 1),
-                    format!("{} = {field} is not finite", known[slot[k]]),
-                ));
-            }
+            let value = parse_number_cell(field, path, line, k + 1, known[slot[k]])?;
             if let Some(values) = &mut columns[slot[k]] {
                 values.push(value);
             }
@@ -110,21 +88,6 @@ fn read_table(path: &Path, required: &[&str], optional: &[&str]) -> Result<Table
         lines.push(line);
     }
     Ok(Table { columns, lines })
-}
-
-/// The 1-based line of the first line that is neither blank nor a `#` comment.
-fn header_line_of(path: &Path) -> usize {
-    use std::io::BufRead;
-    std::fs::File::open(path)
-        .map(std::io::BufReader::new)
-        .ok()
-        .and_then(|reader| {
-            reader
-                .lines()
-                .map_while(std::result::Result::ok)
-                .position(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
-        })
-        .map_or(1, |k| k + 1)
 }
 
 fn header_form(required: &[&str], optional: &[&str]) -> String {

@@ -6,6 +6,7 @@ use std::path::Path;
 
 use super::Surface;
 use crate::atomic_file::{Overwrite, write_atomically};
+use crate::csv_cells::{csv_error, parse_number_cell, reader_builder};
 use crate::error::{Error, Result};
 
 /// The largest surface accepted from a file, in cells (about 50 million: 400 MB of heights).
@@ -232,11 +233,9 @@ fn check_cell_count(path: &Path, rows: usize, cols: usize) -> Result<()> {
 }
 
 fn parse_csv_grid(bytes: &[u8], path: &Path) -> Result<(usize, usize, Vec<f64>)> {
-    let mut reader = csv::ReaderBuilder::new()
+    let mut reader = reader_builder()
         .has_headers(false)
         .flexible(true)
-        .comment(Some(b'#'))
-        .trim(csv::Trim::All)
         .from_reader(bytes);
     let mut values = Vec::new();
     let mut cols = 0;
@@ -258,23 +257,7 @@ fn parse_csv_grid(bytes: &[u8], path: &Path) -> Result<(usize, usize, Vec<f64>)>
             ));
         }
         for (k, field) in record.iter().enumerate() {
-            let v: f64 = field.parse().map_err(|_| {
-                Error::file_at(
-                    path,
-                    line,
-                    Some(k + 1),
-                    format!("'{field}' is not a number"),
-                )
-            })?;
-            if !v.is_finite() {
-                return Err(Error::file_at(
-                    path,
-                    line,
-                    Some(k + 1),
-                    format!("height {field} is not finite"),
-                ));
-            }
-            values.push(v);
+            values.push(parse_number_cell(field, path, line, k + 1, "height_m")?);
         }
         rows += 1;
         check_cell_count_growing(path, rows, cols)?;
@@ -293,13 +276,6 @@ fn check_cell_count_growing(path: &Path, rows: usize, cols: usize) -> Result<()>
         ));
     }
     Ok(())
-}
-
-fn csv_error(path: &Path, e: csv::Error) -> Error {
-    match e.position() {
-        Some(p) => Error::file_at(path, p.line() as usize, None, e.to_string()),
-        None => Error::file(path, e.to_string()),
-    }
 }
 
 fn write_npy(surface: &Surface, path: &Path, overwrite: Overwrite) -> Result<()> {

@@ -1,16 +1,23 @@
-//! Spectra of a drive-level run (MODEL.md §8): the transfer from driving force to dynamic
-//! plate displacement over the swept band, the resonance pick, harmonic distortion along the
-//! sweep, and the Fig. 5 acceleration window.
+//! Spectra of a drive-level run (docs/model.md#spectra): the transfer from driving force to
+//! dynamic plate displacement over the swept band, the resonance pick, harmonic distortion along
+//! the sweep, and the Fig. 5 acceleration window. The FFT and the other signal helpers, shared
+//! with the field records, are in `signal.rs` and re-exported here.
 
 use std::f64::consts::PI;
 
-use realfft::RealFftPlanner;
 use realfft::num_complex::Complex64;
 
 use crate::dynamics::{LevelRun, Sweep};
 use crate::error::{Error, Result, require_in_range, require_non_negative, require_positive};
 
-/// Choices of the spectral analysis, with the defaults of MODEL.md §8.
+mod signal;
+
+pub use signal::{
+    PilotCorrelation, double_integrate, inverse_spectrum, linear_fft_length, low_cut_weight,
+    pilot_correlation, spectrum, without_mean,
+};
+
+/// Choices of the spectral analysis, with the defaults of docs/model.md#spectra.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpectraOptions {
     /// Water level: |F_d|² is floored at this share of max |F_d|² before dividing.
@@ -143,7 +150,7 @@ pub struct AccelerationWindow {
     pub asymmetry: f64,
 }
 
-/// Everything §8 derives from one level.
+/// Everything the spectra derive from one level.
 #[derive(Debug, Clone, PartialEq)]
 pub struct LevelSpectra {
     /// Drive level in %.
@@ -158,7 +165,7 @@ pub struct LevelSpectra {
     pub window: AccelerationWindow,
 }
 
-/// All of §8 for one run on `sweep`.
+/// All the spectra of one run on `sweep`.
 pub fn level_spectra(
     run: &LevelRun,
     sweep: &Sweep,
@@ -206,7 +213,7 @@ pub fn transfer(run: &LevelRun, sweep: &Sweep, options: &SpectraOptions) -> Tran
 
 /// H = X F_d* / max(|F_d|², water level · max|F_d|²) from the one-sided spectra of one FFT
 /// length with bin spacing `df_hz`, kept over the bins in `band_hz`, phase unwrapped from the
-/// lowest bin (MODEL.md §8; the field records of §9 pass X of the double-integrated plate
+/// lowest bin (docs/model.md#spectra; the field records pass X of the double-integrated plate
 /// acceleration).
 pub fn transfer_of_spectra(
     x_spectrum: &[Complex64],
@@ -251,20 +258,6 @@ pub fn transfer_of_spectra(
 pub fn wrapped_phase_deg(phase_deg: f64) -> f64 {
     let wrapped = (phase_deg + 180.0).rem_euclid(360.0) - 180.0;
     if wrapped == -180.0 { 180.0 } else { wrapped }
-}
-
-/// Forward real FFT of `signal` zero-padded to `n` (n / 2 + 1 bins; `signal` must not be
-/// longer than `n`).
-pub fn spectrum(signal: &[f64], n: usize) -> Vec<Complex64> {
-    let mut planner = RealFftPlanner::<f64>::new();
-    let fft = planner.plan_fft_forward(n);
-    let mut input = vec![0.0; n];
-    input[..signal.len()].copy_from_slice(signal);
-    let mut output = fft.make_output_vec();
-    // Lengths come from the plan itself, so the transform cannot fail.
-    fft.process(&mut input, &mut output)
-        .expect("buffers sized by the FFT plan");
-    output
 }
 
 /// Peak of the running mean of |H| in the resonance band, refined by a parabola through the

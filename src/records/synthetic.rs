@@ -1,0 +1,302 @@
+//! Model runs written as field records (docs/model.md#field-records): a_rm from the driving
+//! force, the plate acceleration, the pilot, each channel anti-aliased and decimated as a
+//! recorder keeps it, in the CSV format that [`read_record`](super::read_record) reads.
+
+use std::f64::consts::PI;
+use std::io::Write;
+
+use realfft::num_complex::Complex64;
+
+use super::{
+    BASE_PLATE_COLUMN, DEFAULT_PILOT_COLUMN, LEVEL_COLUMN, MIN_SAMPLES_PER_END_PERIOD,
+    REACTION_MASS_COLUMN, REQUIRED_COLUMNS, TIME_COLUMN,
+};
+use crate::dynamics::{LevelRun, Sweep};
+use crate::error::{Error, Result, require_positive};
+use crate::spectra::{inverse_spectrum, linear_fft_length, low_cut_weight, spectrum};
+
+/// What a synthetic record states about its origin.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct SyntheticRecordSpec<'a> {
+    /// The scenario that made it.
+    pub scenario_name: &'a str,
+    /// The dynamic model, as the command line names it.
+    pub model_name: &'a str,
+    /// How it was made (e.g. the command line), for the header comment.
+    pub origin: &'a str,
+    /// The sweep of the runs.
+    pub sweep: &'a Sweep,
+    /// Base-plate mass in kg.
+    pub plate_mass_kg: f64,
+    /// Reaction mass in kg.
+    pub reaction_mass_kg: f64,
+    /// Keep every this-many-th sample, after an anti-alias low-pass (1: every sample).
+    pub decimation: usize,
+}
+
+/// One drive level of a synthetic record.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SyntheticSweep {
+    /// Drive level in %.
+    pub level_pct: f64,
+    /// a_rm = −F_drive / M_rm in m/s².
+    pub reaction_mass_accel_m_s2: Vec<f64>,
+    /// a_bp in m/s².
+    pub base_plate_accel_m_s2: Vec<f64>,
+    /// The normalised sweep s(t) = F_drive / (L F_max).
+    pub pilot: Vec<f64>,
+}
+
+/// A model run as a field record, ready to write.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SyntheticRecord {
+    /// Header comment lines (without the `#`).
+    pub comments: Vec<String>,
+    /// Sample rate of the record in Hz.
+    pub sample_rate_hz: f64,
+    /// The levels, written in sequence.
+    pub sweeps: Vec<SyntheticSweep>,
+}
+
+/// A decimation must keep at least [`MIN_SAMPLES_PER_END_PERIOD`] samples per period of the
+/// sweep's end frequency, so that the record can be analysed.
+pub fn check_decimation(sweep: &Sweep, decimation: usize) -> Result<()> {
+    let highest =
+        (sweep.sample_rate_hz() / (MIN_SAMPLES_PER_END_PERIOD * sweep.end_hz())).floor() as usize;
+    if (1..=highest.max(1)).contains(&decimation) {
+        return Ok(());
+    }
+    Err(Error::invalid(
+        "record decimation",
+        decimation,
+        &format!(
+            "an integer in [1, {}] (the record must keep {MIN_SAMPLES_PER_END_PERIOD} samples \
+             per period of the {} Hz sweep end)",
+            highest.max(1),
+            sweep.end_hz()
+        ),
+    ))
+}
+
+/// The synthetic record of `runs` on one sweep: a_rm = −F_drive / M_rm, the plate acceleration,
+/// the pilot, each level's time from 0, decimated by `spec.decimation` after a low-pass.
+pub fn synthetic_record(runs: &[LevelRun], spec: &SyntheticRecordSpec) -> Result<SyntheticRecord> {
+    require_positive("reaction_mass_kg", spec.reaction_mass_kg)?;
+    require_positive("plate_mass_kg", spec.plate_mass_kg)?;
+    let sweep = spec.sweep;
+    check_decimation(sweep, spec.decimation)?;
+    if runs.is_empty() {
+        return Err(Error::invalid("runs", 0, "at least one drive-level run"));
+    }
+    let mut sweeps: Vec<SyntheticSweep> = Vec::with_capacity(runs.len());
+    for run in runs {
+        if run.is_empty()
+            || run.sample_rate_hz != sweep.sample_rate_hz()
+            || !(run.drive_amplitude_n.is_finite() && run.drive_amplitude_n > 0.0)
+        {
+            return Err(Error::invalid(
+                "run",
+                format!(
+                    "{} % ({} samples at {} Hz, drive {} N)",
+                    run.level_pct,
+                    run.len(),
+                    run.sample_rate_hz,
+                    run.drive_amplitude_n
+                ),
+                &format!("a driven run at the sweep's {} Hz", sweep.sample_rate_hz()),
+            ));
+        }
+        if sweeps.iter().any(|s| s.level_pct == run.level_pct) {
+            return Err(Error::invalid(
+                "drive level",
+                run.level_pct,
+                "each level once in a record",
+            ));
+        }
+        let fs = run.sample_rate_hz;
+        let drive_force_n = &run.drive_force_n;
+        let a_rm: Vec<f64> = drive_force_n
+            .iter()
+            .map(|f| -f / spec.reaction_mass_kg)
+            .collect();
+        let pilot: Vec<f64> = drive_force_n
+            .iter()
+            .map(|f| f / run.drive_amplitude_n)
+            .collect();
+        let dynamic_m: Vec<f64> = run
+            .displacement_m
+            .iter()
+            .map(|x| x - run.static_displacement_m)
+            .collect();
+        sweeps.push(SyntheticSweep {
+            level_pct: run.level_pct,
+            reaction_mass_accel_m_s2: recorded(&a_rm, fs, spec.decimation, 0),
+            base_plate_accel_m_s2: recorded(&dynamic_m, fs, spec.decimation, 2),
+            pilot: recorded(&pilot, fs, spec.decimation, 0),
+        });
+    }
+    let sample_rate_hz = sweep.sample_rate_hz() / spec.decimation as f64;
+    Ok(SyntheticRecord {
+        comments: synthetic_comments(spec, runs.len() > 1, sample_rate_hz),
+        sample_rate_hz,
+        sweeps,
+    })
+}
+
+fn synthetic_comments(spec: &SyntheticRecordSpec, split: bool, sample_rate_hz: f64) -> Vec<String> {
+    let s = spec.sweep;
+    let sampling = if spec.decimation > 1 {
+        format!(
+            "{sample_rate_hz} Hz (every {}th sample of the model's {} Hz)",
+            spec.decimation,
+            s.sample_rate_hz()
+        )
+    } else {
+        format!("{sample_rate_hz} Hz")
+    };
+    let pass_hz = ANTI_ALIAS_PASS_FRACTION * 0.5 * sample_rate_hz;
+    let mut comments = vec![
+        "vibrocontact field record (docs/model.md#field-records). SYNTHETIC: computed by a model \
+         run, not measured."
+            .to_string(),
+        format!(
+            "scenario: {} ({} model)",
+            spec.scenario_name, spec.model_name
+        ),
+        format!("made by: {}", spec.origin),
+        format!(
+            "masses: reaction_mass_kg = {}, plate_mass_kg = {}",
+            spec.reaction_mass_kg, spec.plate_mass_kg
+        ),
+        format!(
+            "sweep: {} to {} Hz over {} s, {} s cosine tapers, {} s quiet tail; sampled at {sampling}",
+            s.start_hz(),
+            s.end_hz(),
+            s.duration_s(),
+            s.taper_s(),
+            s.tail_s()
+        ),
+        format!(
+            "columns: {TIME_COLUMN} from each sweep's start; {REACTION_MASS_COLUMN} = -F_drive / M_rm; \
+             {BASE_PLATE_COLUMN} = d2/dt2 of the model's plate displacement (down positive); \
+             {DEFAULT_PILOT_COLUMN} = the normalised sweep s(t)"
+        ),
+        format!(
+            "every channel is low-passed as by a recorder's anti-alias filter: flat to {pass_hz} Hz, \
+             zero at {} Hz",
+            0.5 * sample_rate_hz
+        ),
+    ];
+    if split {
+        comments.push(format!(
+            "{LEVEL_COLUMN} splits the drive levels, written in sequence"
+        ));
+    }
+    comments
+}
+
+/// Share of the record's Nyquist frequency passed unchanged by the anti-alias filter.
+const ANTI_ALIAS_PASS_FRACTION: f64 = 0.8;
+
+/// A channel as an anti-aliased recorder keeps it: `signal` (sampled at `sample_rate_hz`)
+/// differentiated `derivative_order` times in time, low-passed with zero phase (1 up to
+/// [`ANTI_ALIAS_PASS_FRACTION`] of the record's Nyquist frequency, a raised cosine to 0 at it),
+/// and every `factor`-th sample kept. The plate acceleration is recorded as the second
+/// derivative of the model's displacement: point samples of the RK4 acceleration alias the
+/// kinks of the contact springs into the band (measured in docs/field-records.md).
+fn recorded(signal: &[f64], sample_rate_hz: f64, factor: usize, derivative_order: i32) -> Vec<f64> {
+    let n = linear_fft_length(signal.len());
+    let df_hz = sample_rate_hz / n as f64;
+    let nyquist_hz = 0.5 * sample_rate_hz / factor as f64;
+    let corners_hz = [ANTI_ALIAS_PASS_FRACTION * nyquist_hz, nyquist_hz];
+    let filtered: Vec<Complex64> = spectrum(signal, n)
+        .iter()
+        .enumerate()
+        .map(|(k, a)| {
+            let f_hz = k as f64 * df_hz;
+            let gain = 1.0 - low_cut_weight(f_hz, corners_hz);
+            a * Complex64::new(0.0, 2.0 * PI * f_hz).powi(derivative_order) * gain
+        })
+        .collect();
+    let smooth = inverse_spectrum(&filtered, n);
+    smooth[..signal.len()]
+        .iter()
+        .step_by(factor)
+        .copied()
+        .collect()
+}
+
+impl SyntheticRecord {
+    /// Write the record as CSV: the comment lines, the header, then every level in sequence
+    /// (with a `drive_level_pct` column when there are several); 9 significant digits.
+    pub fn write_csv(&self, w: &mut dyn Write) -> std::io::Result<()> {
+        for c in &self.comments {
+            writeln!(w, "# {c}")?;
+        }
+        let split = self.sweeps.len() > 1;
+        let mut header = REQUIRED_COLUMNS.join(",");
+        header.push(',');
+        header.push_str(DEFAULT_PILOT_COLUMN);
+        if split {
+            header.push(',');
+            header.push_str(LEVEL_COLUMN);
+        }
+        writeln!(w, "{header}")?;
+        for s in &self.sweeps {
+            for k in 0..s.base_plate_accel_m_s2.len() {
+                write!(
+                    w,
+                    "{},{:.8e},{:.8e},{:.8e}",
+                    k as f64 / self.sample_rate_hz,
+                    s.reaction_mass_accel_m_s2[k],
+                    s.base_plate_accel_m_s2[k],
+                    s.pilot[k]
+                )?;
+                if split {
+                    write!(w, ",{}", s.level_pct)?;
+                }
+                writeln!(w)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Samples of `f` at `fs` for `n` samples.
+    fn sampled(n: usize, fs: f64, f: impl Fn(f64) -> f64) -> Vec<f64> {
+        (0..n).map(|k| f(k as f64 / fs)).collect()
+    }
+
+    #[test]
+    fn a_recorded_channel_keeps_the_band_and_removes_what_would_alias() {
+        let fs = 2000.0;
+        let taper = |t: f64| (PI * t / 4.0).sin().powi(2);
+        let w = 2.0 * PI * 60.0;
+        let wanted = |t: f64| taper(t) * (w * t).sin();
+        let signal = sampled(8001, fs, |t| {
+            wanted(t) + 0.5 * taper(t) * (2.0 * PI * 700.0 * t).sin()
+        });
+        let out = recorded(&signal, fs, 4, 0);
+        assert_eq!(out.len(), 2001);
+        let error = out
+            .iter()
+            .enumerate()
+            .map(|(k, v)| (v - wanted(4.0 * k as f64 / fs)).abs())
+            .fold(0.0, f64::max);
+        assert!(error < 1e-3, "largest error {error}");
+        // d/dt of taper · sin(wt), the taper's own slope included.
+        let slope =
+            |t: f64| PI / 4.0 * (PI * t / 2.0).sin() * (w * t).sin() + taper(t) * w * (w * t).cos();
+        let derivative = recorded(&signal, fs, 4, 1);
+        let error = derivative
+            .iter()
+            .enumerate()
+            .map(|(k, v)| (v - slope(4.0 * k as f64 / fs)).abs())
+            .fold(0.0, f64::max);
+        assert!(error < 1e-3 * w, "largest error {error}");
+    }
+}
