@@ -250,6 +250,37 @@ mod tests {
     }
 
     #[test]
+    fn a_header_after_an_indented_comment_is_named_at_its_own_line() {
+        // Only a line that starts with '#' is a comment: the csv crate reads "  # note" as the
+        // header, so the error is at line 1 (a header finder that trimmed first said line 2).
+        let (_d, p) = file("  # note\ndisplacement_m,force_n\n0,0\n");
+        let err = read_curve_csv(&p).unwrap_err().to_string();
+        assert!(
+            err.contains("f.csv:1:1: unexpected column '# note'"),
+            "{err}"
+        );
+    }
+
+    #[test]
+    fn a_short_row_and_a_bad_cell_are_named_as_in_every_table() {
+        let (_d, p) = file("displacement_m,force_n\n0,0\n1e-3\n");
+        let err = read_curve_csv(&p).unwrap_err().to_string();
+        assert!(
+            err.contains("f.csv:3: 1 fields where the header has 2"),
+            "{err}"
+        );
+        let (_d, p) = file("displacement_m,force_n\n0,0\n1e-3,lots\n");
+        let err = read_curve_csv(&p).unwrap_err().to_string();
+        assert_eq!(
+            err,
+            format!(
+                "{}:3:2: force_n: 'lots' is not a number; expected a finite number",
+                p.display()
+            )
+        );
+    }
+
+    #[test]
     fn unit_errors_name_line_and_field() {
         let header = UNIT_COLUMNS.join(",");
         let (_d, p) = file(&format!("{header}\n0,1e7,1e7,0,40\n1e-4,1e7,-1e7,0,40\n"));

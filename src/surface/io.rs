@@ -307,3 +307,25 @@ fn write_csv_grid(surface: &Surface, path: &Path, overwrite: Overwrite) -> Resul
         Ok(())
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_bad_height_is_named_as_in_every_table() {
+        let error = |text: &[u8]| {
+            parse_surface(text, SurfaceFormat::Csv, Path::new("h.csv"), 1e-3)
+                .unwrap_err()
+                .to_string()
+        };
+        assert_eq!(
+            error(b"1,2\n3,inf\n"),
+            "h.csv:2:2: height_m: 'inf' is not finite; expected a finite number"
+        );
+        assert_eq!(
+            error(b"# heights\n1,2\n3, x \n"),
+            "h.csv:3:2: height_m: 'x' is not a number; expected a finite number"
+        );
+    }
+}
