@@ -4,7 +4,7 @@
 
 use rayon::prelude::*;
 
-use super::{
+use super::format::{
     BASE_PLATE_COLUMN, CORRELATION_WINDOW_S, LOW_CUT_START_FRACTION, MIN_SAMPLES_PER_END_PERIOD,
     REACTION_MASS_COLUMN, Record, Segment, SplitBy, TIME_STEP_TOLERANCE, describe,
 };

@@ -4,7 +4,7 @@
 use std::io::Read;
 use std::path::Path;
 
-use super::{
+use super::format::{
     BASE_PLATE_COLUMN, LEVEL_COLUMN, MAX_CHANNEL_MAGNITUDE, MAX_TIME_S, PilotColumn,
     REACTION_MASS_COLUMN, REQUIRED_COLUMNS, Record, SWEEP_COLUMN, Segment, SplitBy, TIME_COLUMN,
     TIME_STEP_TOLERANCE, describe,

@@ -7,7 +7,7 @@ use std::io::Write;
 
 use realfft::num_complex::Complex64;
 
-use super::{
+use super::format::{
     BASE_PLATE_COLUMN, DEFAULT_PILOT_COLUMN, LEVEL_COLUMN, MIN_SAMPLES_PER_END_PERIOD,
     REACTION_MASS_COLUMN, REQUIRED_COLUMNS, TIME_COLUMN,
 };
