@@ -15,6 +15,7 @@ use plotters::prelude::*;
 use crate::atomic_file::{Overwrite, write_atomically, write_atomically_to_path};
 use crate::error::{Error, Result};
 
+pub mod chart;
 pub mod preset;
 
 /// How a series is drawn.

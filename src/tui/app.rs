@@ -1,5 +1,6 @@
 //! The explorer's state and what every key does to it. Nothing here draws or touches the
-//! terminal, so key handling is tested directly.
+//! terminal or the file system (what needs them is returned as an [`Effect`]), so key
+//! handling is tested directly.
 
 use std::path::PathBuf;
 use std::time::{Duration, Instant};
@@ -9,6 +10,7 @@ use vibrocontact::params::{ParamKind, ParamSpec, registry};
 use vibrocontact::scenario::{Scenario, validate_levels};
 
 use super::results::Results;
+use super::view::ScreenLayout;
 
 /// The lower pane's tabs.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -131,6 +133,8 @@ pub enum Effect {
     Quit,
     /// Export the visible figures and their data.
     Export,
+    /// Read the preset list (answered with [`App::set_preset_entries`]).
+    ListPresets,
     /// Load the preset at this index of the picker's listing.
     LoadPreset(usize),
     /// Save the scenario as this user preset; `overwrite` after confirmation.
@@ -196,10 +200,9 @@ pub struct App {
     pub pins: Vec<Pinned>,
     /// Worker status.
     pub status: WorkerStatus,
-    /// First parameter row shown (the pane scrolls to keep the selection visible).
+    /// First line of the parameter list shown in the last frame; the view scrolls on from it
+    /// to keep the selection visible (fed back by [`App::after_layout`]).
     pub scroll: usize,
-    /// Screen rows of the parameter pane's rows, for mouse clicks: (screen y, row index).
-    pub row_positions: Vec<(u16, usize)>,
     /// Where the time window sits and at which load the contact map is drawn.
     pub view: super::results::ViewSettings,
     /// The presets listed in the picker, read when it opens.
@@ -279,7 +282,6 @@ impl App {
             pins: Vec::new(),
             status: WorkerStatus::default(),
             scroll: 0,
-            row_positions: Vec::new(),
             preset_entries: Vec::new(),
             view: super::results::ViewSettings::default(),
         }
@@ -525,9 +527,8 @@ impl App {
                 Effect::None
             }
             KeyCode::Char('p') => {
-                self.preset_entries = vibrocontact::presets::list();
                 self.mode = Mode::PresetPicker { selected: 0 };
-                Effect::None
+                Effect::ListPresets
             }
             KeyCode::Char('s') => {
                 self.mode = Mode::SaveName {
@@ -838,16 +839,23 @@ impl App {
         }
     }
 
-    /// A mouse event: click selects a parameter row, the wheel nudges it.
-    pub fn on_mouse(&mut self, mouse: MouseEvent) -> Effect {
+    /// The presets the picker lists, as read by the event loop.
+    pub fn set_preset_entries(&mut self, entries: Vec<vibrocontact::presets::PresetEntry>) {
+        self.preset_entries = entries;
+    }
+
+    /// What the last frame put where: the parameter list's scroll position is kept.
+    pub fn after_layout(&mut self, layout: &ScreenLayout) {
+        self.scroll = layout.param_first_line;
+    }
+
+    /// A mouse event on the screen of `layout`: a click on a parameter row selects it, the
+    /// wheel over it nudges it.
+    pub fn on_mouse(&mut self, mouse: MouseEvent, layout: &ScreenLayout) -> Effect {
         if self.mode != Mode::Normal {
             return Effect::None;
         }
-        let hit = self
-            .row_positions
-            .iter()
-            .find(|(y, _)| *y == mouse.row)
-            .map(|(_, k)| *k);
+        let hit = layout.param_row_at(mouse.column, mouse.row);
         match (mouse.kind, hit) {
             (MouseEventKind::Down(_), Some(k)) => {
                 self.select(k);

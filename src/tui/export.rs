@@ -1,15 +1,17 @@
 //! `e`: the visible figures (PNG and SVG) and their data (CSV), written into a new folder.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::{SystemTime, UNIX_EPOCH};
 
 use anyhow::{Context, Result, bail};
 use vibrocontact::atomic_file::Overwrite;
-use vibrocontact::figures::{Emphasis, Figure, FigureSeries, MapFigure};
+use vibrocontact::figures::MapFigure;
+use vibrocontact::figures::chart::Chart;
 use vibrocontact::params::format_number;
 
 use super::app::App;
 use super::results::Results;
+use super::view::{self, ChartPane};
 
 /// UTC date and time `YYYYMMDD-HHMMSS` of a Unix time (civil-from-days, H. Hinnant).
 fn timestamp(unix_s: u64) -> String {
@@ -32,17 +34,17 @@ fn timestamp(unix_s: u64) -> String {
     )
 }
 
-/// A folder for this export that does not exist yet.
-fn new_folder() -> Result<PathBuf> {
+/// A folder for this export inside `parent` that does not exist yet.
+fn new_folder(parent: &Path) -> Result<PathBuf> {
     let now = SystemTime::now()
         .duration_since(UNIX_EPOCH)
         .map_or(0, |d| d.as_secs());
-    let base = PathBuf::from(format!("vibrocontact-export-{}", timestamp(now)));
+    let base = format!("vibrocontact-export-{}", timestamp(now));
     for k in 0..100 {
         let dir = if k == 0 {
-            base.clone()
+            parent.join(&base)
         } else {
-            PathBuf::from(format!("{}-{k}", base.display()))
+            parent.join(format!("{base}-{k}"))
         };
         match std::fs::create_dir(&dir) {
             Ok(()) => return Ok(dir),
@@ -52,127 +54,33 @@ fn new_folder() -> Result<PathBuf> {
     }
     bail!(
         "could not find a free folder name next to {}",
-        base.display()
+        parent.join(base).display()
     )
 }
 
-fn curve_figure(app: &App, r: &Results) -> Figure {
-    let mut series: Vec<FigureSeries> = app
-        .pins
-        .iter()
-        .map(|p| {
-            FigureSeries::line(format!("pinned: {}", p.label), p.results.curve.clone(), 7)
-                .with_emphasis(Emphasis::Faded)
-        })
-        .collect();
-    series.push(FigureSeries::line("flat plate", r.flat.clone(), 5));
-    if let Some(fit) = &r.fit {
-        series.push(FigureSeries::line("Winkler fit", fit.clone(), 3));
+/// The charts the explorer draws, each as its pane draws it (pins, variants and markers
+/// included), with the pane it belongs to; panes without results yet are left out.
+pub fn charts(app: &App, r: &Results) -> Vec<(ChartPane, Chart)> {
+    let mut charts = vec![(ChartPane::Curve, view::curve::chart(app, r))];
+    if !r.spectra.is_empty() {
+        charts.push((ChartPane::Transfer, view::transfer::chart(app, r)));
+        charts.push((ChartPane::Resonance, view::resonance::chart(app, r)));
     }
-    series.push(
-        FigureSeries::line("contact curve", r.curve.clone(), 0).with_emphasis(Emphasis::Highlight),
-    );
-    Figure {
-        title: format!("Force-displacement ({})", r.curve_resolution.label()),
-        x_label: "displacement (mm)".into(),
-        y_label: "force (kN)".into(),
-        log_y: false,
-        series,
+    if !r.windows.is_empty() {
+        charts.push((ChartPane::TimeWindow, view::time_window::chart(app, r)));
     }
+    charts
 }
 
-fn transfer_figure(app: &App, r: &Results) -> Figure {
-    let selected = app.selected_level_pct();
-    let series = r
-        .spectra
-        .iter()
-        .enumerate()
-        .map(|(k, s)| {
-            let points = if app.show_phase {
-                s.phase_deg.clone()
-            } else {
-                s.log_amplitude
-                    .iter()
-                    .map(|&(f, a)| (f, 10f64.powf(a)))
-                    .collect()
-            };
-            let line = FigureSeries::line(format!("{} %", format_number(s.level_pct)), points, k);
-            if (s.level_pct - selected).abs() < 1e-9 {
-                line.with_emphasis(Emphasis::Highlight)
-            } else {
-                line
-            }
-        })
-        .collect();
-    Figure {
-        title: "Transfer driving force -> plate displacement".into(),
-        x_label: "frequency (Hz)".into(),
-        y_label: if app.show_phase {
-            "phase (deg)".into()
-        } else {
-            "|H| (m/N)".into()
-        },
-        log_y: !app.show_phase,
-        series,
-    }
-}
-
-fn resonance_figure(r: &Results) -> Figure {
-    let points: Vec<(f64, f64)> = r
-        .spectra
-        .iter()
-        .filter_map(|s| Some((s.level_pct, s.resonance_hz?)))
-        .collect();
-    Figure {
-        title: "Resonance frequency vs drive level".into(),
-        x_label: "drive level (%)".into(),
-        y_label: "resonance (Hz)".into(),
-        log_y: false,
-        series: vec![
-            FigureSeries::line("resonance", points.clone(), 0),
-            FigureSeries::points("", points, 0),
-        ],
-    }
-}
-
-fn window_figure(r: &Results) -> Figure {
-    Figure {
-        title: format!(
-            "Base-plate acceleration / drive level from t = {} s",
-            format_number(r.window_start_s)
-        ),
-        x_label: "time (s)".into(),
-        y_label: "acceleration / level (m/s2)".into(),
-        log_y: false,
-        series: r
-            .windows
-            .iter()
-            .enumerate()
-            .map(|(k, w)| {
-                FigureSeries::line(
-                    format!("{} %", format_number(w.level_pct)),
-                    w.points.clone(),
-                    k,
-                )
-            })
-            .collect(),
-    }
-}
-
-/// Write every figure the results hold; returns the folder.
-pub fn export(app: &App) -> Result<PathBuf> {
+/// Write every figure the results hold into a new folder inside `parent`; returns the folder.
+pub fn export(app: &App, parent: &Path) -> Result<PathBuf> {
     let Some(r) = &app.results else {
         bail!("nothing to export yet: wait for the first result");
     };
-    let dir = new_folder()?;
+    let dir = new_folder(parent)?;
     let o = Overwrite::Refuse;
-    curve_figure(app, r).write_all(&dir, "force-displacement", o)?;
-    if !r.spectra.is_empty() {
-        transfer_figure(app, r).write_all(&dir, "transfer", o)?;
-        resonance_figure(r).write_all(&dir, "resonance-vs-drive-level", o)?;
-    }
-    if !r.windows.is_empty() {
-        window_figure(r).write_all(&dir, "time-window", o)?;
+    for (pane, chart) in charts(app, r) {
+        chart.to_figure().write_all(&dir, pane.stem(), o)?;
     }
     if let Some(map) = &r.contact_map {
         let spacing_mm = match r.curve_resolution {

@@ -11,7 +11,7 @@ pub mod view;
 pub mod worker;
 
 use std::io::{IsTerminal, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Duration, Instant};
@@ -211,12 +211,14 @@ fn event_loop(
     let mut worker = Worker::spawn(fault);
     let input = spawn_input();
     let mut submitted = submit(&mut worker, &mut app);
+    let mut layout = view::ScreenLayout::default();
     let mut dirty = true;
     let mut last_draw = Instant::now() - MIN_FRAME_INTERVAL;
     while !stop.load(Ordering::Relaxed) {
         if dirty && last_draw.elapsed() >= MIN_FRAME_INTERVAL {
             let started = Instant::now();
-            terminal.draw(|frame| view::draw(frame, &mut app, theme))?;
+            terminal.draw(|frame| layout = view::draw(frame, &app, theme))?;
+            app.after_layout(&layout);
             if fault == Fault::UiPanic {
                 panic!("injected fault ({}=ui-panic)", fault::VARIABLE);
             }
@@ -236,7 +238,7 @@ fn event_loop(
                 let Ok(event) = event else { break };
                 let effect = match event {
                     Event::Key(key) => app.on_key(key),
-                    Event::Mouse(mouse) => app.on_mouse(mouse),
+                    Event::Mouse(mouse) => app.on_mouse(mouse, &layout),
                     _ => Effect::None,
                 };
                 dirty = true;
@@ -279,8 +281,12 @@ fn apply(effect: Effect, app: &mut App, worker: &mut Worker) -> Option<Flow> {
             submit(worker, app);
             Some(Flow::Submitted)
         }
+        Effect::ListPresets => {
+            app.set_preset_entries(presets::list());
+            None
+        }
         Effect::Export => {
-            app.status.message = Some(match export::export(app) {
+            app.status.message = Some(match export::export(app, Path::new(".")) {
                 Ok(dir) => format!("exported figures and data to {}", dir.display()),
                 Err(e) => format!("export failed: {e:#}"),
             });

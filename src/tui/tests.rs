@@ -118,14 +118,24 @@ fn app_with_results() -> App {
     app
 }
 
-fn render(app: &mut App, width: u16, height: u16) -> String {
+/// Draw a frame as the event loop does (the layout fed back to the app); the screen and the
+/// layout.
+fn render_with_layout(app: &mut App, width: u16, height: u16) -> (String, view::ScreenLayout) {
     let theme = Theme {
         colour: false,
         ascii: true,
     };
     let mut terminal = Terminal::new(TestBackend::new(width, height)).unwrap();
-    terminal.draw(|f| view::draw(f, app, &theme)).unwrap();
-    terminal.backend().to_string()
+    let mut layout = view::ScreenLayout::default();
+    terminal
+        .draw(|f| layout = view::draw(f, app, &theme))
+        .unwrap();
+    app.after_layout(&layout);
+    (terminal.backend().to_string(), layout)
+}
+
+fn render(app: &mut App, width: u16, height: u16) -> String {
+    render_with_layout(app, width, height).0
 }
 
 #[test]
@@ -327,7 +337,9 @@ fn every_binding_does_what_the_help_says() {
 #[test]
 fn the_preset_picker_lists_the_shipped_presets_and_loads_one() {
     let mut app = app_with_results();
-    press(&mut app, KeyCode::Char('p'));
+    assert_eq!(press(&mut app, KeyCode::Char('p')), Effect::ListPresets);
+    assert!(app.preset_entries.is_empty(), "the app reads no files");
+    app.set_preset_entries(vibrocontact::presets::list());
     let names: Vec<&str> = app.preset_entries.iter().map(|e| e.name.as_str()).collect();
     assert!(
         names.contains(&"paper-reference") && names.contains(&"fig4b-max-height"),
@@ -701,13 +713,21 @@ fn screenshot_for_the_readme() {
         ascii: false,
     };
     let mut terminal = Terminal::new(TestBackend::new(120, 36)).unwrap();
-    terminal.draw(|f| view::draw(f, &mut app, &theme)).unwrap();
+    terminal
+        .draw(|f| {
+            view::draw(f, &app, &theme);
+        })
+        .unwrap();
     buffer_to_png(
         terminal.backend().buffer(),
         std::path::Path::new("assets/screenshot.png"),
     );
     app.tab = Tab::ContactMap;
-    terminal.draw(|f| view::draw(f, &mut app, &theme)).unwrap();
+    terminal
+        .draw(|f| {
+            view::draw(f, &app, &theme);
+        })
+        .unwrap();
     buffer_to_png(
         terminal.backend().buffer(),
         std::path::Path::new("assets/screenshot-contact-map.png"),

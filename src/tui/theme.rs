@@ -3,6 +3,7 @@
 
 use ratatui::style::{Color, Modifier, Style};
 use ratatui::symbols::Marker;
+use vibrocontact::figures::chart::SeriesRole;
 
 /// How the explorer draws.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -117,6 +118,19 @@ impl Theme {
     /// The load band the sweep visits.
     pub fn band(&self) -> Style {
         self.fg(Color::Green)
+    }
+
+    /// Style of a chart series by its role.
+    pub fn role(&self, role: SeriesRole) -> Style {
+        match role {
+            SeriesRole::Scenario | SeriesRole::Markers => self.primary(),
+            SeriesRole::Level { index, selected } => self.series(index, selected),
+            SeriesRole::Pin => self.pinned(),
+            SeriesRole::Variant(k) => self.variant(k),
+            SeriesRole::Reference => self.reference(),
+            SeriesRole::Fit => self.fit(),
+            SeriesRole::Band => self.band(),
+        }
     }
 
     /// Titles and headings.

@@ -1,0 +1,163 @@
+//! Drawing: the layout, the panes and the overlays, one file per pane. Drawing reads the app
+//! and returns the [`ScreenLayout`] (what went where), which the event loop keeps for mouse
+//! hits and hands back to the app; so the screen is a function of the app state, tested with
+//! ratatui's `TestBackend`.
+
+mod chart;
+mod contact_map;
+pub mod curve;
+mod overlays;
+mod parameters;
+pub mod resonance;
+mod status;
+mod tabs;
+pub mod time_window;
+pub mod transfer;
+
+use ratatui::Frame;
+use ratatui::layout::{Alignment, Constraint, Layout, Rect};
+use ratatui::text::Line;
+use ratatui::widgets::{Block, Paragraph, Wrap};
+use vibrocontact::figures::chart::Chart;
+
+use super::app::App;
+use super::theme::Theme;
+
+/// Smallest terminal the explorer draws in.
+pub const MIN_WIDTH: u16 = 80;
+/// Smallest terminal height.
+pub const MIN_HEIGHT: u16 = 24;
+/// From this width the transfer spectra get their own pane next to the curve.
+const WIDE_RIGHT_WIDTH: u16 = 80;
+
+/// The charts the explorer shows; each is exported under its own file stem.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ChartPane {
+    /// Force–displacement.
+    Curve,
+    /// Transfer amplitude or phase.
+    Transfer,
+    /// Resonance against drive level.
+    Resonance,
+    /// Fig. 5 acceleration window.
+    TimeWindow,
+}
+
+impl ChartPane {
+    /// The exported files' stem.
+    pub fn stem(self) -> &'static str {
+        match self {
+            ChartPane::Curve => "force-displacement",
+            ChartPane::Transfer => "transfer",
+            ChartPane::Resonance => "resonance-vs-drive-level",
+            ChartPane::TimeWindow => "time-window",
+        }
+    }
+}
+
+/// A chart as drawn: which pane, where, and the data.
+#[derive(Debug, Clone, PartialEq)]
+pub struct DrawnChart {
+    /// The pane.
+    pub pane: ChartPane,
+    /// Its rectangle on screen.
+    pub area: Rect,
+    /// What was drawn.
+    pub chart: Chart,
+}
+
+/// What one frame put where: kept by the event loop for mouse hits, and fed back to the app
+/// (the parameter list's scroll position).
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct ScreenLayout {
+    /// The parameter pane.
+    pub params: Rect,
+    /// Screen rows of the visible parameter rows: (screen y, row index).
+    pub param_rows: Vec<(u16, usize)>,
+    /// First line of the parameter list shown.
+    pub param_first_line: usize,
+    /// Lines of the parameter list that fit.
+    pub param_list_height: usize,
+    /// The charts drawn.
+    pub charts: Vec<DrawnChart>,
+}
+
+impl ScreenLayout {
+    /// The parameter row under a screen cell, if any.
+    pub fn param_row_at(&self, column: u16, row: u16) -> Option<usize> {
+        if column < self.params.x || column >= self.params.right() {
+            return None;
+        }
+        self.param_rows
+            .iter()
+            .find(|(y, _)| *y == row)
+            .map(|(_, k)| *k)
+    }
+}
+
+/// Draw the whole screen; returns what went where.
+pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) -> ScreenLayout {
+    let area = frame.area();
+    let mut layout = ScreenLayout::default();
+    if area.width < MIN_WIDTH || area.height < MIN_HEIGHT {
+        draw_too_small(frame, area, theme);
+        return layout;
+    }
+    let [main, status] = Layout::vertical([Constraint::Min(0), Constraint::Length(1)]).areas(area);
+    let params_width = if area.width >= 110 { 36 } else { 30 };
+    let [params, right] =
+        Layout::horizontal([Constraint::Length(params_width), Constraint::Min(0)]).areas(main);
+    parameters::draw(frame, params, app, theme, &mut layout);
+    let [top, bottom] =
+        Layout::vertical([Constraint::Percentage(50), Constraint::Percentage(50)]).areas(right);
+    let wide = right.width >= WIDE_RIGHT_WIDTH;
+    if wide {
+        let [curve, transfer] =
+            Layout::horizontal([Constraint::Percentage(50), Constraint::Percentage(50)]).areas(top);
+        curve::draw(frame, curve, app, theme, &mut layout);
+        transfer::draw(frame, transfer, app, theme, &mut layout);
+    } else {
+        curve::draw(frame, top, app, theme, &mut layout);
+    }
+    tabs::draw(frame, bottom, app, theme, wide, &mut layout);
+    status::draw(frame, status, app, theme);
+    overlays::draw(frame, area, app, theme);
+    layout
+}
+
+fn draw_too_small(frame: &mut Frame, area: Rect, theme: &Theme) {
+    let text = vec![
+        Line::styled("terminal too small", theme.error()),
+        Line::from(format!(
+            "need {MIN_WIDTH} x {MIN_HEIGHT}, have {} x {}",
+            area.width, area.height
+        )),
+        Line::from("enlarge the window, or press q to quit"),
+    ];
+    let height = (text.len() as u16).min(area.height);
+    let y = area.y + area.height.saturating_sub(height) / 2;
+    let para = Paragraph::new(text)
+        .alignment(Alignment::Center)
+        .wrap(Wrap { trim: true });
+    frame.render_widget(para, Rect { y, height, ..area });
+}
+
+/// A bordered pane with a heading.
+fn pane_block<'a>(title: impl Into<Line<'a>>, theme: &Theme) -> Block<'a> {
+    Block::bordered().title(title.into().style(theme.heading()))
+}
+
+/// A pane whose content is not computed yet: its block and a centred line saying so.
+fn waiting(frame: &mut Frame, area: Rect, block: Block<'_>, text: &str, theme: &Theme) {
+    let inner = block.inner(area);
+    frame.render_widget(block, area);
+    let y = inner.y + inner.height / 2;
+    frame.render_widget(
+        Paragraph::new(Line::styled(text.to_string(), theme.dim())).alignment(Alignment::Center),
+        Rect {
+            y,
+            height: 1.min(inner.height),
+            ..inner
+        },
+    );
+}

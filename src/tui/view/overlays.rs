@@ -1,0 +1,165 @@
+//! Overlays over the panes: the help, the preset picker, the save prompt and the overwrite
+//! question.
+
+use ratatui::Frame;
+use ratatui::layout::Rect;
+use ratatui::text::{Line, Span};
+use ratatui::widgets::{Clear, Paragraph, Wrap};
+
+use super::pane_block;
+use crate::tui::app::{App, Mode, Row};
+use crate::tui::theme::Theme;
+
+fn centered(area: Rect, width: u16, height: u16) -> Rect {
+    let w = width.min(area.width);
+    let h = height.min(area.height);
+    Rect {
+        x: area.x + (area.width - w) / 2,
+        y: area.y + (area.height - h) / 2,
+        width: w,
+        height: h,
+    }
+}
+
+pub(super) fn draw(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
+    match &app.mode {
+        Mode::Help => draw_help(frame, area, app, theme),
+        Mode::PresetPicker { selected } => draw_preset_picker(frame, area, app, *selected, theme),
+        Mode::SaveName { buffer, error } => {
+            let rect = centered(area, 60, 6);
+            let mut lines = vec![Line::from(format!("name: {buffer}_"))];
+            lines.push(match error {
+                Some(e) => Line::styled(e.clone(), theme.error()),
+                None => Line::styled(
+                    "letters, digits, - _ . ; Enter saves, Esc cancels",
+                    theme.dim(),
+                ),
+            });
+            frame.render_widget(Clear, rect);
+            frame.render_widget(
+                Paragraph::new(lines)
+                    .wrap(Wrap { trim: true })
+                    .block(pane_block("Save the scenario as a preset", theme)),
+                rect,
+            );
+        }
+        Mode::ConfirmOverwrite { name } => {
+            let rect = centered(area, 60, 5);
+            frame.render_widget(Clear, rect);
+            frame.render_widget(
+                Paragraph::new(vec![
+                    Line::from(format!("A preset named '{name}' already exists.")),
+                    Line::styled("y replaces it; any other key keeps it", theme.heading()),
+                ])
+                .block(pane_block("Overwrite?", theme)),
+                rect,
+            );
+        }
+        Mode::Normal | Mode::Editing { .. } => {}
+    }
+}
+
+/// The preset list, with the highlighted preset's description under it.
+fn draw_preset_picker(frame: &mut Frame, area: Rect, app: &App, selected: usize, theme: &Theme) {
+    let entries = &app.preset_entries;
+    let rect = centered(area, 76, (entries.len() as u16 + 9).min(area.height));
+    let mut lines: Vec<Line> = entries
+        .iter()
+        .enumerate()
+        .map(|(k, e)| {
+            let origin = match &e.origin {
+                vibrocontact::presets::PresetOrigin::Shipped => "shipped",
+                vibrocontact::presets::PresetOrigin::User(_) => "yours",
+            };
+            let text = format!(
+                "{} {:<28} {origin}",
+                if k == selected { ">" } else { " " },
+                e.name
+            );
+            if k == selected {
+                Line::styled(text, theme.selected())
+            } else {
+                Line::from(text)
+            }
+        })
+        .collect();
+    lines.push(Line::raw(""));
+    match entries.get(selected).map(|e| &e.description) {
+        Some(Ok(description)) => lines.push(Line::styled(description.clone(), theme.dim())),
+        Some(Err(error)) => lines.push(Line::styled(
+            format!("does not load: {error}"),
+            theme.error(),
+        )),
+        None => lines.push(Line::styled("no presets found", theme.dim())),
+    }
+    frame.render_widget(Clear, rect);
+    frame.render_widget(
+        Paragraph::new(lines)
+            .wrap(Wrap { trim: false })
+            .block(pane_block("Load a preset (Enter loads, Esc closes)", theme)),
+        rect,
+    );
+}
+
+/// Key bindings shown in the help overlay.
+const KEYS: &[(&str, &str)] = &[
+    ("↑/↓ j/k", "select a parameter"),
+    ("←/→ h/l", "nudge it (Shift x10, Alt x0.1)"),
+    ("Enter", "type an exact value (Esc cancels)"),
+    ("r / R", "reset this parameter / all to the preset"),
+    ("[ / ]", "select the previous / next drive level"),
+    ("Tab, 1-4", "switch the lower view"),
+    ("t", "transfer amplitude / phase"),
+    ("c / C", "pin results for comparison / clear pins"),
+    ("p / s", "load a preset / save as a preset"),
+    ("e", "export figures (PNG, SVG) and data (CSV)"),
+    ("? Esc", "this help / close it"),
+    ("q Ctrl-C", "quit"),
+];
+
+fn draw_help(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
+    let rect = centered(area, 76, area.height.saturating_sub(2));
+    let mut lines: Vec<Line> = KEYS
+        .iter()
+        .map(|(k, what)| {
+            Line::from(vec![
+                Span::styled(format!("{k:>10}  "), theme.heading()),
+                Span::raw(*what),
+            ])
+        })
+        .collect();
+    lines.push(Line::raw(""));
+    let row = app.selected_row();
+    let (title, help) = match row {
+        Row::Param(p) => (
+            format!("{} ({})", p.label, if p.unit.is_empty() { "no unit" } else { p.unit }),
+            p.help.to_string(),
+        ),
+        Row::DriveLevels => (
+            "drive levels (%)".to_string(),
+            "The drive levels the sweep is run at, as percentages of the maximum drive force. The headline of the paper: the resonance falls as the level rises. ←/→ cycles through standard sets; Enter types a list.".to_string(),
+        ),
+        Row::SelectedLevel => (
+            "selected level (%)".to_string(),
+            "The level highlighted in every view: its load band on the curve, its spectrum drawn on top, its time window.".to_string(),
+        ),
+        Row::WindowStart => (
+            "window at (s)".to_string(),
+            "Where the 0.1 s window of the Time window view (Fig. 5) starts in the sweep. The sweep frequency rises with time: early windows show slow, near-sinusoidal motion; late, high-drive windows the asymmetric, sawtooth-like acceleration of a plate that loses contact.".to_string(),
+        ),
+        Row::MapLoad => (
+            "map load (kN)".to_string(),
+            "The total force the Contact map view shows the pressure at (the static load until changed). Raise it and watch the contact spots grow and merge; lower it and only the highest asperities carry the plate.".to_string(),
+        ),
+    };
+    lines.push(Line::styled(title, theme.heading()));
+    lines.push(Line::from(format!("range: {}", app.row_range(row))));
+    lines.push(Line::from(help));
+    frame.render_widget(Clear, rect);
+    frame.render_widget(
+        Paragraph::new(lines)
+            .wrap(Wrap { trim: true })
+            .block(pane_block("Help (any key closes)", theme)),
+        rect,
+    );
+}
