@@ -1,0 +1,683 @@
+//! Charts drawn with plotters: a [`Figure`] is named series on axes in display units (log
+//! axes optional), with a legend placed where the data leave room.
+
+use std::io::Write;
+use std::path::Path;
+
+use plotters::coord::Shift;
+use plotters::coord::ranged1d::ValueFormatter;
+use plotters::prelude::*;
+
+use super::palette::{FADED, PALETTE};
+use super::writers::{self, Drawable, csv_field, csv_header};
+use crate::atomic_file::Overwrite;
+use crate::error::{Error, Result};
+
+/// How a series is drawn.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum SeriesKind {
+    /// A polyline.
+    Line,
+    /// Markers only.
+    Points,
+}
+
+/// How prominent a series is.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Emphasis {
+    /// Normal weight.
+    Normal,
+    /// Drawn thicker (the selected drive level).
+    Highlight,
+    /// Grey and thin (pinned comparisons).
+    Faded,
+}
+
+/// One named series of a chart.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FigureSeries {
+    /// Legend name (also the `series` column of the CSV); series repeating an earlier name
+    /// add no legend entry (one curve drawn in pieces).
+    pub name: String,
+    /// (x, y) in the axes' display units.
+    pub points: Vec<(f64, f64)>,
+    /// Line or points.
+    pub kind: SeriesKind,
+    /// Weight.
+    pub emphasis: Emphasis,
+    /// Index into the palette.
+    pub colour: usize,
+    /// An explicit colour that replaces the palette entry (e.g. a ramp over drive levels).
+    pub rgb: Option<[u8; 3]>,
+}
+
+impl FigureSeries {
+    /// A line series.
+    pub fn line(name: impl Into<String>, points: Vec<(f64, f64)>, colour: usize) -> Self {
+        FigureSeries {
+            name: name.into(),
+            points,
+            kind: SeriesKind::Line,
+            emphasis: Emphasis::Normal,
+            colour,
+            rgb: None,
+        }
+    }
+
+    /// A point series.
+    pub fn points(name: impl Into<String>, points: Vec<(f64, f64)>, colour: usize) -> Self {
+        FigureSeries {
+            kind: SeriesKind::Points,
+            ..Self::line(name, points, colour)
+        }
+    }
+
+    /// The same series with another emphasis.
+    pub fn with_emphasis(mut self, emphasis: Emphasis) -> Self {
+        self.emphasis = emphasis;
+        self
+    }
+
+    /// The same series in an explicit colour.
+    pub fn with_rgb(mut self, rgb: [u8; 3]) -> Self {
+        self.rgb = Some(rgb);
+        self
+    }
+}
+
+/// Where a chart's legend goes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum LegendPosition {
+    /// Middle of the right edge (plotters' default).
+    #[default]
+    MiddleRight,
+    /// The corner of the plot that the data leave emptiest.
+    Auto,
+}
+
+/// How a chart is laid out beyond its data.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct Layout {
+    /// Logarithmic x axis (values must be > 0), e.g. the log–log axes of Fig. 2.
+    pub log_x: bool,
+    /// Legend position.
+    pub legend: LegendPosition,
+}
+
+/// A chart.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Figure {
+    /// Title drawn above the plot.
+    pub title: String,
+    /// x-axis label with unit, e.g. `displacement (mm)`.
+    pub x_label: String,
+    /// y-axis label with unit.
+    pub y_label: String,
+    /// Logarithmic y axis (values must be > 0).
+    pub log_y: bool,
+    /// The series, drawn in order (later on top).
+    pub series: Vec<FigureSeries>,
+}
+
+/// Pixel size of chart images.
+const CHART_SIZE: (u32, u32) = (1000, 700);
+
+/// Plot-space position of a value on a linear or logarithmic axis.
+fn axis_position(v: f64, log: bool) -> f64 {
+    if log { v.log10() } else { v }
+}
+
+/// The range of an axis: decades on a log axis; on a linear axis the data range, widened
+/// when it is a single value, with a 5 % margin when `margin` (never below 0 for data ≥ 0).
+fn axis_range(low: f64, high: f64, log: bool, margin: bool) -> (f64, f64) {
+    if log {
+        let a = low.log10().floor();
+        let b = high.log10().ceil().max(a + 1.0);
+        // Just beyond the decades: plotters finds its first tick by rounding log10 of the range
+        // start up, and 10^a computes to slightly below the decade for some a.
+        return (10f64.powf(a) * (1.0 - 1e-9), 10f64.powf(b) * (1.0 + 1e-9));
+    }
+    let (a, b) = if high > low {
+        (low, high)
+    } else {
+        (
+            low - 0.5 * low.abs().max(1.0),
+            high + 0.5 * high.abs().max(1.0),
+        )
+    };
+    if !margin {
+        return (a, b);
+    }
+    let m = 0.05 * (b - a);
+    (if a >= 0.0 { (a - m).max(0.0) } else { a - m }, b + m)
+}
+
+/// Tick labels of a log axis: plain numbers within 10⁻³…10⁴, powers of ten beyond.
+fn log_tick_label(v: f64) -> String {
+    if (1e-3..1e4).contains(&v.abs()) {
+        crate::params::format_number(v)
+    } else {
+        format!("{v:.0e}")
+    }
+}
+
+impl Figure {
+    /// Check that every point is finite (and positive on a log axis) and something is drawn.
+    fn validate(&self, path: &Path, layout: &Layout) -> Result<()> {
+        let mut any = false;
+        for s in &self.series {
+            for &(x, y) in &s.points {
+                if !x.is_finite()
+                    || !y.is_finite()
+                    || (self.log_y && y <= 0.0)
+                    || (layout.log_x && x <= 0.0)
+                {
+                    return Err(Error::file(
+                        path,
+                        format!("series '{}' has an unplottable point ({x}, {y})", s.name),
+                    ));
+                }
+                any = true;
+            }
+        }
+        if any {
+            Ok(())
+        } else {
+            Err(Error::file(path, "the figure has no data to draw"))
+        }
+    }
+
+    fn ranges(&self, layout: &Layout) -> ((f64, f64), (f64, f64)) {
+        let pts = self.series.iter().flat_map(|s| s.points.iter());
+        let (mut x0, mut x1, mut y0, mut y1) = (
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+        );
+        for &(x, y) in pts {
+            x0 = x0.min(x);
+            x1 = x1.max(x);
+            y0 = y0.min(y);
+            y1 = y1.max(y);
+        }
+        (
+            axis_range(x0, x1, layout.log_x, false),
+            axis_range(y0, y1, self.log_y, true),
+        )
+    }
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+        layout: &Layout,
+    ) -> std::result::Result<(), String> {
+        root.fill(&WHITE).map_err(|e| e.to_string())?;
+        let ((x0, x1), (mut y0, mut y1)) = self.ranges(layout);
+        let (legend, crowded) = self.legend_position(layout, ((x0, x1), (y0, y1)));
+        if crowded {
+            (y0, y1) = self.with_legend_headroom((y0, y1));
+        }
+        let mut builder = ChartBuilder::on(root);
+        builder
+            .caption(&self.title, ("sans-serif", 26))
+            .margin(18)
+            .x_label_area_size(55)
+            .y_label_area_size(85);
+        let e = |e: plotters::drawing::DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+        match (layout.log_x, self.log_y) {
+            (false, false) => {
+                let mut chart = builder.build_cartesian_2d(x0..x1, y0..y1).map_err(e)?;
+                self.draw_mesh(&mut chart, false, false)?;
+                self.draw_series(&mut chart, legend)
+            }
+            (false, true) => {
+                let mut chart = builder
+                    .build_cartesian_2d(x0..x1, (y0..y1).log_scale())
+                    .map_err(e)?;
+                self.draw_mesh(&mut chart, false, true)?;
+                self.draw_series(&mut chart, legend)
+            }
+            (true, false) => {
+                let mut chart = builder
+                    .build_cartesian_2d((x0..x1).log_scale(), y0..y1)
+                    .map_err(e)?;
+                self.draw_mesh(&mut chart, true, false)?;
+                self.draw_series(&mut chart, legend)
+            }
+            (true, true) => {
+                let mut chart = builder
+                    .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())
+                    .map_err(e)?;
+                self.draw_mesh(&mut chart, true, true)?;
+                self.draw_series(&mut chart, legend)
+            }
+        }
+    }
+
+    fn draw_mesh<'a, DB, X, Y>(
+        &self,
+        chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+        log_x: bool,
+        log_y: bool,
+    ) -> std::result::Result<(), String>
+    where
+        DB: DrawingBackend + 'a,
+        X: Ranged<ValueType = f64> + ValueFormatter<f64>,
+        Y: Ranged<ValueType = f64> + ValueFormatter<f64>,
+    {
+        let log_label = |v: &f64| log_tick_label(*v);
+        let mut mesh = chart.configure_mesh();
+        mesh.x_desc(&self.x_label)
+            .y_desc(&self.y_label)
+            .label_style(("sans-serif", 18));
+        if log_x {
+            mesh.x_label_formatter(&log_label);
+        }
+        if log_y {
+            mesh.y_label_formatter(&log_label);
+        }
+        mesh.draw().map_err(|e| e.to_string())
+    }
+
+    /// The legend's size as fractions of the plot's width and height (a 1000 x 700 chart
+    /// plots on about 880 x 570 pixels; legend labels are 17 px).
+    fn legend_size(&self) -> (f64, f64) {
+        let mut labelled: Vec<&str> = Vec::new();
+        for s in &self.series {
+            if !s.name.is_empty()
+                && s.emphasis != Emphasis::Faded
+                && !labelled.contains(&s.name.as_str())
+            {
+                labelled.push(&s.name);
+            }
+        }
+        let longest = labelled
+            .iter()
+            .map(|name| name.chars().count())
+            .max()
+            .unwrap_or(0);
+        (
+            ((longest as f64 * 9.5 + 50.0) / 880.0).min(0.9),
+            ((labelled.len() as f64 * 22.0 + 12.0) / 570.0).min(0.9),
+        )
+    }
+
+    /// The y range raised so that the data stay below a legend in an upper corner.
+    fn with_legend_headroom(&self, (y0, y1): (f64, f64)) -> (f64, f64) {
+        let (_, height) = self.legend_size();
+        let keep = (1.0 - height - 0.04).max(0.1);
+        if self.log_y {
+            let (a, b) = (y0.log10(), y1.log10());
+            (y0, 10f64.powf(a + (b - a) / keep))
+        } else {
+            (y0, y0 + (y1 - y0) / keep)
+        }
+    }
+
+    /// The legend position: fixed, or the plot corner with the fewest data under a box the
+    /// size of the legend (positions measured along the lines, on the plotted scales); and
+    /// whether that corner still holds data (then the caller makes headroom for it).
+    fn legend_position(
+        &self,
+        layout: &Layout,
+        ((x0, x1), (y0, y1)): ((f64, f64), (f64, f64)),
+    ) -> (SeriesLabelPosition, bool) {
+        if layout.legend == LegendPosition::MiddleRight {
+            return (SeriesLabelPosition::MiddleRight, false);
+        }
+        let (px0, px1) = (
+            axis_position(x0, layout.log_x),
+            axis_position(x1, layout.log_x),
+        );
+        let (py0, py1) = (axis_position(y0, self.log_y), axis_position(y1, self.log_y));
+        let unit = |(x, y): (f64, f64)| {
+            (
+                (axis_position(x, layout.log_x) - px0) / (px1 - px0),
+                (axis_position(y, self.log_y) - py0) / (py1 - py0),
+            )
+        };
+        let (width, height) = self.legend_size();
+        let mut samples = Vec::new();
+        for s in &self.series {
+            let pts: Vec<(f64, f64)> = s.points.iter().map(|&p| unit(p)).collect();
+            samples.extend(pts.iter().copied());
+            for pair in pts.windows(2) {
+                for k in 1..16 {
+                    let f = k as f64 / 16.0;
+                    samples.push((
+                        pair[0].0 + f * (pair[1].0 - pair[0].0),
+                        pair[0].1 + f * (pair[1].1 - pair[0].1),
+                    ));
+                }
+            }
+        }
+        let corners = [
+            (SeriesLabelPosition::UpperRight, 1.0 - width, 1.0 - height),
+            (SeriesLabelPosition::UpperLeft, 0.0, 1.0 - height),
+            (SeriesLabelPosition::LowerRight, 1.0 - width, 0.0),
+            (SeriesLabelPosition::LowerLeft, 0.0, 0.0),
+        ];
+        let crowding = |&(_, left, bottom): &(SeriesLabelPosition, f64, f64)| {
+            samples
+                .iter()
+                .filter(|&&(x, y)| {
+                    x >= left - 0.02
+                        && x <= left + width + 0.02
+                        && y >= bottom - 0.02
+                        && y <= bottom + height + 0.02
+                })
+                .count()
+        };
+        let mut best = (SeriesLabelPosition::UpperRight, usize::MAX);
+        for corner in &corners {
+            let count = crowding(corner);
+            if count < best.1 {
+                best = (corner.0.clone(), count);
+            }
+        }
+        if best.1 > 0 {
+            // No free corner: the caller raises the y range; the upper right is then free.
+            return (SeriesLabelPosition::UpperRight, true);
+        }
+        (best.0, false)
+    }
+
+    fn draw_series<'a, DB, X, Y>(
+        &self,
+        chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+        legend: SeriesLabelPosition,
+    ) -> std::result::Result<(), String>
+    where
+        DB: DrawingBackend + 'a,
+        X: Ranged<ValueType = f64>,
+        Y: Ranged<ValueType = f64>,
+    {
+        let mut labelled: Vec<&str> = Vec::new();
+        for s in &self.series {
+            let colour = match (s.emphasis, s.rgb) {
+                (Emphasis::Faded, _) => FADED,
+                (_, Some([r, g, b])) => RGBColor(r, g, b),
+                _ => PALETTE[s.colour % PALETTE.len()],
+            };
+            let width = match s.emphasis {
+                Emphasis::Highlight => 4,
+                Emphasis::Faded => 1,
+                Emphasis::Normal => 2,
+            };
+            let style = ShapeStyle::from(&colour).stroke_width(width);
+            let drawn = match s.kind {
+                SeriesKind::Line if width == 1 => chart
+                    .draw_series(LineSeries::new(s.points.iter().copied(), style))
+                    .map_err(|e| e.to_string())?,
+                // Thick polylines are drawn segment by segment: plotters joins the segments of
+                // one thick path with mitres, which shoot far past sharp turns of noisy data.
+                SeriesKind::Line => chart
+                    .draw_series(
+                        s.points
+                            .windows(2)
+                            .map(|pair| PathElement::new(vec![pair[0], pair[1]], style)),
+                    )
+                    .map_err(|e| e.to_string())?,
+                SeriesKind::Points => chart
+                    .draw_series(s.points.iter().map(|&p| Circle::new(p, 5, style.filled())))
+                    .map_err(|e| e.to_string())?,
+            };
+            if !s.name.is_empty()
+                && s.emphasis != Emphasis::Faded
+                && !labelled.contains(&s.name.as_str())
+            {
+                labelled.push(&s.name);
+                let kind = s.kind;
+                drawn.label(s.name.clone()).legend(move |(x, y)| {
+                    let marker: DynElement<'static, DB, (i32, i32)> = match kind {
+                        SeriesKind::Line => {
+                            PathElement::new(vec![(x, y), (x + 22, y)], style).into_dyn()
+                        }
+                        SeriesKind::Points => {
+                            Circle::new((x + 11, y), 5, style.filled()).into_dyn()
+                        }
+                    };
+                    marker
+                });
+            }
+        }
+        if !labelled.is_empty() {
+            chart
+                .configure_series_labels()
+                .position(legend)
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .label_font(("sans-serif", 17))
+                .draw()
+                .map_err(|e| e.to_string())?;
+        }
+        Ok(())
+    }
+
+    /// Write the figure as PNG.
+    pub fn write_png(&self, path: &Path, overwrite: Overwrite) -> Result<()> {
+        writers::write_png(&self.laid_out(&Layout::default()), path, overwrite)
+    }
+
+    /// Write the figure as SVG.
+    pub fn write_svg(&self, path: &Path, overwrite: Overwrite) -> Result<()> {
+        writers::write_svg(&self.laid_out(&Layout::default()), path, overwrite)
+    }
+
+    /// Write the data as CSV: `series,<x label>,<y label>` with one row per point.
+    pub fn write_csv(&self, path: &Path, overwrite: Overwrite) -> Result<()> {
+        writers::write_csv(&self.laid_out(&Layout::default()), path, overwrite)
+    }
+
+    /// Write `<stem>.png`, `<stem>.svg` and `<stem>.csv` into `dir`.
+    pub fn write_all(&self, dir: &Path, stem: &str, overwrite: Overwrite) -> Result<()> {
+        self.write_all_with(dir, stem, overwrite, &Layout::default())
+    }
+
+    /// [`Figure::write_all`] with a layout (log x axis, legend position).
+    pub fn write_all_with(
+        &self,
+        dir: &Path,
+        stem: &str,
+        overwrite: Overwrite,
+        layout: &Layout,
+    ) -> Result<()> {
+        writers::write_all(&self.laid_out(layout), dir, stem, overwrite)
+    }
+
+    fn laid_out<'a>(&'a self, layout: &'a Layout) -> LaidOut<'a> {
+        LaidOut {
+            figure: self,
+            layout,
+        }
+    }
+}
+
+/// A figure with its layout: what the writers draw.
+struct LaidOut<'a> {
+    figure: &'a Figure,
+    layout: &'a Layout,
+}
+
+impl Drawable for LaidOut<'_> {
+    fn validate(&self, path: &Path) -> Result<()> {
+        self.figure.validate(path, self.layout)
+    }
+
+    fn size(&self) -> (u32, u32) {
+        CHART_SIZE
+    }
+
+    fn draw<DB: DrawingBackend>(
+        &self,
+        root: &DrawingArea<DB, Shift>,
+    ) -> std::result::Result<(), String> {
+        self.figure.draw(root, self.layout)
+    }
+
+    fn write_csv_rows(&self, w: &mut dyn Write) -> std::io::Result<()> {
+        let f = self.figure;
+        writeln!(
+            w,
+            "series,{},{}",
+            csv_header(&f.x_label),
+            csv_header(&f.y_label)
+        )?;
+        for s in &f.series {
+            for (x, y) in &s.points {
+                writeln!(w, "{},{x:e},{y:e}", csv_field(&s.name))?;
+            }
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn figure() -> Figure {
+        Figure {
+            title: "test".into(),
+            x_label: "frequency (Hz)".into(),
+            y_label: "|H| (m/N)".into(),
+            log_y: true,
+            series: vec![
+                FigureSeries::line("10 %", vec![(8.0, 1e-9), (50.0, 3e-8), (80.0, 2e-9)], 0),
+                FigureSeries::points("resonance", vec![(50.0, 3e-8)], 1)
+                    .with_emphasis(Emphasis::Highlight),
+            ],
+        }
+    }
+
+    #[test]
+    fn writes_png_svg_and_csv() {
+        let dir = tempfile::tempdir().unwrap();
+        figure()
+            .write_all(dir.path(), "fig", Overwrite::Refuse)
+            .unwrap();
+        let png = std::fs::read(dir.path().join("fig.png")).unwrap();
+        assert_eq!(&png[1..4], b"PNG");
+        let svg = std::fs::read_to_string(dir.path().join("fig.svg")).unwrap();
+        assert!(svg.contains("<svg") && svg.contains("resonance"));
+        let csv = std::fs::read_to_string(dir.path().join("fig.csv")).unwrap();
+        assert!(
+            csv.starts_with("series,frequency_hz,h_m_per_n\n10 %,8e0,1e-9\n"),
+            "{csv}"
+        );
+        assert!(
+            figure()
+                .write_png(&dir.path().join("fig.png"), Overwrite::Refuse)
+                .is_err()
+        );
+        // Only the three files: no temporary files are left behind.
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 3);
+    }
+
+    #[test]
+    fn refuses_non_finite_and_empty_data() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut bad = figure();
+        bad.series[0].points.push((f64::NAN, 1.0));
+        let e = bad
+            .write_csv(&dir.path().join("bad.csv"), Overwrite::Refuse)
+            .unwrap_err();
+        assert!(e.to_string().contains("unplottable"), "{e}");
+        let mut empty = figure();
+        empty.series.clear();
+        assert!(
+            empty
+                .write_png(&dir.path().join("e.png"), Overwrite::Refuse)
+                .is_err()
+        );
+        assert_eq!(std::fs::read_dir(dir.path()).unwrap().count(), 0);
+    }
+
+    #[test]
+    fn log_log_charts_refuse_non_positive_x_and_draw_decades() {
+        let dir = tempfile::tempdir().unwrap();
+        let log_log = Layout {
+            log_x: true,
+            legend: LegendPosition::Auto,
+        };
+        let mut chart = figure();
+        chart
+            .write_all_with(dir.path(), "ok", Overwrite::Refuse, &log_log)
+            .unwrap();
+        let svg = std::fs::read_to_string(dir.path().join("ok.svg")).unwrap();
+        for label in ["\n1\n", "\n10\n", "\n100\n", "\n1e-9\n", "\n1e-7\n"] {
+            assert!(svg.contains(label), "tick label {label:?}");
+        }
+        chart.series[0].points.push((0.0, 1e-9));
+        let e = chart
+            .write_all_with(dir.path(), "bad", Overwrite::Refuse, &log_log)
+            .unwrap_err();
+        assert!(e.to_string().contains("unplottable point (0, "), "{e}");
+        chart
+            .write_all(dir.path(), "linear", Overwrite::Refuse)
+            .unwrap();
+    }
+
+    #[test]
+    fn one_decade_log_axes_are_labelled_at_both_ends() {
+        let ((_, _), (y0, y1)) = figure().ranges(&Layout::default());
+        assert!(y0 < 1e-9 && y0 > 0.999e-9 && y1 > 1e-7 && y1 < 1.001e-7);
+        assert_eq!(log_tick_label(2e-9), "2e-9");
+        assert_eq!(log_tick_label(0.01), "0.01");
+        assert_eq!(log_tick_label(100.0), "100");
+    }
+
+    #[test]
+    fn the_automatic_legend_takes_an_empty_corner_or_makes_room() {
+        let rising = Figure {
+            series: vec![FigureSeries::line(
+                "rising",
+                (0..50).map(|k| (k as f64, k as f64)).collect(),
+                0,
+            )],
+            log_y: false,
+            ..figure()
+        };
+        let auto = Layout {
+            log_x: false,
+            legend: LegendPosition::Auto,
+        };
+        let ranges = rising.ranges(&auto);
+        let (corner, crowded) = rising.legend_position(&auto, ranges);
+        assert!(!crowded);
+        assert!(
+            matches!(corner, SeriesLabelPosition::UpperLeft),
+            "{corner:?}"
+        );
+        assert!(matches!(
+            rising.legend_position(&Layout::default(), ranges).0,
+            SeriesLabelPosition::MiddleRight
+        ));
+        let everywhere = Figure {
+            series: vec![FigureSeries::line(
+                "sine",
+                (0..400)
+                    .map(|k| (k as f64, (k as f64 * 0.3).sin()))
+                    .collect(),
+                0,
+            )],
+            log_y: false,
+            ..figure()
+        };
+        let ranges = everywhere.ranges(&auto);
+        assert!(
+            everywhere.legend_position(&auto, ranges).1,
+            "no free corner"
+        );
+        let (y0, y1) = everywhere.with_legend_headroom(ranges.1);
+        assert_eq!(y0, ranges.1.0);
+        assert!(y1 > ranges.1.1 + 0.1 * (ranges.1.1 - ranges.1.0));
+    }
+
+    #[test]
+    fn series_take_explicit_colours() {
+        let s = FigureSeries::line("x", vec![(0.0, 1.0)], 3).with_rgb([1, 2, 3]);
+        assert_eq!((s.colour, s.rgb), (3, Some([1, 2, 3])));
+    }
+}
