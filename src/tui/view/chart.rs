@@ -14,7 +14,7 @@ use crate::tui::theme::Theme;
 
 /// Whether a series gets a legend entry on screen: pins, markers and variants do not (the
 /// variants have their own list box); a name repeated is one curve drawn in pieces.
-fn legend_name<'a>(chart: &'a Chart, k: usize) -> Option<&'a str> {
+fn legend_name(chart: &Chart, k: usize) -> Option<&str> {
     let s = &chart.series[k];
     let listed = |r: SeriesRole| r.in_legend() && !matches!(r, SeriesRole::Variant(_));
     let repeated = chart.series[..k]
