@@ -3,7 +3,7 @@
 //! draws a [`Chart`] with ratatui, and the same value is drawn with plotters and written as CSV
 //! through [`Chart::to_figure`], so what is exported is what is on screen.
 
-use super::{Emphasis, Figure, FigureSeries, SeriesKind};
+use super::{Emphasis, Figure, FigureSeries, SeriesKind, sequence_rgb};
 
 /// What a series stands for; a front end maps it to a colour, a weight and a marker.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -15,6 +15,8 @@ pub enum SeriesRole {
     Level {
         /// Index of the level, low to high.
         index: usize,
+        /// How many levels there are.
+        count: usize,
         /// The highlighted level.
         selected: bool,
     },
@@ -146,8 +148,9 @@ pub struct Chart {
 const BLACK: usize = 7;
 
 impl Chart {
-    /// The chart as a plotters figure: roles become palette colours and weights; the series,
-    /// their names and points stay as they are (empty series are not drawn, as on screen).
+    /// The chart as a plotters figure: roles become colours (drive levels along the sequence
+    /// ramp, the rest from the palette) and weights; the series, their names and points stay
+    /// as they are (empty series are not drawn, as on screen).
     pub fn to_figure(&self) -> Figure {
         let series = self
             .series
@@ -156,7 +159,9 @@ impl Chart {
             .map(|s| {
                 let (colour, emphasis) = match s.role {
                     SeriesRole::Scenario => (0, Emphasis::Highlight),
-                    SeriesRole::Level { index, selected } => (
+                    SeriesRole::Level {
+                        index, selected, ..
+                    } => (
                         index,
                         if selected {
                             Emphasis::Highlight
@@ -181,7 +186,7 @@ impl Chart {
                     },
                     emphasis,
                     colour,
-                    rgb: None,
+                    rgb: level_rgb(s.role),
                 }
             })
             .collect();
@@ -192,6 +197,16 @@ impl Chart {
             log_y: self.y.log,
             series,
         }
+    }
+}
+
+/// The colour of a drive level along the sequence ramp (as in the figures of a preset).
+fn level_rgb(role: SeriesRole) -> Option<[u8; 3]> {
+    match role {
+        SeriesRole::Level { index, count, .. } => Some(sequence_rgb(
+            index as f64 / count.max(2).saturating_sub(1) as f64,
+        )),
+        _ => None,
     }
 }
 
@@ -212,6 +227,7 @@ mod tests {
                     "50 %",
                     SeriesRole::Level {
                         index: 1,
+                        count: 3,
                         selected: true,
                     },
                     vec![(8.0, 2e-9)],
@@ -227,6 +243,7 @@ mod tests {
         assert_eq!(names, ["pinned: a", "50 %", "resonance"]);
         assert_eq!(figure.series[0].emphasis, Emphasis::Faded);
         assert_eq!(figure.series[1].emphasis, Emphasis::Highlight);
+        assert_eq!(figure.series[1].rgb, Some(sequence_rgb(0.5)));
         assert_eq!(figure.series[2].kind, SeriesKind::Points);
         assert!(!SeriesRole::Pin.in_legend() && SeriesRole::Variant(0).in_legend());
     }

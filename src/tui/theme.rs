@@ -124,7 +124,9 @@ impl Theme {
     pub fn role(&self, role: SeriesRole) -> Style {
         match role {
             SeriesRole::Scenario | SeriesRole::Markers => self.primary(),
-            SeriesRole::Level { index, selected } => self.series(index, selected),
+            SeriesRole::Level {
+                index, selected, ..
+            } => self.series(index, selected),
             SeriesRole::Pin => self.pinned(),
             SeriesRole::Variant(k) => self.variant(k),
             SeriesRole::Reference => self.reference(),

@@ -27,6 +27,7 @@ pub fn chart(app: &App, results: &Results) -> Chart {
                 format!("{} %", format_number(w.level_pct)),
                 SeriesRole::Level {
                     index: k,
+                    count: results.windows.len(),
                     selected: is_selected(k),
                 },
                 w.points.clone(),

@@ -66,6 +66,7 @@ pub fn chart(app: &App, results: &Results) -> Chart {
             format!("{} %", format_number(s.level_pct)),
             SeriesRole::Level {
                 index: k,
+                count: results.spectra.len(),
                 selected: is_level(s, selected),
             },
             pick(s),
