@@ -144,6 +144,32 @@ pub struct Chart {
     pub series: Vec<ChartSeries>,
 }
 
+/// Smallest and largest y of some series (ignoring non-finite values).
+pub fn y_range<'a>(series: impl IntoIterator<Item = &'a [(f64, f64)]>) -> Option<(f64, f64)> {
+    range_of(series, |p| p.1)
+}
+
+/// Smallest and largest x of some series.
+pub fn x_range<'a>(series: impl IntoIterator<Item = &'a [(f64, f64)]>) -> Option<(f64, f64)> {
+    range_of(series, |p| p.0)
+}
+
+fn range_of<'a>(
+    series: impl IntoIterator<Item = &'a [(f64, f64)]>,
+    pick: impl Fn(&(f64, f64)) -> f64,
+) -> Option<(f64, f64)> {
+    let mut out: Option<(f64, f64)> = None;
+    for s in series {
+        for p in s {
+            let v = pick(p);
+            if v.is_finite() {
+                out = Some(out.map_or((v, v), |(lo, hi)| (lo.min(v), hi.max(v))));
+            }
+        }
+    }
+    out
+}
+
 /// Palette index of black (markers over coloured lines).
 const BLACK: usize = 7;
 

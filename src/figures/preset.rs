@@ -27,6 +27,7 @@ use crate::scenario::{Scenario, SurfaceKind};
 use crate::spectra::{SpectraOptions, wrapped_phase_deg};
 use crate::surface::Surface;
 
+use super::chart::{Chart, ChartAxis, ChartSeries, SeriesRole, x_range, y_range};
 use super::{Emphasis, Figure, FigureSeries, Layout, LegendPosition, MapFigure, MapStack};
 
 /// Numeric points of a power-law body are drawn only where its analytic contact radius spans
@@ -417,19 +418,55 @@ fn height_maps_figure(plan: &Plan, solved: &[(Surface, CurveRun)]) -> MapStack {
     }
 }
 
+/// An axis over the extent of the series' values along x (`along_x`) or y.
+fn axis_over(
+    series: &[ChartSeries],
+    along_x: bool,
+    (quantity, symbol, unit): (&str, &str, &str),
+) -> ChartAxis {
+    let points = series.iter().map(|s| s.points.as_slice());
+    let range = if along_x {
+        x_range(points)
+    } else {
+        y_range(points)
+    };
+    ChartAxis::linear(quantity, symbol, unit, range.unwrap_or((0.0, 1.0)))
+}
+
+/// A chart with axes over its data.
+fn fitted_chart(
+    title: String,
+    x: (&str, &str, &str),
+    y: (&str, &str, &str),
+    series: Vec<ChartSeries>,
+) -> Chart {
+    Chart {
+        title,
+        x: axis_over(&series, true, x),
+        y: axis_over(&series, false, y),
+        series,
+    }
+}
+
 /// Figs 5 and 7, in the order of [`Plan::stems`].
 fn dynamics_figures(plan: &Plan, run: &CurveRun, dynamics: &DynamicsRun) -> Vec<Figure> {
-    let colour = |k: usize| {
-        super::sequence_rgb(k as f64 / dynamics.spectra.len().max(2).saturating_sub(1) as f64)
-    };
-    let per_level = |points: &dyn Fn(usize) -> Vec<(f64, f64)>| -> Vec<FigureSeries> {
+    let count = dynamics.spectra.len();
+    let per_level = |points: &dyn Fn(usize) -> Vec<(f64, f64)>| -> Vec<ChartSeries> {
         dynamics
             .spectra
             .iter()
             .enumerate()
-            .map(|(k, s)| {
-                FigureSeries::line(format!("{} %", format_number(s.level_pct)), points(k), k)
-                    .with_rgb(colour(k))
+            .map(|(index, s)| {
+                let role = SeriesRole::Level {
+                    index,
+                    count,
+                    selected: false,
+                };
+                ChartSeries::new(
+                    format!("{} %", format_number(s.level_pct)),
+                    role,
+                    points(index),
+                )
             })
             .collect()
     };
@@ -439,17 +476,16 @@ fn dynamics_figures(plan: &Plan, run: &CurveRun, dynamics: &DynamicsRun) -> Vec<
         window.first().copied().unwrap_or(0.0),
         window.last().copied().unwrap_or(0.0),
     );
-    let acceleration = Figure {
-        title: format!(
+    let acceleration = fitted_chart(
+        format!(
             "Plate acceleration / drive level, {}-{} s: {}",
             format_number(t0),
             format_number(t1),
             plan.name
         ),
-        x_label: "time (s)".into(),
-        y_label: "acceleration / drive level (m/s2)".into(),
-        log_y: false,
-        series: per_level(&|k| {
+        ("time", "t", "s"),
+        ("acceleration / drive level", "a/L", "m/s2"),
+        per_level(&|k| {
             let w = &spectra[k].window;
             w.time_s
                 .iter()
@@ -457,7 +493,7 @@ fn dynamics_figures(plan: &Plan, run: &CurveRun, dynamics: &DynamicsRun) -> Vec<
                 .zip(w.acceleration_per_level_m_per_s2.iter().copied())
                 .collect()
         }),
-    };
+    );
     let transfer = |k: usize, amplitude: bool| -> Vec<(f64, f64)> {
         let t = &spectra[k].transfer;
         let y = t
@@ -474,49 +510,48 @@ fn dynamics_figures(plan: &Plan, run: &CurveRun, dynamics: &DynamicsRun) -> Vec<
         .collect();
     let mut amplitude_series = per_level(&|k| transfer(k, true));
     if !picks.is_empty() {
-        amplitude_series.push(FigureSeries::points("resonance", picks, BLACK));
+        amplitude_series.push(ChartSeries::new("resonance", SeriesRole::Markers, picks));
     }
-    let amplitude = Figure {
-        title: format!("Transfer force -> displacement, amplitude: {}", plan.name),
-        x_label: "frequency (Hz)".into(),
-        y_label: "|H| (m/N)".into(),
-        log_y: true,
-        series: amplitude_series,
-    };
-    let phase = Figure {
-        title: format!("Transfer force -> displacement, phase: {}", plan.name),
-        x_label: "frequency (Hz)".into(),
-        y_label: "phase (deg)".into(),
-        log_y: false,
-        series: per_level(&|k| transfer(k, false))
+    let mut amplitude = fitted_chart(
+        format!("Transfer force -> displacement, amplitude: {}", plan.name),
+        ("frequency", "f", "Hz"),
+        ("|H|", "|H|", "m/N"),
+        amplitude_series,
+    );
+    amplitude.y = amplitude.y.logarithmic();
+    let phase = fitted_chart(
+        format!("Transfer force -> displacement, phase: {}", plan.name),
+        ("frequency", "f", "Hz"),
+        ("phase", "phase", "deg"),
+        per_level(&|k| transfer(k, false))
             .into_iter()
             .flat_map(split_at_wraps)
             .collect(),
-    };
+    );
     vec![
         model_curve_figure(plan, run, dynamics),
-        acceleration,
-        amplitude,
-        phase,
+        acceleration.to_figure(),
+        amplitude.to_figure(),
+        phase.to_figure(),
         resonance_figure(plan, dynamics),
     ]
 }
 
 /// A wrapped phase series cut into pieces where it jumps by more than half a turn (the wrap),
 /// so that no line is drawn across the chart; the pieces share the series' name.
-fn split_at_wraps(series: FigureSeries) -> Vec<FigureSeries> {
-    let mut pieces: Vec<FigureSeries> = Vec::new();
+fn split_at_wraps(series: ChartSeries) -> Vec<ChartSeries> {
+    let mut pieces: Vec<ChartSeries> = Vec::new();
     let mut current: Vec<(f64, f64)> = Vec::new();
     for &(f, p) in &series.points {
         if current.last().is_some_and(|&(_, q)| (p - q).abs() > 180.0) {
-            pieces.push(FigureSeries {
+            pieces.push(ChartSeries {
                 points: std::mem::take(&mut current),
                 ..series.clone()
             });
         }
         current.push((f, p));
     }
-    pieces.push(FigureSeries {
+    pieces.push(ChartSeries {
         points: current,
         ..series
     });
@@ -661,8 +696,13 @@ mod tests {
 
     #[test]
     fn wrapped_phases_are_cut_at_their_jumps() {
-        let series = FigureSeries::line(
+        let series = ChartSeries::new(
             "90 %",
+            SeriesRole::Level {
+                index: 0,
+                count: 1,
+                selected: false,
+            },
             vec![
                 (1.0, 170.0),
                 (2.0, 179.0),
@@ -670,7 +710,6 @@ mod tests {
                 (4.0, -170.0),
                 (5.0, 175.0),
             ],
-            0,
         );
         let pieces = split_at_wraps(series);
         let lengths: Vec<usize> = pieces.iter().map(|p| p.points.len()).collect();

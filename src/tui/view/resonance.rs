@@ -5,13 +5,12 @@ use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::text::Line;
 use ratatui::widgets::{Block, Paragraph, Wrap};
-use vibrocontact::figures::chart::{Chart, ChartAxis, ChartSeries, SeriesRole};
+use vibrocontact::figures::chart::{Chart, ChartAxis, ChartSeries, SeriesRole, y_range};
 use vibrocontact::params::format_number;
 
 use super::chart::{Corner, draw_chart, draw_variant_list};
 use super::{ChartPane, DrawnChart, ScreenLayout, pane_block, waiting};
 use crate::tui::app::App;
-use crate::tui::charts::y_range;
 use crate::tui::results::{LevelSpectrum, Results};
 use crate::tui::theme::Theme;
 

@@ -3,13 +3,12 @@
 
 use ratatui::Frame;
 use ratatui::layout::Rect;
-use vibrocontact::figures::chart::{Chart, ChartAxis, ChartSeries, SeriesRole};
+use vibrocontact::figures::chart::{Chart, ChartAxis, ChartSeries, SeriesRole, x_range, y_range};
 use vibrocontact::params::format_number;
 
 use super::chart::draw_chart;
 use super::{ChartPane, DrawnChart, ScreenLayout, pane_block, waiting};
 use crate::tui::app::App;
-use crate::tui::charts::{x_range, y_range};
 use crate::tui::results::Results;
 use crate::tui::theme::Theme;
 

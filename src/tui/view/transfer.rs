@@ -3,13 +3,12 @@
 
 use ratatui::Frame;
 use ratatui::layout::Rect;
-use vibrocontact::figures::chart::{Chart, ChartAxis, ChartSeries, SeriesRole};
+use vibrocontact::figures::chart::{Chart, ChartAxis, ChartSeries, SeriesRole, x_range, y_range};
 use vibrocontact::params::format_number;
 
 use super::chart::draw_chart;
 use super::{ChartPane, DrawnChart, ScreenLayout, pane_block, waiting};
 use crate::tui::app::App;
-use crate::tui::charts::{x_range, y_range};
 use crate::tui::results::{LevelSpectrum, Results};
 use crate::tui::theme::Theme;
 
@@ -82,15 +81,15 @@ pub fn chart(app: &App, results: &Results) -> Chart {
     }
     let (x_lo, x_hi) = x_range(series.iter().map(|s| s.points.as_slice())).unwrap_or((0.0, 1.0));
     let x = ChartAxis::linear("frequency", "f", "Hz", (x_lo.floor(), x_hi.ceil())).exactly();
-    let y_range = y_range(series.iter().map(|s| s.points.as_slice()));
+    let y_extent = y_range(series.iter().map(|s| s.points.as_slice()));
     let (what, y) = if app.show_phase {
-        let (lo, hi) = y_range.unwrap_or((0.0, 1.0));
+        let (lo, hi) = y_extent.unwrap_or((0.0, 1.0));
         (
             "phase",
             ChartAxis::linear("phase", "phase", "deg", (lo.min(-180.0), hi.max(0.0))),
         )
     } else {
-        let (lo, hi) = y_range.unwrap_or((1.0, 10.0));
+        let (lo, hi) = y_extent.unwrap_or((1.0, 10.0));
         (
             "amplitude",
             ChartAxis::linear("|H|", "|H|", "m/N", (lo, hi)).logarithmic(),
