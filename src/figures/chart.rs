@@ -174,6 +174,26 @@ fn range_of<'a>(
 const BLACK: usize = 7;
 
 impl Chart {
+    /// A chart with linear axes over the extent of its data; each axis given as (quantity,
+    /// symbol, unit).
+    pub fn over_data(
+        title: String,
+        x: (&str, &str, &str),
+        y: (&str, &str, &str),
+        series: Vec<ChartSeries>,
+    ) -> Chart {
+        let points = || series.iter().map(|s| s.points.as_slice());
+        let axis = |(quantity, symbol, unit): (&str, &str, &str), range: Option<(f64, f64)>| {
+            ChartAxis::linear(quantity, symbol, unit, range.unwrap_or((0.0, 1.0)))
+        };
+        Chart {
+            title,
+            x: axis(x, x_range(points())),
+            y: axis(y, y_range(points())),
+            series,
+        }
+    }
+
     /// The chart as a plotters figure: roles become colours (drive levels along the sequence
     /// ramp, the rest from the palette) and weights; the series, their names and points stay
     /// as they are (empty series are not drawn, as on screen).
@@ -272,5 +292,24 @@ mod tests {
         assert_eq!(figure.series[1].rgb, Some(sequence_rgb(0.5)));
         assert_eq!(figure.series[2].kind, SeriesKind::Points);
         assert!(!SeriesRole::Pin.in_legend() && SeriesRole::Variant(0).in_legend());
+    }
+
+    #[test]
+    fn charts_over_data_span_every_finite_point() {
+        let chart = Chart::over_data(
+            "t".into(),
+            ("time", "t", "s"),
+            ("force", "F", "kN"),
+            vec![
+                ChartSeries::new(
+                    "a",
+                    SeriesRole::Scenario,
+                    vec![(1.0, -2.0), (3.0, f64::NAN)],
+                ),
+                ChartSeries::new("b", SeriesRole::Fit, vec![(0.5, 4.0)]),
+            ],
+        );
+        assert_eq!((chart.x.range, chart.y.range), ((0.5, 3.0), (-2.0, 4.0)));
+        assert_eq!(chart.y.label(), "force (kN)");
     }
 }

@@ -27,7 +27,7 @@ use crate::scenario::{Scenario, SurfaceKind};
 use crate::spectra::{SpectraOptions, wrapped_phase_deg};
 use crate::surface::Surface;
 
-use super::chart::{Chart, ChartAxis, ChartSeries, SeriesRole, x_range, y_range};
+use super::chart::{Chart, ChartSeries, SeriesRole};
 use super::{Emphasis, Figure, FigureSeries, Layout, LegendPosition, MapFigure, MapStack};
 
 /// Numeric points of a power-law body are drawn only where its analytic contact radius spans
@@ -418,36 +418,6 @@ fn height_maps_figure(plan: &Plan, solved: &[(Surface, CurveRun)]) -> MapStack {
     }
 }
 
-/// An axis over the extent of the series' values along x (`along_x`) or y.
-fn axis_over(
-    series: &[ChartSeries],
-    along_x: bool,
-    (quantity, symbol, unit): (&str, &str, &str),
-) -> ChartAxis {
-    let points = series.iter().map(|s| s.points.as_slice());
-    let range = if along_x {
-        x_range(points)
-    } else {
-        y_range(points)
-    };
-    ChartAxis::linear(quantity, symbol, unit, range.unwrap_or((0.0, 1.0)))
-}
-
-/// A chart with axes over its data.
-fn fitted_chart(
-    title: String,
-    x: (&str, &str, &str),
-    y: (&str, &str, &str),
-    series: Vec<ChartSeries>,
-) -> Chart {
-    Chart {
-        title,
-        x: axis_over(&series, true, x),
-        y: axis_over(&series, false, y),
-        series,
-    }
-}
-
 /// Figs 5 and 7, in the order of [`Plan::stems`].
 fn dynamics_figures(plan: &Plan, run: &CurveRun, dynamics: &DynamicsRun) -> Vec<Figure> {
     let count = dynamics.spectra.len();
@@ -476,7 +446,7 @@ fn dynamics_figures(plan: &Plan, run: &CurveRun, dynamics: &DynamicsRun) -> Vec<
         window.first().copied().unwrap_or(0.0),
         window.last().copied().unwrap_or(0.0),
     );
-    let acceleration = fitted_chart(
+    let acceleration = Chart::over_data(
         format!(
             "Plate acceleration / drive level, {}-{} s: {}",
             format_number(t0),
@@ -512,14 +482,14 @@ fn dynamics_figures(plan: &Plan, run: &CurveRun, dynamics: &DynamicsRun) -> Vec<
     if !picks.is_empty() {
         amplitude_series.push(ChartSeries::new("resonance", SeriesRole::Markers, picks));
     }
-    let mut amplitude = fitted_chart(
+    let mut amplitude = Chart::over_data(
         format!("Transfer force -> displacement, amplitude: {}", plan.name),
         ("frequency", "f", "Hz"),
         ("|H|", "|H|", "m/N"),
         amplitude_series,
     );
     amplitude.y = amplitude.y.logarithmic();
-    let phase = fitted_chart(
+    let phase = Chart::over_data(
         format!("Transfer force -> displacement, phase: {}", plan.name),
         ("frequency", "f", "Hz"),
         ("phase", "phase", "deg"),
