@@ -3,8 +3,8 @@
 //! A [`chart::Chart`] is a chart as data (axes, series with roles), shared with the explorer;
 //! a [`Figure`] is a chart as plotters draws it (named series with colours and weights, a log y
 //! axis optional); a [`MapFigure`] is a height or pressure map with a colour bar, a
-//! [`MapStack`] several on one scale. One writer per file type (`writers`) writes them all,
-//! atomically, never over an existing file unless allowed.
+//! [`MapStack`] several on one scale. Each is [`Drawable`]: one writer per file type writes them
+//! all, atomically, never over an existing file unless allowed.
 
 pub mod chart;
 mod maps;
@@ -16,4 +16,4 @@ mod writers;
 pub use maps::{MapFigure, MapStack};
 pub use palette::sequence_rgb;
 pub use plot::{Emphasis, Figure, FigureSeries, Layout, LegendPosition, SeriesKind};
-pub use writers::csv_header;
+pub use writers::{Drawable, csv_header};

@@ -8,8 +8,7 @@ use plotters::coord::Shift;
 use plotters::prelude::*;
 
 use super::palette::ramp;
-use super::writers::{self, Drawable, csv_field, csv_header};
-use crate::atomic_file::Overwrite;
+use super::writers::{Drawable, csv_field, csv_header};
 use crate::error::{Error, Result};
 
 /// A map of values on a grid (row 0 at the top), with a colour bar.
@@ -162,26 +161,6 @@ impl MapFigure {
         }
         Ok(())
     }
-
-    /// Write the map as PNG.
-    pub fn write_png(&self, path: &Path, overwrite: Overwrite) -> Result<()> {
-        writers::write_png(self, path, overwrite)
-    }
-
-    /// Write the map as SVG.
-    pub fn write_svg(&self, path: &Path, overwrite: Overwrite) -> Result<()> {
-        writers::write_svg(self, path, overwrite)
-    }
-
-    /// Write the grid as CSV: `x_mm,y_mm,<value label>` at every cell centre.
-    pub fn write_csv(&self, path: &Path, overwrite: Overwrite) -> Result<()> {
-        writers::write_csv(self, path, overwrite)
-    }
-
-    /// Write `<stem>.png`, `<stem>.svg` and `<stem>.csv` into `dir`.
-    pub fn write_all(&self, dir: &Path, stem: &str, overwrite: Overwrite) -> Result<()> {
-        writers::write_all(self, dir, stem, overwrite)
-    }
 }
 
 impl Drawable for MapFigure {
@@ -215,6 +194,7 @@ impl Drawable for MapFigure {
         draw_colour_bar(&bar_area, &self.value_label, range, (55, 60))
     }
 
+    /// The grid: `x_mm,y_mm,<value label>` at every cell centre.
     fn write_csv_rows(&self, w: &mut dyn Write) -> std::io::Result<()> {
         writeln!(w, "x_mm,y_mm,{}", csv_header(&self.value_label))?;
         self.write_rows(w, "")
@@ -244,26 +224,6 @@ impl MapStack {
 
     fn value_label(&self) -> &str {
         self.maps.first().map_or("", |m| m.value_label.as_str())
-    }
-
-    /// Write the stack as PNG.
-    pub fn write_png(&self, path: &Path, overwrite: Overwrite) -> Result<()> {
-        writers::write_png(self, path, overwrite)
-    }
-
-    /// Write the stack as SVG.
-    pub fn write_svg(&self, path: &Path, overwrite: Overwrite) -> Result<()> {
-        writers::write_svg(self, path, overwrite)
-    }
-
-    /// Write every map as CSV: `map,x_mm,y_mm,<value label>`, the map named by its title.
-    pub fn write_csv(&self, path: &Path, overwrite: Overwrite) -> Result<()> {
-        writers::write_csv(self, path, overwrite)
-    }
-
-    /// Write `<stem>.png`, `<stem>.svg` and `<stem>.csv` into `dir`.
-    pub fn write_all(&self, dir: &Path, stem: &str, overwrite: Overwrite) -> Result<()> {
-        writers::write_all(self, dir, stem, overwrite)
     }
 }
 
@@ -317,6 +277,7 @@ impl Drawable for MapStack {
         draw_colour_bar(&bar_area, self.value_label(), range, (40, 60))
     }
 
+    /// Every map: `map,x_mm,y_mm,<value label>`, the map named by its title.
     fn write_csv_rows(&self, w: &mut dyn Write) -> std::io::Result<()> {
         writeln!(w, "map,x_mm,y_mm,{}", csv_header(self.value_label()))?;
         for map in &self.maps {
@@ -329,6 +290,7 @@ impl Drawable for MapStack {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::atomic_file::Overwrite;
 
     #[test]
     fn maps_are_written() {

@@ -9,7 +9,7 @@ use plotters::coord::ranged1d::ValueFormatter;
 use plotters::prelude::*;
 
 use super::palette::{FADED, PALETTE};
-use super::writers::{self, Drawable, csv_field, csv_header};
+use super::writers::{Drawable, csv_field, csv_header};
 use crate::atomic_file::Overwrite;
 use crate::error::{Error, Result};
 
@@ -457,17 +457,17 @@ impl Figure {
 
     /// Write the figure as PNG.
     pub fn write_png(&self, path: &Path, overwrite: Overwrite) -> Result<()> {
-        writers::write_png(&self.laid_out(&Layout::default()), path, overwrite)
+        self.laid_out(&Layout::default()).write_png(path, overwrite)
     }
 
     /// Write the figure as SVG.
     pub fn write_svg(&self, path: &Path, overwrite: Overwrite) -> Result<()> {
-        writers::write_svg(&self.laid_out(&Layout::default()), path, overwrite)
+        self.laid_out(&Layout::default()).write_svg(path, overwrite)
     }
 
     /// Write the data as CSV: `series,<x label>,<y label>` with one row per point.
     pub fn write_csv(&self, path: &Path, overwrite: Overwrite) -> Result<()> {
-        writers::write_csv(&self.laid_out(&Layout::default()), path, overwrite)
+        self.laid_out(&Layout::default()).write_csv(path, overwrite)
     }
 
     /// Write `<stem>.png`, `<stem>.svg` and `<stem>.csv` into `dir`.
@@ -483,7 +483,7 @@ impl Figure {
         overwrite: Overwrite,
         layout: &Layout,
     ) -> Result<()> {
-        writers::write_all(&self.laid_out(layout), dir, stem, overwrite)
+        self.laid_out(layout).write_all(dir, stem, overwrite)
     }
 
     fn laid_out<'a>(&'a self, layout: &'a Layout) -> LaidOut<'a> {

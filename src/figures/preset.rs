@@ -28,7 +28,9 @@ use crate::spectra::{SpectraOptions, wrapped_phase_deg};
 use crate::surface::Surface;
 
 use super::chart::{Chart, ChartSeries, SeriesRole};
-use super::{Emphasis, Figure, FigureSeries, Layout, LegendPosition, MapFigure, MapStack};
+use super::{
+    Drawable, Emphasis, Figure, FigureSeries, Layout, LegendPosition, MapFigure, MapStack,
+};
 
 /// Numeric points of a power-law body are drawn only where its analytic contact radius spans
 /// at least this many grid cells: below it the grid does not resolve the contact.

@@ -11,8 +11,9 @@ use plotters::prelude::*;
 use crate::atomic_file::{Overwrite, write_atomically, write_atomically_to_path};
 use crate::error::{Error, Result};
 
-/// Something the writers draw: a chart, a map, a stack of maps.
-pub(super) trait Drawable {
+/// Something drawn as a figure: a chart, a map, a stack of maps. Each is written by the same
+/// three writers (PNG, SVG, CSV).
+pub trait Drawable {
     /// Check that there is something plottable (before any file is written).
     fn validate(&self, path: &Path) -> Result<()>;
     /// Image size in pixels.
@@ -24,6 +25,44 @@ pub(super) trait Drawable {
     ) -> std::result::Result<(), String>;
     /// The data as CSV: a header line, then one row per point.
     fn write_csv_rows(&self, w: &mut dyn Write) -> std::io::Result<()>;
+
+    /// Write as PNG: drawn into a temporary `.png` next to `path`, then moved into place.
+    fn write_png(&self, path: &Path, overwrite: Overwrite) -> Result<()> {
+        self.validate(path)?;
+        ensure_font();
+        // The PNG encoder writes by file name (and picks the format by its extension).
+        write_atomically_to_path(path, overwrite, ".png", |temp| {
+            let root = BitMapBackend::new(temp, self.size()).into_drawing_area();
+            self.draw(&root).map_err(|e| plot_error(path, e))?;
+            root.present().map_err(|e| plot_error(path, e))
+        })
+    }
+
+    /// Write as SVG: drawn into a string, then written atomically.
+    fn write_svg(&self, path: &Path, overwrite: Overwrite) -> Result<()> {
+        self.validate(path)?;
+        ensure_font();
+        let mut svg = String::new();
+        {
+            let root = SVGBackend::with_string(&mut svg, self.size()).into_drawing_area();
+            self.draw(&root).map_err(|e| plot_error(path, e))?;
+            root.present().map_err(|e| plot_error(path, e))?;
+        }
+        write_atomically(path, overwrite, |w| w.write_all(svg.as_bytes()))
+    }
+
+    /// Write the data the drawing is made from as CSV.
+    fn write_csv(&self, path: &Path, overwrite: Overwrite) -> Result<()> {
+        self.validate(path)?;
+        write_atomically(path, overwrite, |w: &mut dyn Write| self.write_csv_rows(w))
+    }
+
+    /// Write `<stem>.png`, `<stem>.svg` and `<stem>.csv` into `dir`.
+    fn write_all(&self, dir: &Path, stem: &str, overwrite: Overwrite) -> Result<()> {
+        self.write_png(&dir.join(format!("{stem}.png")), overwrite)?;
+        self.write_svg(&dir.join(format!("{stem}.svg")), overwrite)?;
+        self.write_csv(&dir.join(format!("{stem}.csv")), overwrite)
+    }
 }
 
 static FONT: Once = Once::new();
@@ -40,51 +79,6 @@ fn ensure_font() {
 
 fn plot_error(path: &Path, e: impl std::fmt::Display) -> Error {
     Error::file(path, format!("could not draw the figure: {e}"))
-}
-
-/// Write `drawing` as PNG: drawn into a temporary `.png` next to `path`, then moved into place.
-pub(super) fn write_png(drawing: &impl Drawable, path: &Path, overwrite: Overwrite) -> Result<()> {
-    drawing.validate(path)?;
-    ensure_font();
-    // The PNG encoder writes by file name (and picks the format by its extension).
-    write_atomically_to_path(path, overwrite, ".png", |temp| {
-        let root = BitMapBackend::new(temp, drawing.size()).into_drawing_area();
-        drawing.draw(&root).map_err(|e| plot_error(path, e))?;
-        root.present().map_err(|e| plot_error(path, e))
-    })
-}
-
-/// Write `drawing` as SVG: drawn into a string, then written atomically.
-pub(super) fn write_svg(drawing: &impl Drawable, path: &Path, overwrite: Overwrite) -> Result<()> {
-    drawing.validate(path)?;
-    ensure_font();
-    let mut svg = String::new();
-    {
-        let root = SVGBackend::with_string(&mut svg, drawing.size()).into_drawing_area();
-        drawing.draw(&root).map_err(|e| plot_error(path, e))?;
-        root.present().map_err(|e| plot_error(path, e))?;
-    }
-    write_atomically(path, overwrite, |w| w.write_all(svg.as_bytes()))
-}
-
-/// Write the data `drawing` is drawn from as CSV.
-pub(super) fn write_csv(drawing: &impl Drawable, path: &Path, overwrite: Overwrite) -> Result<()> {
-    drawing.validate(path)?;
-    write_atomically(path, overwrite, |w: &mut dyn Write| {
-        drawing.write_csv_rows(w)
-    })
-}
-
-/// Write `<stem>.png`, `<stem>.svg` and `<stem>.csv` into `dir`.
-pub(super) fn write_all(
-    drawing: &impl Drawable,
-    dir: &Path,
-    stem: &str,
-    overwrite: Overwrite,
-) -> Result<()> {
-    write_png(drawing, &dir.join(format!("{stem}.png")), overwrite)?;
-    write_svg(drawing, &dir.join(format!("{stem}.svg")), overwrite)?;
-    write_csv(drawing, &dir.join(format!("{stem}.csv")), overwrite)
 }
 
 /// `displacement (mm)` → `displacement_mm`: a CSV header from an axis label (`/` reads

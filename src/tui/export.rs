@@ -5,8 +5,8 @@ use std::time::{SystemTime, UNIX_EPOCH};
 
 use anyhow::{Context, Result, bail};
 use vibrocontact::atomic_file::Overwrite;
-use vibrocontact::figures::MapFigure;
 use vibrocontact::figures::chart::Chart;
+use vibrocontact::figures::{Drawable, MapFigure};
 use vibrocontact::params::format_number;
 
 use super::app::App;

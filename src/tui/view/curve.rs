@@ -7,7 +7,7 @@ use vibrocontact::figures::chart::{Chart, ChartAxis, ChartSeries, SeriesRole, x_
 use vibrocontact::params::format_number;
 
 use super::chart::{Corner, draw_chart, draw_variant_list};
-use super::{ChartPane, DrawnChart, ScreenLayout, pane_block, waiting};
+use super::{ChartPane, ScreenLayout, pane_block, waiting};
 use crate::tui::app::App;
 use crate::tui::results::Results;
 use crate::tui::theme::Theme;
@@ -102,9 +102,5 @@ pub(super) fn draw(
         results.variants.is_empty(),
     );
     draw_variant_list(frame, inner, results, theme, Corner::BottomRight);
-    layout.charts.push(DrawnChart {
-        pane: ChartPane::Curve,
-        area,
-        chart,
-    });
+    layout.record(ChartPane::Curve, area, chart);
 }

@@ -83,6 +83,11 @@ pub struct ScreenLayout {
 }
 
 impl ScreenLayout {
+    /// Note a chart drawn in `area`.
+    fn record(&mut self, pane: ChartPane, area: Rect, chart: Chart) {
+        self.charts.push(DrawnChart { pane, area, chart });
+    }
+
     /// The parameter row under a screen cell, if any.
     pub fn param_row_at(&self, column: u16, row: u16) -> Option<usize> {
         if column < self.params.x || column >= self.params.right() {
@@ -146,6 +151,9 @@ fn draw_too_small(frame: &mut Frame, area: Rect, theme: &Theme) {
 fn pane_block<'a>(title: impl Into<Line<'a>>, theme: &Theme) -> Block<'a> {
     Block::bordered().title(title.into().style(theme.heading()))
 }
+
+/// What a pane that shows the sweep's results says until they come.
+const SWEEP_PENDING: &str = "computing the sweep responses...";
 
 /// A pane whose content is not computed yet: its block and a centred line saying so.
 fn waiting(frame: &mut Frame, area: Rect, block: Block<'_>, text: &str, theme: &Theme) {

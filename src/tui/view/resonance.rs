@@ -9,7 +9,7 @@ use vibrocontact::figures::chart::{Chart, ChartAxis, ChartSeries, SeriesRole, y_
 use vibrocontact::params::format_number;
 
 use super::chart::{Corner, draw_chart, draw_variant_list};
-use super::{ChartPane, DrawnChart, ScreenLayout, pane_block, waiting};
+use super::{ChartPane, SWEEP_PENDING, ScreenLayout, pane_block, waiting};
 use crate::tui::app::App;
 use crate::tui::results::{LevelSpectrum, Results};
 use crate::tui::theme::Theme;
@@ -69,13 +69,7 @@ pub(super) fn draw(
 ) {
     let block = pane_block("Resonance vs drive level (Tab: next view)", theme);
     let Some(results) = app.results.as_ref().filter(|r| !r.spectra.is_empty()) else {
-        waiting(
-            frame,
-            area,
-            block,
-            "computing the sweep responses...",
-            theme,
-        );
+        waiting(frame, area, block, SWEEP_PENDING, theme);
         return;
     };
     let table_width = if area.width >= 70 { 34 } else { 22 };
@@ -92,11 +86,7 @@ pub(super) fn draw(
         results.variants.is_empty(),
     );
     draw_variant_list(frame, plot, results, theme, Corner::BottomLeft);
-    layout.charts.push(DrawnChart {
-        pane: ChartPane::Resonance,
-        area: chart_area,
-        chart,
-    });
+    layout.record(ChartPane::Resonance, chart_area, chart);
     draw_table(frame, table_area, app, results, theme, table_width < 34);
 }
 

@@ -7,7 +7,7 @@ use vibrocontact::figures::chart::{Chart, ChartAxis, ChartSeries, SeriesRole, x_
 use vibrocontact::params::format_number;
 
 use super::chart::draw_chart;
-use super::{ChartPane, DrawnChart, ScreenLayout, pane_block, waiting};
+use super::{ChartPane, SWEEP_PENDING, ScreenLayout, pane_block, waiting};
 use crate::tui::app::App;
 use crate::tui::results::Results;
 use crate::tui::theme::Theme;
@@ -55,13 +55,7 @@ pub(super) fn draw(
 ) {
     let Some(results) = app.results.as_ref().filter(|r| !r.windows.is_empty()) else {
         let block = pane_block("Time window (Fig. 5)", theme);
-        waiting(
-            frame,
-            area,
-            block,
-            "computing the sweep responses...",
-            theme,
-        );
+        waiting(frame, area, block, SWEEP_PENDING, theme);
         return;
     };
     let title = format!(
@@ -70,9 +64,5 @@ pub(super) fn draw(
     );
     let chart = chart(app, results);
     draw_chart(frame, area, pane_block(title, theme), &chart, theme, true);
-    layout.charts.push(DrawnChart {
-        pane: ChartPane::TimeWindow,
-        area,
-        chart,
-    });
+    layout.record(ChartPane::TimeWindow, area, chart);
 }

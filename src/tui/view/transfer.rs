@@ -7,7 +7,7 @@ use vibrocontact::figures::chart::{Chart, ChartAxis, ChartSeries, SeriesRole, x_
 use vibrocontact::params::format_number;
 
 use super::chart::draw_chart;
-use super::{ChartPane, DrawnChart, ScreenLayout, pane_block, waiting};
+use super::{ChartPane, SWEEP_PENDING, ScreenLayout, pane_block, waiting};
 use crate::tui::app::App;
 use crate::tui::results::{LevelSpectrum, Results};
 use crate::tui::theme::Theme;
@@ -113,20 +113,10 @@ pub(super) fn draw(
     let what = if app.show_phase { "phase" } else { "amplitude" };
     let block = pane_block(format!("Transfer force -> displacement, {what} (t)"), theme);
     let Some(results) = app.results.as_ref().filter(|r| !r.spectra.is_empty()) else {
-        waiting(
-            frame,
-            area,
-            block,
-            "computing the sweep responses...",
-            theme,
-        );
+        waiting(frame, area, block, SWEEP_PENDING, theme);
         return;
     };
     let chart = chart(app, results);
     draw_chart(frame, area, block, &chart, theme, true);
-    layout.charts.push(DrawnChart {
-        pane: ChartPane::Transfer,
-        area,
-        chart,
-    });
+    layout.record(ChartPane::Transfer, area, chart);
 }
