@@ -85,6 +85,10 @@ fn export_writes_exactly_the_series_drawn_pins_and_variants_included() {
     press(&mut app, KeyCode::Tab);
     let (_, window) = render_with_layout(&mut app, 120, 36);
     let drawn: Vec<_> = wide.charts.iter().chain(&window.charts).collect();
+    assert!(
+        drawn.iter().all(|c| c.area.x >= wide.params.right()),
+        "the charts sit right of the parameters"
+    );
     let panes: Vec<&str> = drawn.iter().map(|c| c.pane.stem()).collect();
     assert_eq!(
         panes,

@@ -76,8 +76,6 @@ pub struct ScreenLayout {
     pub param_rows: Vec<(u16, usize)>,
     /// First line of the parameter list shown.
     pub param_first_line: usize,
-    /// Lines of the parameter list that fit.
-    pub param_list_height: usize,
     /// The charts drawn.
     pub charts: Vec<DrawnChart>,
 }

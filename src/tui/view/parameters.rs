@@ -40,7 +40,6 @@ pub(super) fn draw(
     let first = first_visible_line(selected_line, app.scroll, list_height);
     layout.params = area;
     layout.param_first_line = first;
-    layout.param_list_height = list_height;
     layout.param_rows = row_lines
         .iter()
         .filter(|(l, _)| *l >= first && *l < first + list_height)
