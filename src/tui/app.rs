@@ -8,8 +8,8 @@ use std::time::{Duration, Instant};
 use vibrocontact::params::{ParamSpec, registry};
 use vibrocontact::scenario::{Scenario, validate_levels};
 
+use super::layout::ScreenLayout;
 use super::results::Results;
-use super::view::ScreenLayout;
 
 mod input;
 

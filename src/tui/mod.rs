@@ -5,6 +5,7 @@ pub mod app;
 mod charts;
 mod compute;
 pub mod fault;
+pub mod layout;
 pub mod results;
 pub mod theme;
 pub mod view;

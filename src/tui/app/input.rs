@@ -8,7 +8,7 @@ use super::{
     App, Effect, LEVEL_SETS, MAP_LOAD_STEP_KN, Mode, Row, Tab, WINDOW_STEP_S, format_levels,
     parse_levels,
 };
-use crate::tui::view::ScreenLayout;
+use crate::tui::layout::ScreenLayout;
 
 impl App {
     /// Handle a key; returns what the main loop must do.

@@ -18,9 +18,9 @@ use ratatui::Frame;
 use ratatui::layout::{Alignment, Constraint, Layout, Rect};
 use ratatui::text::Line;
 use ratatui::widgets::{Block, Paragraph, Wrap};
-use vibrocontact::figures::chart::Chart;
 
 use super::app::App;
+pub use super::layout::{ChartPane, ScreenLayout};
 use super::theme::Theme;
 
 /// Smallest terminal the explorer draws in.
@@ -29,74 +29,6 @@ pub const MIN_WIDTH: u16 = 80;
 pub const MIN_HEIGHT: u16 = 24;
 /// From this width the transfer spectra get their own pane next to the curve.
 const WIDE_RIGHT_WIDTH: u16 = 80;
-
-/// The charts the explorer shows; each is exported under its own file stem.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-pub enum ChartPane {
-    /// Force–displacement.
-    Curve,
-    /// Transfer amplitude or phase.
-    Transfer,
-    /// Resonance against drive level.
-    Resonance,
-    /// Fig. 5 acceleration window.
-    TimeWindow,
-}
-
-impl ChartPane {
-    /// The exported files' stem.
-    pub fn stem(self) -> &'static str {
-        match self {
-            ChartPane::Curve => "force-displacement",
-            ChartPane::Transfer => "transfer",
-            ChartPane::Resonance => "resonance-vs-drive-level",
-            ChartPane::TimeWindow => "time-window",
-        }
-    }
-}
-
-/// A chart as drawn: which pane, where, and the data.
-#[derive(Debug, Clone, PartialEq)]
-pub struct DrawnChart {
-    /// The pane.
-    pub pane: ChartPane,
-    /// Its rectangle on screen.
-    pub area: Rect,
-    /// What was drawn.
-    pub chart: Chart,
-}
-
-/// What one frame put where: kept by the event loop for mouse hits, and fed back to the app
-/// (the parameter list's scroll position).
-#[derive(Debug, Clone, Default, PartialEq)]
-pub struct ScreenLayout {
-    /// The parameter pane.
-    pub params: Rect,
-    /// Screen rows of the visible parameter rows: (screen y, row index).
-    pub param_rows: Vec<(u16, usize)>,
-    /// First line of the parameter list shown.
-    pub param_first_line: usize,
-    /// The charts drawn.
-    pub charts: Vec<DrawnChart>,
-}
-
-impl ScreenLayout {
-    /// Note a chart drawn in `area`.
-    fn record(&mut self, pane: ChartPane, area: Rect, chart: Chart) {
-        self.charts.push(DrawnChart { pane, area, chart });
-    }
-
-    /// The parameter row under a screen cell, if any.
-    pub fn param_row_at(&self, column: u16, row: u16) -> Option<usize> {
-        if column < self.params.x || column >= self.params.right() {
-            return None;
-        }
-        self.param_rows
-            .iter()
-            .find(|(y, _)| *y == row)
-            .map(|(_, k)| *k)
-    }
-}
 
 /// Draw the whole screen; returns what went where.
 pub fn draw(frame: &mut Frame, app: &App, theme: &Theme) -> ScreenLayout {
