@@ -2,9 +2,12 @@
 //!
 //! The TUI's worker stops stale work by raising a cancel flag; every solver iteration checks
 //! it through [`Monitor::check`]. Progress reports let the status line say what is running.
+//! Stage timings are collected here too: each stage of [`crate::pipeline`] reports its name and
+//! wall time through [`Monitor::timed`], and `--timing` reports are built from [`Monitor::timings`].
 
-use std::sync::Arc;
 use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::{Arc, Mutex};
+use std::time::{Duration, Instant};
 
 use crate::error::{Error, Result};
 
@@ -21,11 +24,29 @@ pub struct Progress {
 
 type ProgressSink = Arc<dyn Fn(Progress) + Send + Sync>;
 
-/// A cancel flag plus an optional progress sink, passed by reference into long computations.
+/// The wall time of one stage that ran.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StageTiming {
+    /// Stage name, e.g. `curve` or `levels`.
+    pub stage: String,
+    /// Wall time of the stage.
+    pub elapsed: Duration,
+}
+
+/// The timings collected since [`Monitor::with_timings`], shared by every clone of a monitor.
+#[derive(Debug)]
+struct TimingLog {
+    started: Instant,
+    stages: Mutex<Vec<StageTiming>>,
+}
+
+/// A cancel flag, an optional progress sink and an optional timing log, passed by reference
+/// into long computations.
 #[derive(Clone, Default)]
 pub struct Monitor {
     cancel: Option<Arc<AtomicBool>>,
     progress: Option<ProgressSink>,
+    timings: Option<Arc<TimingLog>>,
 }
 
 impl std::fmt::Debug for Monitor {
@@ -33,6 +54,7 @@ impl std::fmt::Debug for Monitor {
         f.debug_struct("Monitor")
             .field("cancel", &self.cancel)
             .field("progress", &self.progress.is_some())
+            .field("timings", &self.timings)
             .finish()
     }
 }
@@ -72,5 +94,82 @@ impl Monitor {
                 fraction: fraction.clamp(0.0, 1.0),
             });
         }
+    }
+
+    /// Start a timing log: from now on [`Monitor::timed`] records each stage's wall time.
+    pub fn with_timings(mut self) -> Self {
+        self.timings = Some(Arc::new(TimingLog {
+            started: Instant::now(),
+            stages: Mutex::new(Vec::new()),
+        }));
+        self
+    }
+
+    /// Run `stage` and record its wall time (just run it without a timing log).
+    pub fn timed<T>(&self, stage: &str, run: impl FnOnce() -> T) -> T {
+        let started = Instant::now();
+        let value = run();
+        if let Some(log) = &self.timings {
+            let timing = StageTiming {
+                stage: stage.to_string(),
+                elapsed: started.elapsed(),
+            };
+            if let Ok(mut stages) = log.stages.lock() {
+                stages.push(timing);
+            }
+        }
+        value
+    }
+
+    /// Every stage recorded so far, in the order they finished.
+    pub fn timings(&self) -> Vec<StageTiming> {
+        self.timings
+            .as_ref()
+            .and_then(|log| log.stages.lock().ok().map(|stages| stages.clone()))
+            .unwrap_or_default()
+    }
+
+    /// Total wall time of the stages named `stage` (zero if none ran).
+    pub fn elapsed_in(&self, stage: &str) -> Duration {
+        self.timings()
+            .iter()
+            .filter(|t| t.stage == stage)
+            .map(|t| t.elapsed)
+            .sum()
+    }
+
+    /// Wall time since the timing log started (zero without one).
+    pub fn elapsed_since_start(&self) -> Duration {
+        self.timings
+            .as_ref()
+            .map_or(Duration::ZERO, |log| log.started.elapsed())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn timed_stages_are_collected_by_every_clone() {
+        let monitor = Monitor::none().with_timings();
+        let clone = monitor.clone();
+        let value = monitor.timed("fit", || 7);
+        clone.timed("fit", || std::thread::sleep(Duration::from_millis(2)));
+        clone.timed("levels", || ());
+        assert_eq!(value, 7);
+        let names: Vec<String> = monitor.timings().into_iter().map(|t| t.stage).collect();
+        assert_eq!(names, ["fit", "fit", "levels"]);
+        assert!(monitor.elapsed_in("fit") >= Duration::from_millis(2));
+        assert_eq!(monitor.elapsed_in("spectra"), Duration::ZERO);
+        assert!(monitor.elapsed_since_start() >= monitor.elapsed_in("fit"));
+    }
+
+    #[test]
+    fn without_a_log_nothing_is_recorded() {
+        let monitor = Monitor::none();
+        assert_eq!(monitor.timed("fit", || 3), 3);
+        assert!(monitor.timings().is_empty());
+        assert_eq!(monitor.elapsed_since_start(), Duration::ZERO);
     }
 }

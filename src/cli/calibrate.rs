@@ -1,4 +1,5 @@
-//! `vibrocontact calibrate`: the calibration scan of MODEL.md §10 (docs/dynamics.md). For every
+//! `vibrocontact calibrate`: the calibration scan of docs/model.md#the-paper-reference-scenario
+//! (docs/dynamics.md). For every
 //! combination of the Winkler model's free choices — plate mass, k_c : k_g, ground damping ratio
 //! (a value or `auto`) and unit-stiffness fraction — fit the model to the scenario's curve and
 //! print the resonance at each drive level and how far the plate decouples at the highest.
@@ -10,10 +11,7 @@ use std::path::PathBuf;
 use anyhow::Result;
 use clap::Args;
 use vibrocontact::monitor::Monitor;
-use vibrocontact::pipeline::{
-    DampingRule, DriveSettings, damp_model, fit_model, run_levels, spectra_of_runs,
-    surface_and_curve,
-};
+use vibrocontact::pipeline::{DynamicsRequest, Pipeline};
 use vibrocontact::scenario::{ModelKind, Scenario};
 use vibrocontact::spectra::SpectraOptions;
 
@@ -82,8 +80,10 @@ pub fn run(args: &CalibrateArgs) -> Result<()> {
     } else {
         args.damping.iter().map(|DampingArg(d)| *d).collect()
     };
-    let (_, curve_run) = surface_and_curve(&scenario, &Monitor::none())?;
-    let curve = curve_run.curve;
+    // The curve is solved once: every combination changes only what the model stage keys on.
+    let monitor = Monitor::none();
+    let mut pipeline = Pipeline::new();
+    pipeline.curve(&scenario, &monitor)?;
     let levels: Vec<String> = args
         .levels_pct
         .iter()
@@ -103,23 +103,14 @@ pub fn run(args: &CalibrateArgs) -> Result<()> {
                     s.model.unit_stiffness_fraction = fraction;
                     s.model.ground_damping_ratio = ground;
                     s.validate()?;
-                    let settings = DriveSettings::of(&s)?;
-                    let fitted = fit_model(&s, &curve)?;
-                    let damped = damp_model(
-                        &fitted,
-                        DampingRule::of(&s),
-                        &settings,
-                        &s.drive_levels_pct,
-                        &Monitor::none(),
+                    let staged = pipeline.dynamics(
+                        &DynamicsRequest::of(&s),
+                        &SpectraOptions::default(),
+                        &monitor,
                     )?;
-                    let runs = run_levels(
-                        &damped.model,
-                        &settings,
-                        &s.drive_levels_pct,
-                        &Monitor::none(),
-                    )?;
-                    let spectra = spectra_of_runs(&runs, &settings, &SpectraOptions::default())?;
-                    let picks: Vec<String> = spectra
+                    let (damped, runs) = (&staged.damped, &staged.runs);
+                    let picks: Vec<String> = staged
+                        .spectra
                         .iter()
                         .map(|p| format!("{:6.2}", p.resonance.frequency_hz))
                         .collect();

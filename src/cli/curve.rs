@@ -2,13 +2,14 @@
 
 use std::io::Write;
 use std::path::PathBuf;
+use std::sync::Arc;
 use std::time::Instant;
 
 use anyhow::Result;
 use clap::Args;
-use vibrocontact::contact::{CurveRun, compute_curve};
+use vibrocontact::contact::CurveRun;
 use vibrocontact::monitor::Monitor;
-use vibrocontact::pipeline::{build_surface, curve_options, scenario_contact_modulus_pa};
+use vibrocontact::pipeline::{Pipeline, scenario_contact_modulus_pa, stage};
 use vibrocontact::scenario::Scenario;
 
 use super::common::{
@@ -47,13 +48,11 @@ fn scenario(args: &CurveArgs) -> Result<Scenario> {
     Ok(scenario)
 }
 
-/// Surface, curve and their timings for a scenario.
+/// Surface, curve and, with `timing`, the stage timings the pipeline collected.
 fn solve(scenario: &Scenario, timing: bool) -> Result<CurveRun> {
-    let started = Instant::now();
-    let surface = build_surface(&scenario.surface)?;
-    let surface_time = started.elapsed();
-    let e_star = scenario_contact_modulus_pa(scenario)?;
-    let run = compute_curve(&surface, e_star, &curve_options(scenario), &Monitor::none())?;
+    let monitor = Monitor::none().with_timings();
+    let solved = Pipeline::new().curve(scenario, &monitor)?;
+    let (surface, run) = (&solved.surface, &solved.run);
     if timing {
         eprintln!("timing:");
         timing_line(
@@ -64,7 +63,7 @@ fn solve(scenario: &Scenario, timing: bool) -> Result<CurveRun> {
                 surface.cols(),
                 surface.spacing_m() * 1e3
             ),
-            surface_time,
+            monitor.elapsed_in(stage::SURFACE),
         );
         timing_levels(&run.levels);
         timing_line(
@@ -74,10 +73,10 @@ fn solve(scenario: &Scenario, timing: bool) -> Result<CurveRun> {
                 run.curve.len(),
                 run.total_iterations()
             ),
-            started.elapsed(),
+            monitor.elapsed_since_start(),
         );
     }
-    Ok(run)
+    Ok(Arc::unwrap_or_clone(solved.run))
 }
 
 /// Run `vibrocontact curve`.

@@ -1,21 +1,21 @@
 //! `vibrocontact sweep`: drive the plate through the sweep at each drive level on the single
 //! spring or the Winkler model, and write the transfer spectra, a JSON summary, the time series
-//! and the runs as a synthetic field record (MODEL.md §9).
+//! and the runs as a synthetic field record (docs/model.md#field-records).
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::time::{Duration, Instant};
+use std::sync::Arc;
+use std::time::Duration;
 
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use serde::Serialize;
-use vibrocontact::contact::ForceDisplacement;
 use vibrocontact::dynamics::files::{read_curve_csv, read_units_csv};
 use vibrocontact::dynamics::{Decoupling, LevelRun};
 use vibrocontact::monitor::Monitor;
 use vibrocontact::pipeline::{
-    DampedModel, DampingReport, DampingRule, DriveSettings, FittedModel, damp_model, fit_model,
-    model_from_units, run_levels, spectra_of_runs, surface_and_curve,
+    Basis, DampedModel, DampingReport, DampingRule, DriveSettings, DynamicsRequest, DynamicsRun,
+    FittedModel, run_dynamics_once, stage,
 };
 use vibrocontact::records::{
     SyntheticRecord, SyntheticRecordSpec, check_decimation, synthetic_record,
@@ -92,11 +92,15 @@ impl DynamicsArgs {
         Ok(scenario)
     }
 
-    /// The force-displacement curve: read from `--curve`, or solved for the scenario.
-    pub fn curve(&self, scenario: &Scenario) -> Result<ForceDisplacement> {
+    /// What the model stands on: the `--curve` file (read as the monitor's curve stage), or
+    /// the scenario's own curve, solved by the pipeline.
+    pub fn basis(&self, monitor: &Monitor) -> Result<Basis> {
         match &self.curve {
-            Some(path) => Ok(read_curve_csv(path)?),
-            None => Ok(surface_and_curve(scenario, &Monitor::none())?.1.curve),
+            Some(path) => {
+                let curve = monitor.timed(stage::CURVE, || read_curve_csv(path))?;
+                Ok(Basis::Curve(Arc::new(curve)))
+            }
+            None => Ok(Basis::Solved),
         }
     }
 }
@@ -165,6 +169,27 @@ struct Timings {
     runs_s: f64,
     spectra_s: f64,
     total_s: f64,
+}
+
+impl Timings {
+    /// The stage timings `monitor` collected, and its time since it started.
+    fn of(monitor: &Monitor) -> Self {
+        let secs = |stages: &[&str]| {
+            stages
+                .iter()
+                .map(|stage| monitor.elapsed_in(stage))
+                .sum::<Duration>()
+                .as_secs_f64()
+        };
+        Timings {
+            curve_s: secs(&[stage::SURFACE, stage::CURVE]),
+            fit_s: secs(&[stage::FIT]),
+            damping_s: secs(&[stage::DAMPING]),
+            runs_s: secs(&[stage::LEVELS]),
+            spectra_s: secs(&[stage::SPECTRA]),
+            total_s: monitor.elapsed_since_start().as_secs_f64(),
+        }
+    }
 }
 
 /// How well the Winkler units reproduce the curve.
@@ -239,35 +264,27 @@ fn scenario(args: &SweepArgs) -> Result<Scenario> {
     Ok(scenario)
 }
 
-/// The model before damping, and the damping rule: from `--springs`, or fitted to the curve.
-fn fitted_model(
+/// What the model stands on and how it is damped: a `--springs` unit set (read as the
+/// monitor's fit stage; its dampers kept unless `--damping-ratio` is given), or the curve.
+fn basis_and_rule(
     args: &SweepArgs,
     scenario: &Scenario,
-    timings: &mut Timings,
-) -> Result<(FittedModel, DampingRule)> {
+    monitor: &Monitor,
+) -> Result<(Basis, DampingRule)> {
     if let Some(path) = &args.springs {
-        let started = Instant::now();
-        let units = read_units_csv(path)?;
-        let fitted = model_from_units(scenario, &units)?;
-        timings.fit_s = started.elapsed().as_secs_f64();
+        let units = monitor.timed(stage::FIT, || read_units_csv(path))?;
         let rule = match args.dynamics.damping_ratio {
             Some(_) => DampingRule::of(scenario),
             None => DampingRule::Keep,
         };
-        return Ok((fitted, rule));
+        return Ok((Basis::Units(Arc::new(units)), rule));
     }
-    let started = Instant::now();
-    let curve = args.dynamics.curve(scenario)?;
-    timings.curve_s = started.elapsed().as_secs_f64();
-    let started = Instant::now();
-    let fitted = fit_model(scenario, &curve)?;
-    timings.fit_s = started.elapsed().as_secs_f64();
-    Ok((fitted, DampingRule::of(scenario)))
+    Ok((args.dynamics.basis(monitor)?, DampingRule::of(scenario)))
 }
 
 /// Run `vibrocontact sweep`.
 pub fn run(args: &SweepArgs, force: bool) -> Result<()> {
-    let started = Instant::now();
+    let monitor = Monitor::none().with_timings();
     let scenario = scenario(args)?;
     let settings = DriveSettings::of(&scenario)?;
     check_decimation(&settings.sweep, args.record_decimate).map_err(record_option_names)?;
@@ -282,18 +299,14 @@ pub fn run(args: &SweepArgs, force: bool) -> Result<()> {
         ],
         force,
     )?;
-    let levels = &scenario.drive_levels_pct;
-    let mut timings = Timings::default();
-    let (fitted, rule) = fitted_model(args, &scenario, &mut timings)?;
-    let clock = Instant::now();
-    let damped = damp_model(&fitted, rule, &settings, levels, &Monitor::none())?;
-    timings.damping_s = clock.elapsed().as_secs_f64();
-    let clock = Instant::now();
-    let runs = run_levels(&damped.model, &settings, levels, &Monitor::none())?;
-    timings.runs_s = clock.elapsed().as_secs_f64();
-    let clock = Instant::now();
-    let spectra = spectra_of_runs(&runs, &settings, &SpectraOptions::default())?;
-    timings.spectra_s = clock.elapsed().as_secs_f64();
+    let (basis, rule) = basis_and_rule(args, &scenario, &monitor)?;
+    let request = DynamicsRequest::of(&scenario).on(basis).damped_by(rule);
+    let DynamicsRun {
+        fitted,
+        damped,
+        runs,
+        spectra,
+    } = run_dynamics_once(&request, &SpectraOptions::default(), &monitor)?;
     let record = match &args.record_out {
         Some(path) => Some((
             path,
@@ -308,7 +321,7 @@ pub fn run(args: &SweepArgs, force: bool) -> Result<()> {
     if let Some((path, record)) = &record {
         write_output(Some(path), force, |w: &mut dyn Write| record.write_csv(w))?;
     }
-    timings.total_s = started.elapsed().as_secs_f64();
+    let timings = Timings::of(&monitor);
     report_levels(&damped, &runs, &spectra);
     if args.timing {
         report_timing(&timings, &damped, &settings, runs.len());
@@ -371,7 +384,7 @@ fn summary<'a>(
     }
 }
 
-/// The runs as a synthetic field record (MODEL.md §9), labelled with this command line.
+/// The runs as a synthetic field record (docs/model.md#field-records), labelled with this command line.
 fn field_record(
     args: &SweepArgs,
     scenario: &Scenario,

@@ -1,4 +1,5 @@
-//! `vibrocontact winkler`: fit the Winkler unit set to the curve (MODEL.md §7) and write it in
+//! `vibrocontact winkler`: fit the Winkler unit set to the curve
+//! (docs/model.md#winkler-multispring) and write it in
 //! the format `sweep --springs` reads, with a summary of the fit on standard error.
 
 use std::io::Write;
@@ -9,7 +10,7 @@ use clap::Args;
 use vibrocontact::dynamics::files::write_units_csv;
 use vibrocontact::dynamics::winkler::static_force_n;
 use vibrocontact::monitor::Monitor;
-use vibrocontact::pipeline::{DampingRule, DriveSettings, DynamicModel, damp_model, fit_model};
+use vibrocontact::pipeline::{Basis, DynamicModel, DynamicsRequest, Pipeline};
 use vibrocontact::scenario::ModelKind;
 
 use super::common::write_output;
@@ -33,16 +34,15 @@ const SHOWN_LOAD_FRACTIONS: [f64; 5] = [0.0, 0.25, 0.5, 0.75, 1.0];
 pub fn run(args: &WinklerArgs, force: bool) -> Result<()> {
     let mut scenario = args.dynamics.scenario()?;
     scenario.model.kind = ModelKind::Winkler;
-    let curve = args.dynamics.curve(&scenario)?;
-    let fitted = fit_model(&scenario, &curve)?;
-    let settings = DriveSettings::of(&scenario)?;
-    let damped = damp_model(
-        &fitted,
-        DampingRule::of(&scenario),
-        &settings,
-        &scenario.drive_levels_pct,
-        &Monitor::none(),
-    )?;
+    let monitor = Monitor::none();
+    let mut pipeline = Pipeline::new();
+    let basis = args.dynamics.basis(&monitor)?;
+    let curve = match &basis {
+        Basis::Curve(curve) => curve.as_ref().clone(),
+        Basis::Solved | Basis::Units(_) => pipeline.curve(&scenario, &monitor)?.run.curve.clone(),
+    };
+    let request = DynamicsRequest::of(&scenario).on(basis);
+    let (fitted, damped, _) = pipeline.damped(&request, &monitor)?;
     let (DynamicModel::Winkler(model), Some(fit)) = (&damped.model, &fitted.fit) else {
         bail!("the Winkler fit produced no unit set");
     };

@@ -10,18 +10,18 @@
 //!   curve, the acceleration window, the transfer amplitude and phase per drive level and the
 //!   resonance against drive level.
 
-use std::collections::HashMap;
 use std::path::Path;
+use std::sync::Arc;
 
 use crate::atomic_file::Overwrite;
 use crate::contact::CurveRun;
 use crate::contact::power_law::PowerLawBody;
 use crate::dynamics::winkler::static_force_n;
-use crate::error::{Error, Result};
+use crate::error::Result;
 use crate::monitor::Monitor;
 use crate::params::format_number;
 use crate::pipeline::{
-    DynamicModel, DynamicsRun, run_dynamics, scenario_contact_modulus_pa, surface_and_curve,
+    Capacity, DynamicModel, DynamicsRequest, DynamicsRun, Pipeline, scenario_contact_modulus_pa,
 };
 use crate::scenario::{Scenario, SurfaceKind};
 use crate::spectra::{SpectraOptions, wrapped_phase_deg};
@@ -188,11 +188,24 @@ impl NamedFigure {
     }
 }
 
-/// Solved surfaces and curves by their contact parameters, so that presets sharing a curve
-/// (the reference contact appears in most of them) solve it once.
-#[derive(Default)]
+/// Solved surfaces, curves and models, through the staged pipeline's caches, so that presets
+/// sharing a curve (the reference contact appears in most of them) solve it once.
 pub struct CurveCache {
-    runs: HashMap<String, (Surface, CurveRun)>,
+    pipeline: Pipeline,
+}
+
+/// Surfaces and curves kept: more than every shipped preset's distinct contacts together.
+const KEPT_CURVES: usize = 64;
+
+impl Default for CurveCache {
+    fn default() -> Self {
+        CurveCache {
+            pipeline: Pipeline::with_capacity(Capacity {
+                models: KEPT_CURVES,
+                ..Capacity::default()
+            }),
+        }
+    }
 }
 
 impl CurveCache {
@@ -206,18 +219,18 @@ impl CurveCache {
         &mut self,
         scenario: &Scenario,
         monitor: &Monitor,
-    ) -> Result<&(Surface, CurveRun)> {
-        let key = format!(
-            "{:?}|{:?}|{:?}|{:?}",
-            scenario.surface, scenario.soil, scenario.plate, scenario.curve
-        );
-        if !self.runs.contains_key(&key) {
-            let solved = surface_and_curve(scenario, monitor)?;
-            self.runs.insert(key.clone(), solved);
-        }
-        self.runs
-            .get(&key)
-            .ok_or_else(|| Error::invalid("curve cache", key, "a solved curve"))
+    ) -> Result<(Arc<Surface>, Arc<CurveRun>)> {
+        let curve = self.pipeline.curve(scenario, monitor)?;
+        Ok((curve.surface, curve.run))
+    }
+
+    /// The dynamics of `scenario` on its solved curve, through the pipeline.
+    fn dynamics(&mut self, scenario: &Scenario, monitor: &Monitor) -> Result<DynamicsRun> {
+        let request = DynamicsRequest::of(scenario);
+        let staged = self
+            .pipeline
+            .dynamics(&request, &SpectraOptions::default(), monitor)?;
+        Ok(staged.into_run())
     }
 }
 
@@ -232,7 +245,8 @@ pub fn compute(
     let mut solved = Vec::with_capacity(plan.members.len());
     for member in &plan.members {
         on_step(&format!("{}: {}", plan.name, member.label));
-        solved.push(cache.get_or_solve(&member.scenario, monitor)?.clone());
+        let (surface, run) = cache.get_or_solve(&member.scenario, monitor)?;
+        solved.push((Surface::clone(&surface), CurveRun::clone(&run)));
     }
     let named = |stem: String, drawing: Drawing| NamedFigure { stem, drawing };
     let stems = plan.stems();
@@ -263,7 +277,7 @@ pub fn compute(
             on_step(&format!("{}: dynamics", plan.name));
             let member = &plan.members[0];
             let run = &solved[0].1;
-            let dynamics = run_dynamics(&member.scenario, &run.curve, monitor)?;
+            let dynamics = cache.dynamics(&member.scenario, monitor)?;
             let charts = dynamics_figures(plan, run, &dynamics);
             Ok(stems
                 .into_iter()

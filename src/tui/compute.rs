@@ -1,53 +1,35 @@
-//! The stages one request runs through, with what they reuse from earlier requests.
+//! The explorer's job for the worker: the stages one request runs through — a preview on a
+//! coarse grid, then the scenario's own grid, then its variants — with what they reuse from
+//! earlier requests through the staged pipeline's caches.
 
 use std::sync::Arc;
-use std::time::Instant;
 
-use vibrocontact::contact::{CurveRun, Tolerance, compute_curve, forces_at_displacements};
+use vibrocontact::contact::{CurveRun, ForceDisplacement, Tolerance, forces_at_displacements};
 use vibrocontact::dynamics::Decoupling;
 use vibrocontact::dynamics::winkler::static_force_n;
 use vibrocontact::error::{Error, Result};
-use vibrocontact::material::Material;
 use vibrocontact::monitor::Monitor;
 use vibrocontact::pipeline::{
-    DampedModel, DampingRule, DriveSettings, DynamicModel, FittedModel, build_surface,
-    curve_options, damp_model, fit_model, run_level, scenario_contact_modulus_pa,
+    Capacity, CurveKey, DynamicModel, DynamicsRequest, Pipeline, Recent, StagedDynamics,
 };
-use vibrocontact::scenario::{CurveSpec, ModelKind, Scenario, SurfaceKind, SurfaceSpec, SweepSpec};
-use vibrocontact::spectra::{
-    LevelSpectra, SpectraOptions, level_spectra, window_of, wrapped_phase_deg,
-};
+use vibrocontact::scenario::{Scenario, SurfaceKind};
+use vibrocontact::spectra::{SpectraOptions, window_of, wrapped_phase_deg};
 use vibrocontact::surface::Surface;
 
+use super::fault::{self, Fault};
 use super::results::{
     ContactMap, LevelSpectrum, LevelWindow, Resolution, Results, VariantResults, ViewSettings,
 };
+use super::worker::{self, Context, Job, Stamped};
+
+/// The explorer's worker.
+pub type Worker = worker::Worker<Explorer>;
+/// What the explorer's worker reports.
+pub type Update = worker::Update<Box<Results>>;
 
 /// Preview grids are at least this coarse, in m: a 1.8 × 1.0 m plate is then 90 × 50 cells
 /// and its curve takes a few tens of milliseconds.
 pub const PREVIEW_SPACING_M: f64 = 0.02;
-
-/// A small cache holding the last few values by key, least recently used dropped first.
-#[derive(Debug)]
-struct Recent<K, V> {
-    entries: Vec<(K, V)>,
-    capacity: usize,
-}
-
-impl<K, V> Recent<K, V> {
-    fn with_capacity(capacity: usize) -> Self {
-        Recent {
-            entries: Vec::new(),
-            capacity,
-        }
-    }
-}
-
-impl<K, V> Default for Recent<K, V> {
-    fn default() -> Self {
-        Self::with_capacity(RECENT_ENTRIES)
-    }
-}
 
 /// Entries kept per kind: the preview and the full resolution of the current scenario, and
 /// a preset's variants.
@@ -63,43 +45,6 @@ pub const DEFAULT_WINDOW_FRACTION: f64 = 0.75;
 /// Drive levels of the preview pass: the lowest, a middle one and the highest.
 const PREVIEW_LEVELS: usize = 3;
 
-impl<K: PartialEq, V: Clone> Recent<K, V> {
-    fn get_or_try(&mut self, key: K, make: impl FnOnce() -> Result<V>) -> Result<V> {
-        if let Some(k) = self.entries.iter().position(|(k, _)| *k == key) {
-            let entry = self.entries.remove(k);
-            let value = entry.1.clone();
-            self.entries.push(entry);
-            return Ok(value);
-        }
-        let value = make()?;
-        if self.entries.len() >= self.capacity {
-            self.entries.remove(0);
-        }
-        self.entries.push((key, value.clone()));
-        Ok(value)
-    }
-}
-
-/// What a contact curve depends on.
-#[derive(Debug, Clone, PartialEq)]
-struct CurveKey {
-    surface: SurfaceSpec,
-    soil: Material,
-    plate: Material,
-    curve: CurveSpec,
-}
-
-impl CurveKey {
-    fn of(s: &Scenario) -> Self {
-        CurveKey {
-            surface: s.surface.clone(),
-            soil: s.soil,
-            plate: s.plate,
-            curve: s.curve.clone(),
-        }
-    }
-}
-
 /// What the contact map depends on: the curve and the load it is drawn at.
 #[derive(Debug, Clone, PartialEq)]
 struct MapKey {
@@ -107,71 +52,92 @@ struct MapKey {
     load_bits: u64,
 }
 
-/// What a fitted model depends on: the curve and the model's own parameters.
-#[derive(Debug, Clone, PartialEq)]
-struct FitKey {
-    curve: CurveKey,
-    kind: ModelKind,
-    unit_stiffness_fraction: f64,
-    stiffness_ratio: f64,
-    plate_mass_kg: f64,
-    static_force_n: f64,
-    max_drive_force_n: f64,
+/// Results of earlier requests that later ones may reuse: the pipeline's stages, and the
+/// explorer's own two (the flat-plate reference and the contact map).
+#[derive(Debug)]
+pub struct Cache {
+    pipeline: Pipeline,
+    flat_stiffness: Recent<CurveKey, f64>,
+    maps: Recent<MapKey, Arc<ContactMap>>,
 }
 
-impl FitKey {
-    fn of(s: &Scenario, curve: CurveKey) -> Self {
-        FitKey {
-            curve,
-            kind: s.model.kind,
-            unit_stiffness_fraction: s.model.unit_stiffness_fraction,
-            stiffness_ratio: s.model.contact_to_ground_stiffness_ratio,
-            plate_mass_kg: s.vibrator.plate_mass_kg,
-            static_force_n: s.loads.static_force_n,
-            max_drive_force_n: s.loads.max_drive_force_n,
+impl Default for Cache {
+    fn default() -> Self {
+        Cache {
+            pipeline: Pipeline::with_capacity(Capacity {
+                models: RECENT_ENTRIES,
+                levels: RECENT_RUNS,
+            }),
+            flat_stiffness: Recent::with_capacity(RECENT_ENTRIES),
+            maps: Recent::with_capacity(RECENT_ENTRIES),
         }
     }
 }
 
-/// What a damped model depends on: the fit, the damping rule and the drive it is tuned at.
-#[derive(Debug, Clone, PartialEq)]
-struct DampKey {
-    fit: FitKey,
-    rule: DampingRule,
-    sweep: SweepSpec,
-    steps_per_sample: usize,
-    highest_level_pct: f64,
+/// A request for the results of one scenario.
+#[derive(Debug, Clone)]
+pub struct Request {
+    /// What to compute.
+    pub scenario: Scenario,
+    /// How to look at it.
+    pub view: ViewSettings,
 }
 
-/// What the panes need of one drive level's run: its contact report and its spectra (the
-/// time series are dropped, so cached levels cost kilobytes, not megabytes).
+/// The explorer's job: [`compute`] on its cache; `fault` may make it panic on its first
+/// request ([`Fault::WorkerPanic`]).
 #[derive(Debug)]
-struct LevelOutcome {
-    level_pct: f64,
-    decoupling: Decoupling,
-    spectra: LevelSpectra,
-    /// The plate acceleration, kept so the Fig. 5 window can move without a rerun.
-    acceleration_m_per_s2: Vec<f64>,
-    sample_rate_hz: f64,
+pub struct Explorer {
+    cache: Cache,
+    panic_next: bool,
 }
 
-/// What one drive level's run depends on.
-#[derive(Debug, Clone, PartialEq)]
-struct RunKey {
-    damp: DampKey,
-    level_pct: f64,
+impl Job for Explorer {
+    type Request = Request;
+    type Output = Box<Results>;
+
+    fn run(&mut self, request: &Request, context: &Context<Box<Results>>) -> Result<()> {
+        if std::mem::take(&mut self.panic_next) {
+            panic!("injected fault ({}=worker-panic)", fault::VARIABLE);
+        }
+        compute(
+            &request.scenario,
+            &request.view,
+            context.generation(),
+            context.monitor(),
+            &mut self.cache,
+            &|| context.check().is_err(),
+            &|results| context.send(Box::new(results)),
+        )
+    }
+
+    fn reset(&mut self) {
+        self.cache = Cache::default();
+    }
 }
 
-/// Results of earlier requests that later ones may reuse.
-#[derive(Debug, Default)]
-pub struct Cache {
-    surfaces: Recent<SurfaceSpec, Arc<Surface>>,
-    curves: Recent<CurveKey, Arc<CurveRun>>,
-    flat_stiffness: Recent<CurveKey, f64>,
-    maps: Recent<MapKey, Arc<ContactMap>>,
-    fits: Recent<FitKey, Arc<FittedModel>>,
-    damped: Recent<DampKey, Arc<DampedModel>>,
-    runs: Option<Recent<RunKey, Arc<LevelOutcome>>>,
+impl Stamped for Box<Results> {
+    fn stamp(&mut self, generation: u64) {
+        self.generation = generation;
+    }
+
+    fn generation(&self) -> u64 {
+        self.generation
+    }
+}
+
+impl Worker {
+    /// Start the explorer's worker thread.
+    pub fn spawn(fault: Fault) -> Self {
+        Worker::start(Explorer {
+            cache: Cache::default(),
+            panic_next: fault == Fault::WorkerPanic,
+        })
+    }
+
+    /// Ask for `scenario`'s results, cancelling whatever runs now. Returns the generation.
+    pub fn submit(&mut self, scenario: Scenario, view: ViewSettings) -> u64 {
+        self.request(Request { scenario, view })
+    }
 }
 
 /// The scenario at a resolution: the preview coarsens the grid, never refines it.
@@ -257,7 +223,8 @@ fn contact_map(
     })
 }
 
-/// Run every stage of `scenario` at each resolution, sending results as they are ready.
+/// Run every stage of `scenario` at each resolution, sending results as they are ready; each
+/// pass's wall time is collected through a monitor into [`Results::timings`].
 pub fn compute(
     scenario: &Scenario,
     view: &ViewSettings,
@@ -273,81 +240,87 @@ pub fn compute(
     } else {
         &[false]
     };
+    let phases = Monitor::none().with_timings();
     let mut results = Results::empty(generation, scenario);
     results.window_start_s = view
         .window_start_s
         .unwrap_or(DEFAULT_WINDOW_FRACTION * scenario.sweep.duration_s);
+    let checkpoint = || {
+        if newer_waiting() {
+            Err(Error::Cancelled)
+        } else {
+            Ok(())
+        }
+    };
     for &preview in passes {
         let (s, resolution) = at_resolution(scenario, preview);
-        let checkpoint = || {
-            if newer_waiting() {
-                Err(Error::Cancelled)
-            } else {
-                Ok(())
-            }
-        };
+        let label = resolution.label();
         checkpoint()?;
-        let started = Instant::now();
-        let CachedCurve {
-            surface,
-            run,
-            key,
-            e_star,
-        } = cached_curve(&s, cache, monitor)?;
-        let stiffness = cache
-            .flat_stiffness
-            .get_or_try(key.clone(), || flat_stiffness(&surface, e_star, monitor))?;
-        results.set_curve(resolution, curve_points(&run), stiffness);
-        results
-            .timings
-            .push((format!("curve ({})", resolution.label()), started.elapsed()));
+        let curve = phases.timed(&format!("curve ({label})"), || {
+            let curve = cache.pipeline.curve(&s, monitor)?;
+            let stiffness = cache.flat_stiffness.get_or_try(curve.key.clone(), || {
+                flat_stiffness(&curve.surface, curve.contact_modulus_pa, monitor)
+            })?;
+            results.set_curve(resolution, curve_points(&curve.run), stiffness);
+            Ok::<_, Error>(curve)
+        })?;
+        results.timings = timings_of(&phases);
         send(results.clone());
         checkpoint()?;
-        let started = Instant::now();
         let levels = if preview {
             preview_levels(&s.drive_levels_pct)
         } else {
             s.drive_levels_pct.clone()
         };
-        dynamics_stage(&s, &run, key.clone(), &levels, cache, monitor, &mut results)?;
+        phases.timed(&format!("dynamics ({label})"), || {
+            dynamics_stage(&s, &curve.run.curve, &levels, cache, monitor, &mut results)
+        })?;
         results.dynamics_resolution = Some(resolution);
-        results.timings.push((
-            format!("dynamics ({})", resolution.label()),
-            started.elapsed(),
-        ));
+        results.timings = timings_of(&phases);
         send(results.clone());
         checkpoint()?;
-        let started = Instant::now();
         let load_n = view.map_load_n.unwrap_or(s.loads.static_force_n);
-        let map = cache.maps.get_or_try(
-            MapKey {
-                curve: key,
+        let map = phases.timed(&format!("contact map ({label})"), || {
+            let key = MapKey {
+                curve: curve.key.clone(),
                 load_bits: load_n.to_bits(),
-            },
-            || contact_map(&surface, &run, e_star, load_n, monitor).map(Arc::new),
-        )?;
+            };
+            cache.maps.get_or_try(key, || {
+                let e_star = curve.contact_modulus_pa;
+                contact_map(&curve.surface, &curve.run, e_star, load_n, monitor).map(Arc::new)
+            })
+        })?;
         results.contact_map = Some((*map).clone());
-        results.timings.push((
-            format!("contact map ({})", resolution.label()),
-            started.elapsed(),
-        ));
+        results.timings = timings_of(&phases);
         send(results.clone());
     }
     for index in 0..scenario.variants.len() {
         if newer_waiting() {
             return Err(Error::Cancelled);
         }
-        let started = Instant::now();
         // A variant that sets nothing new (the preset's "reference" entry) is this scenario.
-        if let Some(variant) = variant_results(scenario, index, cache, monitor)? {
-            results.variants.push(variant);
-            results
-                .timings
-                .push((format!("variant {}", index + 1), started.elapsed()));
-            send(results.clone());
+        let s = scenario.variant(index)?;
+        if s == without_variants(scenario) {
+            continue;
         }
+        let label = &scenario.variants[index].label;
+        let variant = phases.timed(&format!("variant {}", index + 1), || {
+            variant_results(&s, label, cache, monitor)
+        })?;
+        results.variants.push(variant);
+        results.timings = timings_of(&phases);
+        send(results.clone());
     }
     Ok(())
+}
+
+/// The wall time of each pass so far, as the results list them.
+fn timings_of(phases: &Monitor) -> Vec<(String, std::time::Duration)> {
+    phases
+        .timings()
+        .into_iter()
+        .map(|t| (t.stage, t.elapsed))
+        .collect()
 }
 
 /// The scenario as its variants see it: without the variant list itself.
@@ -358,59 +331,28 @@ fn without_variants(scenario: &Scenario) -> Scenario {
     }
 }
 
-/// A scenario's surface and curve, through the cache.
-struct CachedCurve {
-    surface: Arc<Surface>,
-    run: Arc<CurveRun>,
-    key: CurveKey,
-    e_star: f64,
-}
-
-fn cached_curve(s: &Scenario, cache: &mut Cache, monitor: &Monitor) -> Result<CachedCurve> {
-    let e_star = scenario_contact_modulus_pa(s)?;
-    let surface = cache.surfaces.get_or_try(s.surface.clone(), || {
-        build_surface(&s.surface).map(Arc::new)
-    })?;
-    let key = CurveKey::of(s);
-    let run = cache.curves.get_or_try(key.clone(), || {
-        compute_curve(&surface, e_star, &curve_options(s), monitor).map(Arc::new)
-    })?;
-    Ok(CachedCurve {
-        surface,
-        run,
-        key,
-        e_star,
-    })
-}
-
-/// Curve and spectra of variant `index` of the (current) scenario, at full resolution; None
-/// when the variant is the scenario itself.
+/// Curve and spectra of a variant scenario `s`, at full resolution.
 fn variant_results(
-    scenario: &Scenario,
-    index: usize,
+    s: &Scenario,
+    label: &str,
     cache: &mut Cache,
     monitor: &Monitor,
-) -> Result<Option<VariantResults>> {
-    let s = scenario.variant(index)?;
-    if s == without_variants(scenario) {
-        return Ok(None);
-    }
-    let curve = cached_curve(&s, cache, monitor)?;
-    let mut scratch = Results::empty(0, &s);
+) -> Result<VariantResults> {
+    let curve = cache.pipeline.curve(s, monitor)?;
+    let mut scratch = Results::empty(0, s);
     dynamics_stage(
-        &s,
-        &curve.run,
-        curve.key,
+        s,
+        &curve.run.curve,
         &s.drive_levels_pct,
         cache,
         monitor,
         &mut scratch,
     )?;
-    Ok(Some(VariantResults {
-        label: scenario.variants[index].label.clone(),
+    Ok(VariantResults {
+        label: label.to_string(),
         curve: curve_points(&curve.run),
         spectra: scratch.spectra,
-    }))
+    })
 }
 
 /// The preview's levels: lowest, middle and highest of the scenario's.
@@ -427,91 +369,21 @@ fn preview_levels(levels: &[f64]) -> Vec<f64> {
     ]
 }
 
-/// Fit (or reuse) the model, resolve (or reuse) its damping, run (or reuse) each level and
-/// turn the runs into pane contents.
+/// Fit (or reuse) the model, resolve (or reuse) its damping, run (or reuse) each level
+/// through the pipeline and turn the runs into pane contents.
 fn dynamics_stage(
     s: &Scenario,
-    run: &CurveRun,
-    curve_key: CurveKey,
+    curve: &ForceDisplacement,
     levels: &[f64],
     cache: &mut Cache,
     monitor: &Monitor,
     results: &mut Results,
 ) -> Result<()> {
-    let settings = DriveSettings::of(s)?;
-    let fit_key = FitKey::of(s, curve_key);
-    let fitted = cache
-        .fits
-        .get_or_try(fit_key.clone(), || fit_model(s, &run.curve).map(Arc::new))?;
-    let rule = DampingRule::of(s);
-    let damp_key = DampKey {
-        fit: fit_key,
-        rule,
-        sweep: s.sweep.clone(),
-        steps_per_sample: s.model.integration_steps_per_sample,
-        highest_level_pct: s.drive_levels_pct.iter().copied().fold(0.0, f64::max),
-    };
-    let damped = cache.damped.get_or_try(damp_key.clone(), || {
-        damp_model(&fitted, rule, &settings, &s.drive_levels_pct, monitor).map(Arc::new)
-    })?;
-    let runs = cache
-        .runs
-        .get_or_insert_with(|| Recent::with_capacity(RECENT_RUNS));
-    let options = SpectraOptions::default();
-    let mut per_level = Vec::with_capacity(levels.len());
-    let missing: Vec<f64> = levels
-        .iter()
-        .copied()
-        .filter(|&l| {
-            !runs.entries.iter().any(|(k, _)| {
-                *k == RunKey {
-                    damp: damp_key.clone(),
-                    level_pct: l,
-                }
-            })
-        })
-        .collect();
-    let computed: Vec<Result<(f64, Arc<LevelOutcome>)>> = {
-        use rayon::prelude::*;
-        missing
-            .par_iter()
-            .map(|&level| {
-                let level_run = run_level(&damped.model, &settings, level, monitor)?;
-                let spectra = level_spectra(&level_run, &settings.sweep, &options)?;
-                Ok((
-                    level,
-                    Arc::new(LevelOutcome {
-                        level_pct: level_run.level_pct,
-                        decoupling: level_run.decoupling,
-                        spectra,
-                        sample_rate_hz: level_run.sample_rate_hz,
-                        acceleration_m_per_s2: level_run.acceleration_m_per_s2,
-                    }),
-                ))
-            })
-            .collect()
-    };
-    for outcome in computed {
-        let (level, value) = outcome?;
-        runs.get_or_try(
-            RunKey {
-                damp: damp_key.clone(),
-                level_pct: level,
-            },
-            || Ok(value),
-        )?;
-    }
-    for &level in levels {
-        let value = runs.get_or_try(
-            RunKey {
-                damp: damp_key.clone(),
-                level_pct: level,
-            },
-            || Err(Error::invalid("drive level", level, "a level that was run")),
-        )?;
-        per_level.push(value);
-    }
-    results.set_dynamics(s, &fitted, &damped, &per_level, &run.curve);
+    let request = DynamicsRequest::of(s).at_levels(levels);
+    let staged = cache
+        .pipeline
+        .dynamics(&request, &SpectraOptions::default(), monitor)?;
+    results.set_dynamics(&staged, curve);
     Ok(())
 }
 
@@ -549,19 +421,13 @@ fn decoupling_text(d: &Decoupling) -> String {
 
 impl Results {
     /// Fill the dynamics panes from the level runs.
-    fn set_dynamics(
-        &mut self,
-        s: &Scenario,
-        fitted: &FittedModel,
-        damped: &DampedModel,
-        per_level: &[Arc<LevelOutcome>],
-        curve: &vibrocontact::contact::ForceDisplacement,
-    ) {
-        self.levels_pct = per_level.iter().map(|v| v.level_pct).collect();
-        self.spectra = per_level
+    fn set_dynamics(&mut self, staged: &StagedDynamics, curve: &ForceDisplacement) {
+        self.levels_pct = staged.runs.iter().map(|run| run.level_pct).collect();
+        self.spectra = staged
+            .runs
             .iter()
-            .map(|v| {
-                let sp = &v.spectra;
+            .zip(&staged.spectra)
+            .map(|(v, sp)| {
                 let t = &sp.transfer;
                 let log_amplitude = t
                     .frequency_hz
@@ -593,7 +459,8 @@ impl Results {
             })
             .collect();
         let window_length_s = SpectraOptions::default().window_length_s;
-        self.windows = per_level
+        self.windows = staged
+            .runs
             .iter()
             .map(|v| {
                 let w = window_of(
@@ -615,7 +482,8 @@ impl Results {
                 }
             })
             .collect();
-        self.fit = fitted.fit.as_ref().map(|fit| {
+        let damped = &staged.damped;
+        self.fit = staged.fitted.fit.as_ref().map(|fit| {
             let d_end = curve.displacement_m().last().copied().unwrap_or(0.0);
             (0..=80)
                 .map(|k| {
@@ -640,7 +508,6 @@ impl Results {
                 damped.damping.value
             ),
         };
-        let _ = s;
     }
 
     /// Results with nothing computed yet.

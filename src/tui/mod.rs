@@ -26,9 +26,9 @@ use vibrocontact::presets;
 use vibrocontact::scenario::Scenario;
 
 use app::{App, Effect, Mode};
+use compute::{Update, Worker};
 use fault::Fault;
 use theme::Theme;
-use worker::{Update, Worker};
 
 /// How the explorer was started.
 #[derive(Debug, Clone, Default)]
@@ -248,7 +248,9 @@ fn event_loop(
             }
             recv(worker.updates()) -> update => {
                 let Ok(update) = update else { break };
-                dirty |= on_update(update, &mut app, worker.generation(), submitted, log);
+                if worker.is_current(&update) {
+                    dirty |= on_update(update, &mut app, worker.generation(), submitted, log);
+                }
             }
             default(tick) => dirty |= app.status.busy,
         }

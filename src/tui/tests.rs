@@ -9,11 +9,11 @@ use ratatui::backend::TestBackend;
 use vibrocontact::scenario::Scenario;
 
 use super::app::{App, Effect, Mode, Row, Tab};
+use super::compute::{Update, Worker};
 use super::fault::Fault;
 use super::results::{ContactMap, LevelSpectrum, LevelWindow, Resolution, Results, ViewSettings};
 use super::theme::Theme;
 use super::view;
-use super::worker::{Update, Worker};
 
 fn key(code: KeyCode) -> KeyEvent {
     KeyEvent::new(code, KeyModifiers::NONE)

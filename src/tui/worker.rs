@@ -11,6 +11,11 @@
 //!   sweep change reuses the curve and a drive-level change reuses the fitted model.
 //! - **Failures stay contained.** An error or a panic in a job becomes an update for the status
 //!   line; the worker keeps serving the next request.
+//!
+//! This file holds the rules that do not depend on what is computed — newest wins,
+//! generations, cancel, contained failures — as a [`Worker`] generic over its [`Job`] (like
+//! gitui's `AsyncSingleJob`); the explorer's job, with its preview, refinement and caches, is
+//! in [`super::compute`].
 
 use std::panic::{AssertUnwindSafe, catch_unwind};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -19,30 +24,35 @@ use std::thread::JoinHandle;
 use std::time::{Duration, Instant};
 
 use crossbeam_channel::{Receiver, Sender, unbounded};
-use vibrocontact::Error;
 use vibrocontact::monitor::Monitor;
-use vibrocontact::scenario::Scenario;
+use vibrocontact::{Error, Result};
 
-use super::compute::{Cache, compute};
-use super::fault::Fault;
-use super::results::{Results, ViewSettings};
+/// A job output that carries the generation of the request it answers.
+pub trait Stamped {
+    /// Set the generation (the worker stamps every output it sends).
+    fn stamp(&mut self, generation: u64);
+    /// The generation stamped.
+    fn generation(&self) -> u64;
+}
 
-/// A request for the results of one scenario.
-#[derive(Debug, Clone)]
-pub struct Request {
-    /// Increasing per submission.
-    pub generation: u64,
-    /// What to compute.
-    pub scenario: Scenario,
-    /// How to look at it.
-    pub view: ViewSettings,
-    /// When it was submitted (to measure how fast stale work gives way).
-    pub submitted: Instant,
+/// What the worker runs: one request at a time, keeping state (caches) between requests.
+pub trait Job: Send + 'static {
+    /// What is asked for.
+    type Request: Send + 'static;
+    /// What the job sends back, any number of times per request.
+    type Output: Stamped + Send + 'static;
+
+    /// Answer `request`, sending outputs through `context` and checking it for cancellation;
+    /// `Err(Error::Cancelled)` ends the request silently.
+    fn run(&mut self, request: &Self::Request, context: &Context<Self::Output>) -> Result<()>;
+
+    /// Forget any state a panic may have left half-written.
+    fn reset(&mut self);
 }
 
 /// What the worker reports back.
 #[derive(Debug, Clone)]
-pub enum Update {
+pub enum Update<T> {
     /// The worker picked the request up; `waited` includes cancelling the previous one.
     Started {
         /// Request it belongs to.
@@ -59,8 +69,8 @@ pub enum Update {
         /// Fraction of the stage done.
         fraction: f64,
     },
-    /// New or refined results.
-    Results(Box<Results>),
+    /// New or refined results (stamped with their generation).
+    Results(T),
     /// The request failed (error or panic); the message is for the status line.
     Failed {
         /// Request it belongs to.
@@ -77,26 +87,70 @@ pub enum Update {
     },
 }
 
+/// What a running job sees: its generation, the monitor to pass into long computations
+/// (cancel flag and progress), whether a newer request waits, and where to send outputs.
+pub struct Context<'a, T> {
+    generation: u64,
+    monitor: Monitor,
+    newer_waiting: &'a dyn Fn() -> bool,
+    updates: &'a Sender<Update<T>>,
+}
+
+impl<T: Stamped> Context<'_, T> {
+    /// The generation of the request being answered.
+    pub fn generation(&self) -> u64 {
+        self.generation
+    }
+
+    /// The monitor for long computations: cancelled once a newer request is submitted, and
+    /// reporting progress as [`Update::Progress`].
+    pub fn monitor(&self) -> &Monitor {
+        &self.monitor
+    }
+
+    /// `Err(Cancelled)` once a newer request was submitted.
+    pub fn check(&self) -> Result<()> {
+        self.monitor.check()?;
+        if (self.newer_waiting)() {
+            return Err(Error::Cancelled);
+        }
+        Ok(())
+    }
+
+    /// Send an output, stamped with this request's generation.
+    pub fn send(&self, mut output: T) {
+        output.stamp(self.generation);
+        // A send fails only once the UI is gone; nobody is left to tell.
+        let _ = self.updates.send(Update::Results(output));
+    }
+}
+
+/// A request with its generation and submission time.
+struct Envelope<R> {
+    generation: u64,
+    submitted: Instant,
+    request: R,
+}
+
 /// Handle to the worker thread.
-pub struct Worker {
-    requests: Option<Sender<Request>>,
-    updates: Receiver<Update>,
+pub struct Worker<J: Job> {
+    requests: Option<Sender<Envelope<J::Request>>>,
+    updates: Receiver<Update<J::Output>>,
     running: Arc<Mutex<Arc<AtomicBool>>>,
     generation: u64,
     thread: Option<JoinHandle<()>>,
 }
 
-impl Worker {
-    /// Start the worker thread; `fault` may make it panic on its first request
-    /// ([`Fault::WorkerPanic`]).
-    pub fn spawn(fault: Fault) -> Self {
-        let (request_tx, request_rx) = unbounded::<Request>();
-        let (update_tx, update_rx) = unbounded::<Update>();
+impl<J: Job> Worker<J> {
+    /// Start the worker thread running `job`.
+    pub fn start(job: J) -> Self {
+        let (request_tx, request_rx) = unbounded::<Envelope<J::Request>>();
+        let (update_tx, update_rx) = unbounded::<Update<J::Output>>();
         let running = Arc::new(Mutex::new(Arc::new(AtomicBool::new(false))));
         let shared = running.clone();
         let thread = std::thread::Builder::new()
             .name("vibrocontact-worker".to_string())
-            .spawn(move || serve(&request_rx, &update_tx, &shared, fault))
+            .spawn(move || serve(job, &request_rx, &update_tx, &shared))
             .ok();
         Worker {
             requests: Some(request_tx),
@@ -107,19 +161,16 @@ impl Worker {
         }
     }
 
-    /// Ask for `scenario`'s results, cancelling whatever runs now. Returns the generation.
-    pub fn submit(&mut self, scenario: Scenario, view: ViewSettings) -> u64 {
+    /// Ask for `request`, cancelling whatever runs now. Returns its generation.
+    pub fn request(&mut self, request: J::Request) -> u64 {
         self.generation += 1;
-        if let Ok(flag) = self.running.lock() {
-            flag.store(true, Ordering::Relaxed);
-        }
+        self.cancel_running();
         if let Some(tx) = &self.requests {
             // A send fails only if the worker thread is gone; updates will say nothing more.
-            let _ = tx.send(Request {
+            let _ = tx.send(Envelope {
                 generation: self.generation,
-                scenario,
-                view,
                 submitted: Instant::now(),
+                request,
             });
         }
         self.generation
@@ -131,16 +182,25 @@ impl Worker {
     }
 
     /// Updates from the worker.
-    pub fn updates(&self) -> &Receiver<Update> {
+    pub fn updates(&self) -> &Receiver<Update<J::Output>> {
         &self.updates
     }
-}
 
-impl Drop for Worker {
-    fn drop(&mut self) {
+    /// Whether `update` answers the newest request (older ones are stale: drop them).
+    pub fn is_current(&self, update: &Update<J::Output>) -> bool {
+        update.generation() == self.generation
+    }
+
+    fn cancel_running(&self) {
         if let Ok(flag) = self.running.lock() {
             flag.store(true, Ordering::Relaxed);
         }
+    }
+}
+
+impl<J: Job> Drop for Worker<J> {
+    fn drop(&mut self) {
+        self.cancel_running();
         self.requests = None;
         if let Some(thread) = self.thread.take() {
             let _ = thread.join();
@@ -148,18 +208,17 @@ impl Drop for Worker {
     }
 }
 
-/// The worker thread: take the newest request, compute it, repeat until the channel closes.
-fn serve(
-    requests: &Receiver<Request>,
-    updates: &Sender<Update>,
+/// The worker thread: take the newest request, run the job on it, repeat until the channel
+/// closes.
+fn serve<J: Job>(
+    mut job: J,
+    requests: &Receiver<Envelope<J::Request>>,
+    updates: &Sender<Update<J::Output>>,
     running: &Mutex<Arc<AtomicBool>>,
-    fault: Fault,
 ) {
-    let mut cache = Cache::default();
-    let mut panic_next = fault == Fault::WorkerPanic;
-    while let Ok(mut request) = requests.recv() {
+    while let Ok(mut envelope) = requests.recv() {
         while let Ok(newer) = requests.try_recv() {
-            request = newer;
+            envelope = newer;
         }
         let cancel = Arc::new(AtomicBool::new(false));
         if let Ok(mut slot) = running.lock() {
@@ -168,31 +227,22 @@ fn serve(
         if !requests.is_empty() {
             continue;
         }
-        let inject_panic = std::mem::take(&mut panic_next);
-        run_one(
-            &request,
-            cancel,
-            requests,
-            updates,
-            &mut cache,
-            inject_panic,
-        );
+        run_one(&mut job, &envelope, cancel, requests, updates);
     }
 }
 
-fn run_one(
-    request: &Request,
+fn run_one<J: Job>(
+    job: &mut J,
+    envelope: &Envelope<J::Request>,
     cancel: Arc<AtomicBool>,
-    requests: &Receiver<Request>,
-    updates: &Sender<Update>,
-    cache: &mut Cache,
-    inject_panic: bool,
+    requests: &Receiver<Envelope<J::Request>>,
+    updates: &Sender<Update<J::Output>>,
 ) {
-    let generation = request.generation;
+    let generation = envelope.generation;
     let started = Instant::now();
     let _ = updates.send(Update::Started {
         generation,
-        waited: request.submitted.elapsed(),
+        waited: envelope.submitted.elapsed(),
     });
     let progress_tx = updates.clone();
     let monitor = Monitor::none().with_cancel(cancel).with_progress(move |p| {
@@ -203,23 +253,13 @@ fn run_one(
         });
     });
     let newer_waiting = || !requests.is_empty();
-    let send = |results: Results| {
-        let _ = updates.send(Update::Results(Box::new(results)));
+    let context = Context {
+        generation,
+        monitor,
+        newer_waiting: &newer_waiting,
+        updates,
     };
-    let outcome = catch_unwind(AssertUnwindSafe(|| {
-        if inject_panic {
-            panic!("injected fault ({}=worker-panic)", super::fault::VARIABLE);
-        }
-        compute(
-            &request.scenario,
-            &request.view,
-            generation,
-            &monitor,
-            cache,
-            &newer_waiting,
-            &send,
-        )
-    }));
+    let outcome = catch_unwind(AssertUnwindSafe(|| job.run(&envelope.request, &context)));
     let message = match outcome {
         Ok(Ok(())) => {
             let _ = updates.send(Update::Done {
@@ -231,7 +271,7 @@ fn run_one(
         Ok(Err(Error::Cancelled)) => return,
         Ok(Err(error)) => error.to_string(),
         Err(panic) => {
-            *cache = Cache::default();
+            job.reset();
             let what = panic
                 .downcast_ref::<&str>()
                 .map(|s| s.to_string())
@@ -245,3 +285,19 @@ fn run_one(
         message,
     });
 }
+
+impl<T: Stamped> Update<T> {
+    /// The generation of the request the update belongs to.
+    pub fn generation(&self) -> u64 {
+        match self {
+            Update::Started { generation, .. }
+            | Update::Progress { generation, .. }
+            | Update::Failed { generation, .. }
+            | Update::Done { generation, .. } => *generation,
+            Update::Results(output) => output.generation(),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests;

@@ -1,11 +1,10 @@
-//! The one pipeline the TUI and the CLI both drive: scenario → surface → quasistatic curve
-//! → dynamic model → drive-level runs → spectra.
+//! What each stage of the pipeline computes, as plain functions: the surface, the contact
+//! modulus and curve options, the fitted model, its damping, the level runs and their spectra.
+//! [`super::Pipeline`] chains them behind their caches.
 
 use rayon::prelude::*;
 
-use crate::contact::{
-    ContactSolver, CurveOptions, CurveRun, ForceDisplacement, Tolerance, compute_curve,
-};
+use crate::contact::{ContactSolver, CurveOptions, ForceDisplacement, Tolerance};
 use crate::dynamics::winkler::fit_units;
 use crate::dynamics::{
     self, AutoDamping, Drive, LevelRun, RunOptions, SingleSpring, Sweep, Unit, Winkler, WinklerFit,
@@ -95,15 +94,8 @@ pub fn curve_options(scenario: &Scenario) -> CurveOptions {
     }
 }
 
-/// Surface and force–displacement curve of a scenario.
-pub fn surface_and_curve(scenario: &Scenario, monitor: &Monitor) -> Result<(Surface, CurveRun)> {
-    let e_star = scenario_contact_modulus_pa(scenario)?;
-    let surface = build_surface(&scenario.surface)?;
-    let run = compute_curve(&surface, e_star, &curve_options(scenario), monitor)?;
-    Ok((surface, run))
-}
-
-// ---- The dynamics stage (MODEL.md §5–§8): curve → model → drive levels → spectra. ----
+// ---- The dynamics stages (docs/model.md#the-sweep to docs/model.md#spectra): curve → model →
+// drive levels → spectra. ----
 //
 // Split so that each change redoes only what it must: a new curve refits the model
 // ([`fit_model`]); new damping, sweep or highest drive level re-resolves the damping
@@ -395,34 +387,4 @@ pub struct DynamicsRun {
     pub runs: Vec<LevelRun>,
     /// Their spectra.
     pub spectra: Vec<LevelSpectra>,
-}
-
-/// The whole dynamics stage of a scenario on `curve` with the default spectral options.
-pub fn run_dynamics(
-    scenario: &Scenario,
-    curve: &ForceDisplacement,
-    monitor: &Monitor,
-) -> Result<DynamicsRun> {
-    let settings = DriveSettings::of(scenario)?;
-    let fitted = fit_model(scenario, curve)?;
-    let damped = damp_model(
-        &fitted,
-        DampingRule::of(scenario),
-        &settings,
-        &scenario.drive_levels_pct,
-        monitor,
-    )?;
-    let runs = run_levels(
-        &damped.model,
-        &settings,
-        &scenario.drive_levels_pct,
-        monitor,
-    )?;
-    let spectra = spectra_of_runs(&runs, &settings, &SpectraOptions::default())?;
-    Ok(DynamicsRun {
-        fitted,
-        damped,
-        runs,
-        spectra,
-    })
 }

@@ -1,0 +1,427 @@
+//! The one pipeline the explorer, the command line and the figures all drive: scenario →
+//! surface → quasistatic curve → fitted model → damped model → drive-level runs → spectra.
+//!
+//! - [`stages`]: what each stage computes, as plain functions;
+//! - [`keys`]: what each stage depends on, one key type per stage;
+//! - [`cache`]: the bounded least-recently-used cache each stage keeps;
+//! - [`Pipeline`] (here): the stages chained once, each served from its cache when its key is
+//!   unchanged, so that a sweep change reuses the curve and a drive-level change reuses the
+//!   damped model. Every stage that runs reports its wall time through the [`Monitor`]
+//!   ([`Monitor::timed`], stage names in [`stage`]).
+
+pub mod cache;
+pub mod keys;
+pub mod stages;
+
+use std::sync::Arc;
+
+use rayon::prelude::*;
+
+use crate::contact::{CurveRun, compute_curve};
+use crate::dynamics::LevelRun;
+use crate::error::Result;
+use crate::monitor::Monitor;
+use crate::scenario::Scenario;
+use crate::spectra::{LevelSpectra, SpectraOptions, level_spectra};
+use crate::surface::Surface;
+
+pub use cache::Recent;
+pub use keys::{Basis, BasisKey, CurveKey, DampKey, FitKey, LevelKey, SpectraKey, SurfaceKey};
+pub use stages::{
+    DampedModel, DampingReport, DampingRule, DriveSettings, DynamicModel, DynamicsRun, FittedModel,
+    build_surface, curve_options, damp_model, fit_model, model_from_units, run_level, run_levels,
+    scenario_contact_modulus_pa, spectra_of_runs,
+};
+
+/// The stage names timings are recorded under.
+pub mod stage {
+    /// Building the surface.
+    pub const SURFACE: &str = "surface";
+    /// Solving the quasistatic curve (or reading a given one).
+    pub const CURVE: &str = "curve";
+    /// Fitting the model to the curve (or mounting a given unit set).
+    pub const FIT: &str = "fit";
+    /// Resolving the damping.
+    pub const DAMPING: &str = "damping";
+    /// Running the drive levels.
+    pub const LEVELS: &str = "levels";
+    /// The spectra of the runs.
+    pub const SPECTRA: &str = "spectra";
+}
+
+/// How many values each stage's cache keeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct Capacity {
+    /// Surfaces, curves, fitted and damped models.
+    pub models: usize,
+    /// Level runs and their spectra (a run of the 12 s sweep holds about 1 MB).
+    pub levels: usize,
+}
+
+impl Default for Capacity {
+    /// Enough for one scenario and a few of its variants.
+    fn default() -> Self {
+        Capacity {
+            models: 12,
+            levels: 12,
+        }
+    }
+}
+
+/// A surface and its curve, as the curve stage hands them on.
+#[derive(Debug, Clone)]
+pub struct StagedCurve {
+    /// What the curve depends on.
+    pub key: CurveKey,
+    /// The surface.
+    pub surface: Arc<Surface>,
+    /// The curve with the work it took.
+    pub run: Arc<CurveRun>,
+    /// The contact modulus E* it was solved with, in Pa.
+    pub contact_modulus_pa: f64,
+}
+
+/// What the dynamics stages are asked for: a scenario, what its model stands on, how it is
+/// damped and which drive levels to run.
+#[derive(Debug, Clone)]
+pub struct DynamicsRequest<'a> {
+    /// The scenario (its `drive_levels_pct` set the damping search level).
+    pub scenario: &'a Scenario,
+    /// What the model stands on.
+    pub basis: Basis,
+    /// How the damping is set.
+    pub rule: DampingRule,
+    /// The drive levels to run, in %.
+    pub levels_pct: &'a [f64],
+}
+
+impl<'a> DynamicsRequest<'a> {
+    /// Every drive level of `scenario` on its solved curve, damped as it says.
+    pub fn of(scenario: &'a Scenario) -> Self {
+        DynamicsRequest {
+            scenario,
+            basis: Basis::Solved,
+            rule: DampingRule::of(scenario),
+            levels_pct: &scenario.drive_levels_pct,
+        }
+    }
+
+    /// The same request on another basis.
+    pub fn on(self, basis: Basis) -> Self {
+        DynamicsRequest { basis, ..self }
+    }
+
+    /// The same request with another damping rule.
+    pub fn damped_by(self, rule: DampingRule) -> Self {
+        DynamicsRequest { rule, ..self }
+    }
+
+    /// The same request for other drive levels.
+    pub fn at_levels(self, levels_pct: &'a [f64]) -> Self {
+        DynamicsRequest { levels_pct, ..self }
+    }
+}
+
+/// What the dynamics stages produce, shared with the caches.
+#[derive(Debug, Clone)]
+pub struct StagedDynamics {
+    /// The drive settings the runs used.
+    pub settings: DriveSettings,
+    /// The fitted model (and its fit).
+    pub fitted: Arc<FittedModel>,
+    /// The model as run, with its damping.
+    pub damped: Arc<DampedModel>,
+    /// One run per requested level, in the request's order.
+    pub runs: Vec<Arc<LevelRun>>,
+    /// Their spectra.
+    pub spectra: Vec<Arc<LevelSpectra>>,
+}
+
+impl StagedDynamics {
+    /// The results as owned values (copied only where a cache still shares them).
+    pub fn into_run(self) -> DynamicsRun {
+        DynamicsRun {
+            fitted: Arc::unwrap_or_clone(self.fitted),
+            damped: Arc::unwrap_or_clone(self.damped),
+            runs: self.runs.into_iter().map(Arc::unwrap_or_clone).collect(),
+            spectra: self.spectra.into_iter().map(Arc::unwrap_or_clone).collect(),
+        }
+    }
+}
+
+/// The staged pipeline: every stage behind its own bounded cache.
+#[derive(Debug)]
+pub struct Pipeline {
+    surfaces: Recent<SurfaceKey, Arc<Surface>>,
+    curves: Recent<CurveKey, Arc<CurveRun>>,
+    fits: Recent<FitKey, Arc<FittedModel>>,
+    damped: Recent<DampKey, Arc<DampedModel>>,
+    runs: Recent<LevelKey, Arc<LevelRun>>,
+    spectra: Recent<SpectraKey, Arc<LevelSpectra>>,
+}
+
+impl Default for Pipeline {
+    fn default() -> Self {
+        Self::with_capacity(Capacity::default())
+    }
+}
+
+impl Pipeline {
+    /// A pipeline with empty caches of the default capacity.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// A pipeline with empty caches of `capacity`.
+    pub fn with_capacity(capacity: Capacity) -> Self {
+        Pipeline {
+            surfaces: Recent::with_capacity(capacity.models),
+            curves: Recent::with_capacity(capacity.models),
+            fits: Recent::with_capacity(capacity.models),
+            damped: Recent::with_capacity(capacity.models),
+            runs: Recent::with_capacity(capacity.levels),
+            spectra: Recent::with_capacity(capacity.levels),
+        }
+    }
+
+    /// The surface of scenario `s`.
+    pub fn surface(&mut self, s: &Scenario, monitor: &Monitor) -> Result<Arc<Surface>> {
+        self.surfaces.get_or_try(s.surface.clone(), || {
+            monitor.timed(stage::SURFACE, || build_surface(&s.surface).map(Arc::new))
+        })
+    }
+
+    /// The surface and force–displacement curve of scenario `s`.
+    pub fn curve(&mut self, s: &Scenario, monitor: &Monitor) -> Result<StagedCurve> {
+        let contact_modulus_pa = scenario_contact_modulus_pa(s)?;
+        let surface = self.surface(s, monitor)?;
+        let key = CurveKey::of(s);
+        let run = self.curves.get_or_try(key.clone(), || {
+            monitor.timed(stage::CURVE, || {
+                compute_curve(&surface, contact_modulus_pa, &curve_options(s), monitor)
+                    .map(Arc::new)
+            })
+        })?;
+        Ok(StagedCurve {
+            key,
+            surface,
+            run,
+            contact_modulus_pa,
+        })
+    }
+
+    /// The model of the request, fitted to (or mounted on) its basis.
+    pub fn fitted(
+        &mut self,
+        request: &DynamicsRequest,
+        monitor: &Monitor,
+    ) -> Result<Arc<FittedModel>> {
+        let s = request.scenario;
+        let key = FitKey::of(s, &request.basis);
+        if let Some(fitted) = self.fits.get(&key) {
+            return Ok(fitted);
+        }
+        let fitted = match &request.basis {
+            Basis::Solved => {
+                let curve = self.curve(s, monitor)?;
+                monitor.timed(stage::FIT, || fit_model(s, &curve.run.curve))
+            }
+            Basis::Curve(curve) => monitor.timed(stage::FIT, || fit_model(s, curve)),
+            Basis::Units(units) => monitor.timed(stage::FIT, || model_from_units(s, units)),
+        }
+        .map(Arc::new)?;
+        self.fits.insert(key, fitted.clone());
+        Ok(fitted)
+    }
+
+    /// The fitted and the damped model of the request.
+    pub fn damped(
+        &mut self,
+        request: &DynamicsRequest,
+        monitor: &Monitor,
+    ) -> Result<(Arc<FittedModel>, Arc<DampedModel>, DampKey)> {
+        let s = request.scenario;
+        let settings = DriveSettings::of(s)?;
+        let fitted = self.fitted(request, monitor)?;
+        let key = DampKey {
+            fit: FitKey::of(s, &request.basis),
+            rule: request.rule,
+            settings,
+            highest_level_pct: s.drive_levels_pct.iter().copied().fold(0.0, f64::max),
+        };
+        let damped = self.damped.get_or_try(key.clone(), || {
+            monitor.timed(stage::DAMPING, || {
+                damp_model(
+                    &fitted,
+                    request.rule,
+                    &settings,
+                    &s.drive_levels_pct,
+                    monitor,
+                )
+                .map(Arc::new)
+            })
+        })?;
+        Ok((fitted, damped, key))
+    }
+
+    /// Every stage of the request: the models, the runs of its levels (the missing ones in
+    /// parallel) and their spectra with `options`.
+    pub fn dynamics(
+        &mut self,
+        request: &DynamicsRequest,
+        options: &SpectraOptions,
+        monitor: &Monitor,
+    ) -> Result<StagedDynamics> {
+        let settings = DriveSettings::of(request.scenario)?;
+        let (fitted, damped, damp_key) = self.damped(request, monitor)?;
+        let keys: Vec<LevelKey> = request
+            .levels_pct
+            .iter()
+            .map(|&level_pct| LevelKey {
+                damp: damp_key.clone(),
+                level_pct,
+            })
+            .collect();
+        let runs = self.level_runs(&keys, &damped.model, &settings, monitor)?;
+        let spectra = self.level_spectra(&keys, &runs, &settings, options, monitor)?;
+        Ok(StagedDynamics {
+            settings,
+            fitted,
+            damped,
+            runs,
+            spectra,
+        })
+    }
+
+    /// The runs of `keys`: cached ones reused, the others run in parallel.
+    fn level_runs(
+        &mut self,
+        keys: &[LevelKey],
+        model: &DynamicModel,
+        settings: &DriveSettings,
+        monitor: &Monitor,
+    ) -> Result<Vec<Arc<LevelRun>>> {
+        let levels: Vec<f64> = keys.iter().map(|k| k.level_pct).collect();
+        crate::scenario::validate_levels(&levels)?;
+        let cached: Vec<Option<Arc<LevelRun>>> = keys.iter().map(|k| self.runs.get(k)).collect();
+        let missing: Vec<f64> = keys
+            .iter()
+            .zip(&cached)
+            .filter(|(_, c)| c.is_none())
+            .map(|(k, _)| k.level_pct)
+            .collect();
+        let mut computed = if missing.is_empty() {
+            Vec::new()
+        } else {
+            monitor.timed(stage::LEVELS, || {
+                missing
+                    .par_iter()
+                    .map(|&level| run_level(model, settings, level, monitor).map(Arc::new))
+                    .collect::<Result<Vec<_>>>()
+            })?
+        }
+        .into_iter();
+        let mut runs = Vec::with_capacity(keys.len());
+        for (key, cached) in keys.iter().zip(cached) {
+            let run = match cached {
+                Some(run) => run,
+                None => {
+                    let run = computed.next().ok_or_else(|| {
+                        crate::Error::invalid("drive level", key.level_pct, "a level that ran")
+                    })?;
+                    self.runs.insert(key.clone(), run.clone());
+                    run
+                }
+            };
+            runs.push(run);
+        }
+        Ok(runs)
+    }
+
+    /// The spectra of `runs` (run `k` has key `keys[k]`): cached ones reused, the others in
+    /// parallel.
+    fn level_spectra(
+        &mut self,
+        keys: &[LevelKey],
+        runs: &[Arc<LevelRun>],
+        settings: &DriveSettings,
+        options: &SpectraOptions,
+        monitor: &Monitor,
+    ) -> Result<Vec<Arc<LevelSpectra>>> {
+        let spectra_keys: Vec<SpectraKey> = keys
+            .iter()
+            .map(|level| SpectraKey {
+                level: level.clone(),
+                options: *options,
+            })
+            .collect();
+        let cached: Vec<Option<Arc<LevelSpectra>>> =
+            spectra_keys.iter().map(|k| self.spectra.get(k)).collect();
+        let any_missing = cached.iter().any(Option::is_none);
+        let computed: Vec<Option<Arc<LevelSpectra>>> = if any_missing {
+            monitor.timed(stage::SPECTRA, || {
+                runs.par_iter()
+                    .zip(&cached)
+                    .map(|(run, cached)| match cached {
+                        Some(_) => Ok(None),
+                        None => {
+                            level_spectra(run, &settings.sweep, options).map(|s| Some(Arc::new(s)))
+                        }
+                    })
+                    .collect::<Result<Vec<_>>>()
+            })?
+        } else {
+            vec![None; runs.len()]
+        };
+        let mut spectra = Vec::with_capacity(runs.len());
+        for ((key, cached), computed) in spectra_keys.into_iter().zip(cached).zip(computed) {
+            match (cached, computed) {
+                (Some(s), _) => spectra.push(s),
+                (None, Some(s)) => {
+                    self.spectra.insert(key, s.clone());
+                    spectra.push(s);
+                }
+                (None, None) => {
+                    return Err(crate::Error::invalid(
+                        "spectra",
+                        key.level.level_pct,
+                        "a level whose spectra were computed",
+                    ));
+                }
+            }
+        }
+        Ok(spectra)
+    }
+}
+
+/// Surface and force–displacement curve of a scenario, solved once.
+pub fn surface_and_curve(scenario: &Scenario, monitor: &Monitor) -> Result<(Surface, CurveRun)> {
+    let curve = Pipeline::new().curve(scenario, monitor)?;
+    Ok((
+        Arc::unwrap_or_clone(curve.surface),
+        Arc::unwrap_or_clone(curve.run),
+    ))
+}
+
+/// Every dynamics stage of a request, once, with owned results.
+pub fn run_dynamics_once(
+    request: &DynamicsRequest,
+    options: &SpectraOptions,
+    monitor: &Monitor,
+) -> Result<DynamicsRun> {
+    let staged = Pipeline::new().dynamics(request, options, monitor)?;
+    Ok(staged.into_run())
+}
+
+/// The whole dynamics stage of a scenario on `curve` with the default spectral options.
+pub fn run_dynamics(
+    scenario: &Scenario,
+    curve: &crate::contact::ForceDisplacement,
+    monitor: &Monitor,
+) -> Result<DynamicsRun> {
+    let request = DynamicsRequest::of(scenario).on(Basis::Curve(Arc::new(curve.clone())));
+    run_dynamics_once(&request, &SpectraOptions::default(), monitor)
+}
+
+#[cfg(test)]
+mod tests;
