@@ -11,7 +11,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use vibrocontact::contact::ForceDisplacement;
 use vibrocontact::monitor::Monitor;
 use vibrocontact::pipeline::{
-    DampingRule, DriveSettings, damp_model, fit_model, run_levels, spectra_of_runs,
+    DampingRule, DriveSettings, damp_model, fit_model, run_dynamics, run_levels, spectra_of_runs,
     surface_and_curve,
 };
 use vibrocontact::scenario::{ModelKind, Scenario};
@@ -59,22 +59,9 @@ fn dynamics(c: &mut Criterion) {
         b.iter(|| model_and_levels(&spring, &curve))
     });
     let settings = DriveSettings::of(&reference).expect("settings");
-    let fitted = fit_model(&reference, &curve).expect("fit");
-    let damped = damp_model(
-        &fitted,
-        DampingRule::of(&reference),
-        &settings,
-        &reference.drive_levels_pct,
-        &Monitor::none(),
-    )
-    .expect("damping");
-    let runs = run_levels(
-        &damped.model,
-        &settings,
-        &reference.drive_levels_pct,
-        &Monitor::none(),
-    )
-    .expect("runs");
+    let runs = run_dynamics(&reference, &curve, &Monitor::none())
+        .expect("dynamics")
+        .runs;
     group.bench_function("spectra and picks of 9 levels", |b| {
         b.iter(|| spectra_of_runs(&runs, &settings, &SpectraOptions::default()).expect("spectra"))
     });

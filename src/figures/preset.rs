@@ -223,15 +223,6 @@ impl CurveCache {
         let curve = self.pipeline.curve(scenario, monitor)?;
         Ok((curve.surface, curve.run))
     }
-
-    /// The dynamics of `scenario` on its solved curve, through the pipeline.
-    fn dynamics(&mut self, scenario: &Scenario, monitor: &Monitor) -> Result<DynamicsRun> {
-        let request = DynamicsRequest::of(scenario);
-        let staged = self
-            .pipeline
-            .dynamics(&request, &SpectraOptions::default(), monitor)?;
-        Ok(staged.into_run())
-    }
 }
 
 /// Compute and draw the figures of `plan`; `on_step` is called before each computing step
@@ -277,7 +268,10 @@ pub fn compute(
             on_step(&format!("{}: dynamics", plan.name));
             let member = &plan.members[0];
             let run = &solved[0].1;
-            let dynamics = cache.dynamics(&member.scenario, monitor)?;
+            let request = DynamicsRequest::of(&member.scenario);
+            let options = SpectraOptions::default();
+            let dynamics = cache.pipeline.dynamics(&request, &options, monitor)?;
+            let dynamics = dynamics.into_run();
             let charts = dynamics_figures(plan, run, &dynamics);
             Ok(stems
                 .into_iter()

@@ -240,23 +240,70 @@ pub fn compute(
     } else {
         &[false]
     };
-    let phases = Monitor::none().with_timings();
     let mut results = Results::empty(generation, scenario);
     results.window_start_s = view
         .window_start_s
         .unwrap_or(DEFAULT_WINDOW_FRACTION * scenario.sweep.duration_s);
-    let checkpoint = || {
-        if newer_waiting() {
+    let mut run = RequestRun {
+        cache,
+        monitor,
+        phases: Monitor::none().with_timings(),
+        newer_waiting,
+        send,
+        results,
+    };
+    for &preview in passes {
+        run.resolution_pass(scenario, preview, view)?;
+    }
+    run.variants(scenario)
+}
+
+/// One request as it runs: where its work is cached, monitored, timed and sent.
+struct RequestRun<'a> {
+    cache: &'a mut Cache,
+    monitor: &'a Monitor,
+    /// Collects the wall time of each pass.
+    phases: Monitor,
+    newer_waiting: &'a dyn Fn() -> bool,
+    send: &'a dyn Fn(Results),
+    /// What has been computed so far.
+    results: Results,
+}
+
+impl RequestRun<'_> {
+    /// `Err(Cancelled)` once a newer request waits.
+    fn checkpoint(&self) -> Result<()> {
+        if (self.newer_waiting)() {
             Err(Error::Cancelled)
         } else {
             Ok(())
         }
-    };
-    for &preview in passes {
+    }
+
+    /// Send the results so far, with the timings so far.
+    fn publish(&mut self) {
+        self.results.timings = self
+            .phases
+            .timings()
+            .into_iter()
+            .map(|t| (t.stage, t.elapsed))
+            .collect();
+        (self.send)(self.results.clone());
+    }
+
+    /// The curve, the dynamics and the contact map of `scenario` at one resolution, each sent
+    /// as soon as it is ready.
+    fn resolution_pass(
+        &mut self,
+        scenario: &Scenario,
+        preview: bool,
+        view: &ViewSettings,
+    ) -> Result<()> {
         let (s, resolution) = at_resolution(scenario, preview);
         let label = resolution.label();
-        checkpoint()?;
-        let curve = phases.timed(&format!("curve ({label})"), || {
+        self.checkpoint()?;
+        let (cache, monitor, results) = (&mut *self.cache, self.monitor, &mut self.results);
+        let curve = self.phases.timed(&format!("curve ({label})"), || {
             let curve = cache.pipeline.curve(&s, monitor)?;
             let stiffness = cache.flat_stiffness.get_or_try(curve.key.clone(), || {
                 flat_stiffness(&curve.surface, curve.contact_modulus_pa, monitor)
@@ -264,63 +311,56 @@ pub fn compute(
             results.set_curve(resolution, curve_points(&curve.run), stiffness);
             Ok::<_, Error>(curve)
         })?;
-        results.timings = timings_of(&phases);
-        send(results.clone());
-        checkpoint()?;
+        self.publish();
+        self.checkpoint()?;
         let levels = if preview {
             preview_levels(&s.drive_levels_pct)
         } else {
             s.drive_levels_pct.clone()
         };
-        phases.timed(&format!("dynamics ({label})"), || {
-            dynamics_stage(&s, &curve.run.curve, &levels, cache, monitor, &mut results)
+        let (cache, results) = (&mut *self.cache, &mut self.results);
+        self.phases.timed(&format!("dynamics ({label})"), || {
+            dynamics_stage(&s, &curve.run.curve, &levels, cache, monitor, results)
         })?;
-        results.dynamics_resolution = Some(resolution);
-        results.timings = timings_of(&phases);
-        send(results.clone());
-        checkpoint()?;
+        self.results.dynamics_resolution = Some(resolution);
+        self.publish();
+        self.checkpoint()?;
         let load_n = view.map_load_n.unwrap_or(s.loads.static_force_n);
-        let map = phases.timed(&format!("contact map ({label})"), || {
-            let key = MapKey {
-                curve: curve.key.clone(),
-                load_bits: load_n.to_bits(),
-            };
-            cache.maps.get_or_try(key, || {
+        let key = MapKey {
+            curve: curve.key.clone(),
+            load_bits: load_n.to_bits(),
+        };
+        let maps = &mut self.cache.maps;
+        let map = self.phases.timed(&format!("contact map ({label})"), || {
+            maps.get_or_try(key, || {
                 let e_star = curve.contact_modulus_pa;
                 contact_map(&curve.surface, &curve.run, e_star, load_n, monitor).map(Arc::new)
             })
         })?;
-        results.contact_map = Some((*map).clone());
-        results.timings = timings_of(&phases);
-        send(results.clone());
+        self.results.contact_map = Some((*map).clone());
+        self.publish();
+        Ok(())
     }
-    for index in 0..scenario.variants.len() {
-        if newer_waiting() {
-            return Err(Error::Cancelled);
-        }
-        // A variant that sets nothing new (the preset's "reference" entry) is this scenario.
-        let s = scenario.variant(index)?;
-        if s == without_variants(scenario) {
-            continue;
-        }
-        let label = &scenario.variants[index].label;
-        let variant = phases.timed(&format!("variant {}", index + 1), || {
-            variant_results(&s, label, cache, monitor)
-        })?;
-        results.variants.push(variant);
-        results.timings = timings_of(&phases);
-        send(results.clone());
-    }
-    Ok(())
-}
 
-/// The wall time of each pass so far, as the results list them.
-fn timings_of(phases: &Monitor) -> Vec<(String, std::time::Duration)> {
-    phases
-        .timings()
-        .into_iter()
-        .map(|t| (t.stage, t.elapsed))
-        .collect()
+    /// The curves and spectra of the scenario's variants, at full resolution, each sent as
+    /// soon as it is ready.
+    fn variants(&mut self, scenario: &Scenario) -> Result<()> {
+        for (index, variant) in scenario.variants.iter().enumerate() {
+            self.checkpoint()?;
+            // A variant that sets nothing new (the preset's "reference" entry) is this scenario.
+            let s = scenario.variant(index)?;
+            if s == without_variants(scenario) {
+                continue;
+            }
+            let (cache, monitor) = (&mut *self.cache, self.monitor);
+            let computed = self.phases.timed(&format!("variant {}", index + 1), || {
+                variant_results(&s, &variant.label, cache, monitor)
+            })?;
+            self.results.variants.push(computed);
+            self.publish();
+        }
+        Ok(())
+    }
 }
 
 /// The scenario as its variants see it: without the variant list itself.
