@@ -2,8 +2,9 @@
 //!
 //! The TUI's worker stops stale work by raising a cancel flag; every solver iteration checks
 //! it through [`Monitor::check`]. Progress reports let the status line say what is running.
-//! Stage timings are collected here too: each stage of [`crate::pipeline`] reports its name and
-//! wall time through [`Monitor::timed`], and `--timing` reports are built from [`Monitor::timings`].
+//! Stage timings are collected here too: each stage of the pipeline reports its name and
+//! wall time through [`Monitor::timed`], and the `--timing` reports are built from
+//! [`Monitor::timings`].
 
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{Arc, Mutex};

@@ -105,9 +105,9 @@ pub fn curve_options(scenario: &Scenario) -> CurveOptions {
 /// The dynamic model of a scenario.
 #[derive(Debug, Clone, PartialEq)]
 pub enum DynamicModel {
-    /// The plate on one nonlinear spring (§6).
+    /// The plate on one nonlinear spring (docs/model.md#single-nonlinear-spring).
     SingleSpring(SingleSpring),
-    /// The plate on a Winkler unit set (§7).
+    /// The plate on a Winkler unit set (docs/model.md#winkler-multispring).
     Winkler(Winkler),
 }
 
@@ -147,7 +147,8 @@ pub struct FittedModel {
 }
 
 /// Fit the scenario's model to a curve: the single spring stands on the curve itself; the
-/// Winkler units are fitted to it (§7) over the loads F_s ± F_max.
+/// Winkler units are fitted to it (docs/model.md#winkler-multispring) over the loads
+/// F_s ± F_max.
 pub fn fit_model(scenario: &Scenario, curve: &ForceDisplacement) -> Result<FittedModel> {
     let loads = &scenario.loads;
     let plate_mass_kg = scenario.vibrator.plate_mass_kg;
@@ -194,7 +195,8 @@ pub fn model_from_units(scenario: &Scenario, units: &[Unit]) -> Result<FittedMod
 /// How the damping of a model is set.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum DampingRule {
-    /// Found automatically (§6: at 100 % drive; §7: at the highest drive level).
+    /// Found automatically: the single spring at 100 % drive, the Winkler model at the highest
+    /// drive level (docs/model.md#single-nonlinear-spring, docs/model.md#winkler-multispring).
     Auto,
     /// This value: N s/m for the single spring, a ground damping ratio for Winkler.
     Value(f64),
