@@ -18,7 +18,7 @@ use std::sync::Arc;
 use rayon::prelude::*;
 
 use crate::contact::{CurveRun, compute_curve};
-use crate::dynamics::LevelRun;
+use crate::dynamics::{Decoupling, LevelRun};
 use crate::error::Result;
 use crate::monitor::Monitor;
 use crate::scenario::Scenario;
@@ -54,8 +54,11 @@ pub mod stage {
 pub struct Capacity {
     /// Surfaces, curves, fitted and damped models.
     pub models: usize,
-    /// Level runs and their spectra (a run of the 12 s sweep holds about 1 MB).
-    pub levels: usize,
+    /// Level runs with their time series, and their spectra (a run of the 12 s sweep holds
+    /// about 1 MB).
+    pub runs: usize,
+    /// Level summaries (a fifth of a run: the acceleration series and the spectra).
+    pub summaries: usize,
 }
 
 impl Default for Capacity {
@@ -63,7 +66,8 @@ impl Default for Capacity {
     fn default() -> Self {
         Capacity {
             models: 12,
-            levels: 12,
+            runs: 12,
+            summaries: 12,
         }
     }
 }
@@ -137,6 +141,46 @@ pub struct StagedDynamics {
     pub spectra: Vec<Arc<LevelSpectra>>,
 }
 
+/// What is kept of one drive level once its other time series are dropped: its contact
+/// report, its spectra and the plate acceleration (for windows placed later).
+#[derive(Debug, Clone, PartialEq)]
+pub struct LevelSummary {
+    /// Drive level in %.
+    pub level_pct: f64,
+    /// Loss of contact during the run.
+    pub decoupling: Decoupling,
+    /// Sample rate of the acceleration, in Hz.
+    pub sample_rate_hz: f64,
+    /// Plate acceleration in m/s².
+    pub acceleration_m_per_s2: Vec<f64>,
+    /// The level's spectra.
+    pub spectra: Arc<LevelSpectra>,
+}
+
+impl LevelSummary {
+    /// The summary of `run` with its `spectra`.
+    fn of(run: &LevelRun, spectra: Arc<LevelSpectra>) -> Self {
+        LevelSummary {
+            level_pct: run.level_pct,
+            decoupling: run.decoupling,
+            sample_rate_hz: run.sample_rate_hz,
+            acceleration_m_per_s2: run.acceleration_m_per_s2.clone(),
+            spectra,
+        }
+    }
+}
+
+/// What the dynamics stages produce when only level summaries are wanted.
+#[derive(Debug, Clone)]
+pub struct StagedSummaries {
+    /// The fitted model (and its fit).
+    pub fitted: Arc<FittedModel>,
+    /// The model as run, with its damping.
+    pub damped: Arc<DampedModel>,
+    /// One summary per requested level, in the request's order.
+    pub levels: Vec<Arc<LevelSummary>>,
+}
+
 impl StagedDynamics {
     /// The results as owned values (copied only where a cache still shares them).
     pub fn into_run(self) -> DynamicsRun {
@@ -158,6 +202,7 @@ pub struct Pipeline {
     damped: Recent<DampKey, Arc<DampedModel>>,
     runs: Recent<LevelKey, Arc<LevelRun>>,
     spectra: Recent<SpectraKey, Arc<LevelSpectra>>,
+    summaries: Recent<SpectraKey, Arc<LevelSummary>>,
 }
 
 impl Default for Pipeline {
@@ -179,8 +224,9 @@ impl Pipeline {
             curves: Recent::with_capacity(capacity.models),
             fits: Recent::with_capacity(capacity.models),
             damped: Recent::with_capacity(capacity.models),
-            runs: Recent::with_capacity(capacity.levels),
-            spectra: Recent::with_capacity(capacity.levels),
+            runs: Recent::with_capacity(capacity.runs),
+            spectra: Recent::with_capacity(capacity.runs),
+            summaries: Recent::with_capacity(capacity.summaries),
         }
     }
 
@@ -274,14 +320,7 @@ impl Pipeline {
     ) -> Result<StagedDynamics> {
         let settings = DriveSettings::of(request.scenario)?;
         let (fitted, damped, damp_key) = self.damped(request, monitor)?;
-        let keys: Vec<LevelKey> = request
-            .levels_pct
-            .iter()
-            .map(|&level_pct| LevelKey {
-                damp: damp_key.clone(),
-                level_pct,
-            })
-            .collect();
+        let keys = level_keys(&damp_key, request.levels_pct);
         let runs = self.level_runs(&keys, &damped.model, &settings, monitor)?;
         let spectra = self.level_spectra(&keys, &runs, &settings, options, monitor)?;
         Ok(StagedDynamics {
@@ -290,6 +329,63 @@ impl Pipeline {
             damped,
             runs,
             spectra,
+        })
+    }
+
+    /// The models of the request and a summary of each of its levels: cached summaries reused,
+    /// the others run (in parallel) and summarised, their time series then dropped.
+    pub fn summaries(
+        &mut self,
+        request: &DynamicsRequest,
+        options: &SpectraOptions,
+        monitor: &Monitor,
+    ) -> Result<StagedSummaries> {
+        crate::scenario::validate_levels(request.levels_pct)?;
+        let settings = DriveSettings::of(request.scenario)?;
+        let (fitted, damped, damp_key) = self.damped(request, monitor)?;
+        let keys = level_keys(&damp_key, request.levels_pct);
+        let summary_keys = spectra_keys(&keys, options);
+        let cached: Vec<Option<Arc<LevelSummary>>> =
+            summary_keys.iter().map(|k| self.summaries.get(k)).collect();
+        let missing: Vec<LevelKey> = keys
+            .iter()
+            .zip(&cached)
+            .filter(|(_, c)| c.is_none())
+            .map(|(k, _)| k.clone())
+            .collect();
+        let mut made = if missing.is_empty() {
+            Vec::new()
+        } else {
+            let runs = self.level_runs(&missing, &damped.model, &settings, monitor)?;
+            let spectra = self.level_spectra(&missing, &runs, &settings, options, monitor)?;
+            runs.iter()
+                .zip(spectra)
+                .map(|(run, spectra)| Arc::new(LevelSummary::of(run, spectra)))
+                .collect()
+        }
+        .into_iter();
+        let mut levels = Vec::with_capacity(keys.len());
+        for (key, cached) in summary_keys.into_iter().zip(cached) {
+            let summary = match cached {
+                Some(summary) => summary,
+                None => {
+                    let summary = made.next().ok_or_else(|| {
+                        crate::Error::invalid(
+                            "drive level",
+                            key.level.level_pct,
+                            "a level that ran",
+                        )
+                    })?;
+                    self.summaries.insert(key, summary.clone());
+                    summary
+                }
+            };
+            levels.push(summary);
+        }
+        Ok(StagedSummaries {
+            fitted,
+            damped,
+            levels,
         })
     }
 
@@ -348,13 +444,7 @@ impl Pipeline {
         options: &SpectraOptions,
         monitor: &Monitor,
     ) -> Result<Vec<Arc<LevelSpectra>>> {
-        let spectra_keys: Vec<SpectraKey> = keys
-            .iter()
-            .map(|level| SpectraKey {
-                level: level.clone(),
-                options: *options,
-            })
-            .collect();
+        let spectra_keys = spectra_keys(keys, options);
         let cached: Vec<Option<Arc<LevelSpectra>>> =
             spectra_keys.iter().map(|k| self.spectra.get(k)).collect();
         let any_missing = cached.iter().any(Option::is_none);
@@ -392,6 +482,27 @@ impl Pipeline {
         }
         Ok(spectra)
     }
+}
+
+/// The run key of each level on the damped model of `damp`.
+fn level_keys(damp: &DampKey, levels_pct: &[f64]) -> Vec<LevelKey> {
+    levels_pct
+        .iter()
+        .map(|&level_pct| LevelKey {
+            damp: damp.clone(),
+            level_pct,
+        })
+        .collect()
+}
+
+/// The spectra key of each run key with `options`.
+fn spectra_keys(keys: &[LevelKey], options: &SpectraOptions) -> Vec<SpectraKey> {
+    keys.iter()
+        .map(|level| SpectraKey {
+            level: level.clone(),
+            options: *options,
+        })
+        .collect()
 }
 
 /// Surface and force–displacement curve of a scenario, solved once.

@@ -115,3 +115,35 @@ fn a_given_curve_is_its_own_basis_and_skips_the_contact_stages() {
         "a solved curve is another basis"
     );
 }
+
+#[test]
+fn summaries_keep_what_the_runs_give_and_run_only_new_levels() {
+    let s = coarse();
+    let options = SpectraOptions::default();
+    let full = run_dynamics_once(&DynamicsRequest::of(&s), &options, &Monitor::none()).unwrap();
+    // Full runs are not kept: every summary must come from its own summary cache.
+    let mut pipeline = Pipeline::with_capacity(Capacity {
+        runs: 1,
+        ..Capacity::default()
+    });
+    let first = pipeline
+        .summaries(&DynamicsRequest::of(&s), &options, &Monitor::none())
+        .unwrap();
+    for ((summary, run), spectra) in first.levels.iter().zip(&full.runs).zip(&full.spectra) {
+        assert_eq!(summary.level_pct, run.level_pct);
+        assert_eq!(summary.decoupling, run.decoupling);
+        assert_eq!(summary.acceleration_m_per_s2, run.acceleration_m_per_s2);
+        assert_eq!(*summary.spectra, *spectra);
+    }
+    let levels = [90.0, 30.0];
+    let logged = Monitor::none().with_timings();
+    let request = DynamicsRequest::of(&s).at_levels(&levels);
+    let second = pipeline.summaries(&request, &options, &logged).unwrap();
+    let ran: Vec<String> = logged.timings().into_iter().map(|t| t.stage).collect();
+    assert_eq!(ran, ["levels", "spectra"], "only 30 % ran");
+    assert!(
+        Arc::ptr_eq(&first.levels[1], &second.levels[0]),
+        "90 % reused"
+    );
+    assert_eq!(second.levels[1].level_pct, 30.0);
+}

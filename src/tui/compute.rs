@@ -10,7 +10,7 @@ use vibrocontact::dynamics::winkler::static_force_n;
 use vibrocontact::error::{Error, Result};
 use vibrocontact::monitor::Monitor;
 use vibrocontact::pipeline::{
-    Capacity, CurveKey, DynamicModel, DynamicsRequest, Pipeline, Recent, StagedDynamics,
+    Capacity, CurveKey, DynamicModel, DynamicsRequest, Pipeline, Recent, StagedSummaries,
 };
 use vibrocontact::scenario::{Scenario, SurfaceKind};
 use vibrocontact::spectra::{SpectraOptions, window_of, wrapped_phase_deg};
@@ -34,7 +34,9 @@ pub const PREVIEW_SPACING_M: f64 = 0.02;
 /// Entries kept per kind: the preview and the full resolution of the current scenario, and
 /// a preset's variants.
 const RECENT_ENTRIES: usize = 12;
-/// Level runs kept: every level of the preview, the full resolution and the variants.
+/// Level summaries kept: every level of the preview, the full resolution and the variants
+/// (their time series are dropped, so cached levels cost kilobytes, not megabytes; the full
+/// runs are not kept).
 const RECENT_RUNS: usize = 80;
 /// Points per spectrum handed to the charts: groups of about 0.5 Hz over the 72 Hz sweep,
 /// finer than a chart column and coarse enough to calm the bin-to-bin scatter.
@@ -66,7 +68,8 @@ impl Default for Cache {
         Cache {
             pipeline: Pipeline::with_capacity(Capacity {
                 models: RECENT_ENTRIES,
-                levels: RECENT_RUNS,
+                runs: 1,
+                summaries: RECENT_RUNS,
             }),
             flat_stiffness: Recent::with_capacity(RECENT_ENTRIES),
             maps: Recent::with_capacity(RECENT_ENTRIES),
@@ -422,7 +425,7 @@ fn dynamics_stage(
     let request = DynamicsRequest::of(s).at_levels(levels);
     let staged = cache
         .pipeline
-        .dynamics(&request, &SpectraOptions::default(), monitor)?;
+        .summaries(&request, &SpectraOptions::default(), monitor)?;
     results.set_dynamics(&staged, curve);
     Ok(())
 }
@@ -461,13 +464,13 @@ fn decoupling_text(d: &Decoupling) -> String {
 
 impl Results {
     /// Fill the dynamics panes from the level runs.
-    fn set_dynamics(&mut self, staged: &StagedDynamics, curve: &ForceDisplacement) {
-        self.levels_pct = staged.runs.iter().map(|run| run.level_pct).collect();
+    fn set_dynamics(&mut self, staged: &StagedSummaries, curve: &ForceDisplacement) {
+        self.levels_pct = staged.levels.iter().map(|v| v.level_pct).collect();
         self.spectra = staged
-            .runs
+            .levels
             .iter()
-            .zip(&staged.spectra)
-            .map(|(v, sp)| {
+            .map(|v| {
+                let sp = &v.spectra;
                 let t = &sp.transfer;
                 let log_amplitude = t
                     .frequency_hz
@@ -500,7 +503,7 @@ impl Results {
             .collect();
         let window_length_s = SpectraOptions::default().window_length_s;
         self.windows = staged
-            .runs
+            .levels
             .iter()
             .map(|v| {
                 let w = window_of(
