@@ -1,7 +1,7 @@
 //! The bounded cache each stage keeps: the last few values by key, least recently used
 //! dropped first.
 
-use crate::error::Result;
+use crate::error::{Error, Result};
 
 /// A small cache holding the last `capacity` values by key, least recently used dropped
 /// first. Keys are compared with `==`; a stage keeps a dozen entries, so a linear scan is
@@ -64,6 +64,39 @@ impl<K: PartialEq, V: Clone> Recent<K, V> {
     }
 }
 
+impl<K: PartialEq + Clone, V: Clone> Recent<K, V> {
+    /// The values for `keys`, in order: the held ones reused, the missing ones made together by
+    /// `make` (given their positions in `keys`, returning their values in that order) and held.
+    /// A failure holds nothing.
+    pub fn get_many_or_try(
+        &mut self,
+        keys: &[K],
+        make: impl FnOnce(&[usize]) -> Result<Vec<V>>,
+    ) -> Result<Vec<V>> {
+        let mut values: Vec<Option<V>> = keys.iter().map(|k| self.get(k)).collect();
+        let missing: Vec<usize> = (0..keys.len()).filter(|&k| values[k].is_none()).collect();
+        if missing.is_empty() {
+            return Ok(values.into_iter().flatten().collect());
+        }
+        let made = make(&missing)?;
+        let count = made.len();
+        for (&k, value) in missing.iter().zip(made) {
+            self.insert(keys[k].clone(), value.clone());
+            values[k] = Some(value);
+        }
+        values
+            .into_iter()
+            .collect::<Option<Vec<V>>>()
+            .ok_or_else(|| {
+                Error::invalid(
+                    "values made for a stage cache",
+                    count,
+                    &format!("one per missing key, {}", missing.len()),
+                )
+            })
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -97,5 +130,23 @@ mod tests {
         let failed = cache.get_or_try("bad", || Err::<i32, _>(Error::Cancelled));
         assert!(failed.is_err());
         assert_eq!(cache.get(&"bad"), None);
+    }
+
+    #[test]
+    fn only_missing_values_are_made_together_and_in_order() {
+        let mut cache = Recent::with_capacity(8);
+        cache.insert(2, 20);
+        let mut asked = Vec::new();
+        let values = cache.get_many_or_try(&[1, 2, 3], |missing| {
+            asked = missing.to_vec();
+            Ok(missing.iter().map(|&k| 100 + k).collect())
+        });
+        assert_eq!(values.ok(), Some(vec![100, 20, 102]));
+        assert_eq!(asked, [0, 2], "positions of the missing keys");
+        assert_eq!(cache.get(&3), Some(102));
+        let all_held = cache.get_many_or_try(&[3, 1], |_| Err(Error::Cancelled));
+        assert_eq!(all_held.ok(), Some(vec![102, 100]), "nothing made");
+        let short = cache.get_many_or_try(&[4, 5], |_| Ok(vec![1]));
+        assert!(short.is_err(), "a value short is an error");
     }
 }

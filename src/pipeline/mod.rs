@@ -22,7 +22,7 @@ use crate::dynamics::{Decoupling, LevelRun};
 use crate::error::Result;
 use crate::monitor::Monitor;
 use crate::scenario::Scenario;
-use crate::spectra::{LevelSpectra, SpectraOptions, level_spectra};
+use crate::spectra::{LevelSpectra, SpectraOptions, level_spectra as level_spectra_of};
 use crate::surface::Surface;
 
 pub use cache::Recent;
@@ -321,8 +321,8 @@ impl Pipeline {
         let settings = DriveSettings::of(request.scenario)?;
         let (fitted, damped, damp_key) = self.damped(request, monitor)?;
         let keys = level_keys(&damp_key, request.levels_pct);
-        let runs = self.level_runs(&keys, &damped.model, &settings, monitor)?;
-        let spectra = self.level_spectra(&keys, &runs, &settings, options, monitor)?;
+        let runs = level_runs(&mut self.runs, &keys, &damped.model, &settings, monitor)?;
+        let spectra = level_spectra(&mut self.spectra, &keys, &runs, &settings, options, monitor)?;
         Ok(StagedDynamics {
             settings,
             fitted,
@@ -344,144 +344,69 @@ impl Pipeline {
         let settings = DriveSettings::of(request.scenario)?;
         let (fitted, damped, damp_key) = self.damped(request, monitor)?;
         let keys = level_keys(&damp_key, request.levels_pct);
-        let summary_keys = spectra_keys(&keys, options);
-        let cached: Vec<Option<Arc<LevelSummary>>> =
-            summary_keys.iter().map(|k| self.summaries.get(k)).collect();
-        let missing: Vec<LevelKey> = keys
-            .iter()
-            .zip(&cached)
-            .filter(|(_, c)| c.is_none())
-            .map(|(k, _)| k.clone())
-            .collect();
-        let mut made = if missing.is_empty() {
-            Vec::new()
-        } else {
-            let runs = self.level_runs(&missing, &damped.model, &settings, monitor)?;
-            let spectra = self.level_spectra(&missing, &runs, &settings, options, monitor)?;
-            runs.iter()
-                .zip(spectra)
+        let Pipeline {
+            runs,
+            spectra,
+            summaries,
+            ..
+        } = self;
+        let levels = summaries.get_many_or_try(&spectra_keys(&keys, options), |missing| {
+            let missing: Vec<LevelKey> = missing.iter().map(|&k| keys[k].clone()).collect();
+            let made_runs = level_runs(runs, &missing, &damped.model, &settings, monitor)?;
+            let made_spectra =
+                level_spectra(spectra, &missing, &made_runs, &settings, options, monitor)?;
+            Ok(made_runs
+                .iter()
+                .zip(made_spectra)
                 .map(|(run, spectra)| Arc::new(LevelSummary::of(run, spectra)))
-                .collect()
-        }
-        .into_iter();
-        let mut levels = Vec::with_capacity(keys.len());
-        for (key, cached) in summary_keys.into_iter().zip(cached) {
-            let summary = match cached {
-                Some(summary) => summary,
-                None => {
-                    let summary = made.next().ok_or_else(|| {
-                        crate::Error::invalid(
-                            "drive level",
-                            key.level.level_pct,
-                            "a level that ran",
-                        )
-                    })?;
-                    self.summaries.insert(key, summary.clone());
-                    summary
-                }
-            };
-            levels.push(summary);
-        }
+                .collect())
+        })?;
         Ok(StagedSummaries {
             fitted,
             damped,
             levels,
         })
     }
+}
 
-    /// The runs of `keys`: cached ones reused, the others run in parallel.
-    fn level_runs(
-        &mut self,
-        keys: &[LevelKey],
-        model: &DynamicModel,
-        settings: &DriveSettings,
-        monitor: &Monitor,
-    ) -> Result<Vec<Arc<LevelRun>>> {
-        let levels: Vec<f64> = keys.iter().map(|k| k.level_pct).collect();
-        crate::scenario::validate_levels(&levels)?;
-        let cached: Vec<Option<Arc<LevelRun>>> = keys.iter().map(|k| self.runs.get(k)).collect();
-        let missing: Vec<f64> = keys
-            .iter()
-            .zip(&cached)
-            .filter(|(_, c)| c.is_none())
-            .map(|(k, _)| k.level_pct)
-            .collect();
-        let mut computed = if missing.is_empty() {
-            Vec::new()
-        } else {
-            monitor.timed(stage::LEVELS, || {
-                missing
-                    .par_iter()
-                    .map(|&level| run_level(model, settings, level, monitor).map(Arc::new))
-                    .collect::<Result<Vec<_>>>()
-            })?
-        }
-        .into_iter();
-        let mut runs = Vec::with_capacity(keys.len());
-        for (key, cached) in keys.iter().zip(cached) {
-            let run = match cached {
-                Some(run) => run,
-                None => {
-                    let run = computed.next().ok_or_else(|| {
-                        crate::Error::invalid("drive level", key.level_pct, "a level that ran")
-                    })?;
-                    self.runs.insert(key.clone(), run.clone());
-                    run
-                }
-            };
-            runs.push(run);
-        }
-        Ok(runs)
-    }
+/// The runs of `keys` through `cache`: cached ones reused, the others run in parallel.
+fn level_runs(
+    cache: &mut Recent<LevelKey, Arc<LevelRun>>,
+    keys: &[LevelKey],
+    model: &DynamicModel,
+    settings: &DriveSettings,
+    monitor: &Monitor,
+) -> Result<Vec<Arc<LevelRun>>> {
+    let levels: Vec<f64> = keys.iter().map(|k| k.level_pct).collect();
+    crate::scenario::validate_levels(&levels)?;
+    cache.get_many_or_try(keys, |missing| {
+        monitor.timed(stage::LEVELS, || {
+            missing
+                .par_iter()
+                .map(|&k| run_level(model, settings, levels[k], monitor).map(Arc::new))
+                .collect()
+        })
+    })
+}
 
-    /// The spectra of `runs` (run `k` has key `keys[k]`): cached ones reused, the others in
-    /// parallel.
-    fn level_spectra(
-        &mut self,
-        keys: &[LevelKey],
-        runs: &[Arc<LevelRun>],
-        settings: &DriveSettings,
-        options: &SpectraOptions,
-        monitor: &Monitor,
-    ) -> Result<Vec<Arc<LevelSpectra>>> {
-        let spectra_keys = spectra_keys(keys, options);
-        let cached: Vec<Option<Arc<LevelSpectra>>> =
-            spectra_keys.iter().map(|k| self.spectra.get(k)).collect();
-        let any_missing = cached.iter().any(Option::is_none);
-        let computed: Vec<Option<Arc<LevelSpectra>>> = if any_missing {
-            monitor.timed(stage::SPECTRA, || {
-                runs.par_iter()
-                    .zip(&cached)
-                    .map(|(run, cached)| match cached {
-                        Some(_) => Ok(None),
-                        None => {
-                            level_spectra(run, &settings.sweep, options).map(|s| Some(Arc::new(s)))
-                        }
-                    })
-                    .collect::<Result<Vec<_>>>()
-            })?
-        } else {
-            vec![None; runs.len()]
-        };
-        let mut spectra = Vec::with_capacity(runs.len());
-        for ((key, cached), computed) in spectra_keys.into_iter().zip(cached).zip(computed) {
-            match (cached, computed) {
-                (Some(s), _) => spectra.push(s),
-                (None, Some(s)) => {
-                    self.spectra.insert(key, s.clone());
-                    spectra.push(s);
-                }
-                (None, None) => {
-                    return Err(crate::Error::invalid(
-                        "spectra",
-                        key.level.level_pct,
-                        "a level whose spectra were computed",
-                    ));
-                }
-            }
-        }
-        Ok(spectra)
-    }
+/// The spectra of `runs` (run `k` has key `keys[k]`) through `cache`: cached ones reused, the
+/// others computed in parallel.
+fn level_spectra(
+    cache: &mut Recent<SpectraKey, Arc<LevelSpectra>>,
+    keys: &[LevelKey],
+    runs: &[Arc<LevelRun>],
+    settings: &DriveSettings,
+    options: &SpectraOptions,
+    monitor: &Monitor,
+) -> Result<Vec<Arc<LevelSpectra>>> {
+    cache.get_many_or_try(&spectra_keys(keys, options), |missing| {
+        monitor.timed(stage::SPECTRA, || {
+            missing
+                .par_iter()
+                .map(|&k| level_spectra_of(&runs[k], &settings.sweep, options).map(Arc::new))
+                .collect()
+        })
+    })
 }
 
 /// The run key of each level on the damped model of `damp`.
