@@ -1,11 +1,10 @@
-//! The one pipeline the TUI and the CLI both drive: scenario → surface → quasistatic curve
-//! → dynamic model → drive-level runs → spectra.
+//! What each stage of the pipeline computes, as plain functions: the surface, the contact
+//! modulus and curve options, the fitted model, its damping, the level runs and their spectra.
+//! [`super::Pipeline`] chains them behind their caches.
 
 use rayon::prelude::*;
 
-use crate::contact::{
-    ContactSolver, CurveOptions, CurveRun, ForceDisplacement, Tolerance, compute_curve,
-};
+use crate::contact::{ContactSolver, CurveOptions, ForceDisplacement, Tolerance};
 use crate::dynamics::winkler::fit_units;
 use crate::dynamics::{
     self, AutoDamping, Drive, LevelRun, RunOptions, SingleSpring, Sweep, Unit, Winkler, WinklerFit,
@@ -95,15 +94,8 @@ pub fn curve_options(scenario: &Scenario) -> CurveOptions {
     }
 }
 
-/// Surface and force–displacement curve of a scenario.
-pub fn surface_and_curve(scenario: &Scenario, monitor: &Monitor) -> Result<(Surface, CurveRun)> {
-    let e_star = scenario_contact_modulus_pa(scenario)?;
-    let surface = build_surface(&scenario.surface)?;
-    let run = compute_curve(&surface, e_star, &curve_options(scenario), monitor)?;
-    Ok((surface, run))
-}
-
-// ---- The dynamics stage (MODEL.md §5–§8): curve → model → drive levels → spectra. ----
+// ---- The dynamics stages (docs/model.md#the-sweep to docs/model.md#spectra): curve → model →
+// drive levels → spectra. ----
 //
 // Split so that each change redoes only what it must: a new curve refits the model
 // ([`fit_model`]); new damping, sweep or highest drive level re-resolves the damping
@@ -113,9 +105,9 @@ pub fn surface_and_curve(scenario: &Scenario, monitor: &Monitor) -> Result<(Surf
 /// The dynamic model of a scenario.
 #[derive(Debug, Clone, PartialEq)]
 pub enum DynamicModel {
-    /// The plate on one nonlinear spring (§6).
+    /// The plate on one nonlinear spring (docs/model.md#single-nonlinear-spring).
     SingleSpring(SingleSpring),
-    /// The plate on a Winkler unit set (§7).
+    /// The plate on a Winkler unit set (docs/model.md#winkler-multispring).
     Winkler(Winkler),
 }
 
@@ -155,7 +147,8 @@ pub struct FittedModel {
 }
 
 /// Fit the scenario's model to a curve: the single spring stands on the curve itself; the
-/// Winkler units are fitted to it (§7) over the loads F_s ± F_max.
+/// Winkler units are fitted to it (docs/model.md#winkler-multispring) over the loads
+/// F_s ± F_max.
 pub fn fit_model(scenario: &Scenario, curve: &ForceDisplacement) -> Result<FittedModel> {
     let loads = &scenario.loads;
     let plate_mass_kg = scenario.vibrator.plate_mass_kg;
@@ -202,7 +195,8 @@ pub fn model_from_units(scenario: &Scenario, units: &[Unit]) -> Result<FittedMod
 /// How the damping of a model is set.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum DampingRule {
-    /// Found automatically (§6: at 100 % drive; §7: at the highest drive level).
+    /// Found automatically: the single spring at 100 % drive, the Winkler model at the highest
+    /// drive level (docs/model.md#single-nonlinear-spring, docs/model.md#winkler-multispring).
     Auto,
     /// This value: N s/m for the single spring, a ground damping ratio for Winkler.
     Value(f64),
@@ -395,34 +389,4 @@ pub struct DynamicsRun {
     pub runs: Vec<LevelRun>,
     /// Their spectra.
     pub spectra: Vec<LevelSpectra>,
-}
-
-/// The whole dynamics stage of a scenario on `curve` with the default spectral options.
-pub fn run_dynamics(
-    scenario: &Scenario,
-    curve: &ForceDisplacement,
-    monitor: &Monitor,
-) -> Result<DynamicsRun> {
-    let settings = DriveSettings::of(scenario)?;
-    let fitted = fit_model(scenario, curve)?;
-    let damped = damp_model(
-        &fitted,
-        DampingRule::of(scenario),
-        &settings,
-        &scenario.drive_levels_pct,
-        monitor,
-    )?;
-    let runs = run_levels(
-        &damped.model,
-        &settings,
-        &scenario.drive_levels_pct,
-        monitor,
-    )?;
-    let spectra = spectra_of_runs(&runs, &settings, &SpectraOptions::default())?;
-    Ok(DynamicsRun {
-        fitted,
-        damped,
-        runs,
-        spectra,
-    })
 }
