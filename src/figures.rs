@@ -213,7 +213,7 @@ fn axis_range(low: f64, high: f64, log: bool, margin: bool) -> (f64, f64) {
 /// Tick labels of a log axis: plain numbers within 10⁻³…10⁴, powers of ten beyond.
 fn log_tick_label(v: f64) -> String {
     if (1e-3..1e4).contains(&v.abs()) {
-        crate::params::format_number(v)
+        crate::scenario::registry::format_number(v)
     } else {
         format!("{v:.0e}")
     }
@@ -674,8 +674,8 @@ fn draw_map_cells<DB: DrawingBackend>(
         .disable_mesh()
         .x_desc("x (mm)")
         .y_desc("y (mm)")
-        .x_label_formatter(&|v| crate::params::format_number(*v))
-        .y_label_formatter(&|v| crate::params::format_number(*v))
+        .x_label_formatter(&|v| crate::scenario::registry::format_number(*v))
+        .y_label_formatter(&|v| crate::scenario::registry::format_number(*v))
         .label_style(("sans-serif", 16))
         .draw()
         .map_err(|e| e.to_string())?;

@@ -13,7 +13,6 @@ pub mod figures;
 pub mod interp;
 pub mod material;
 pub mod monitor;
-pub mod params;
 pub mod pipeline;
 pub mod presets;
 pub mod records;

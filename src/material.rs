@@ -1,8 +1,15 @@
-//! Linear elastic materials and the contact modulus (MODEL.md §2).
+//! Linear elastic materials and the contact modulus (docs/model.md#materials).
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Result, require_in_range, require_positive};
+
+/// Valid Poisson ratios ν (0.5: incompressible; auxetic bodies, ν < 0, are left out).
+pub const POISSON_RATIO_RANGE: [f64; 2] = [0.0, 0.5];
+/// Valid soil shear moduli G, in Pa (1 MPa, a very soft clay, to 100 GPa).
+pub const SOIL_SHEAR_MODULUS_RANGE_PA: [f64; 2] = [1e6, 1e11];
+/// Valid base-plate shear moduli G, in Pa (1 MPa to 1 TPa; steel is 80 GPa).
+pub const PLATE_SHEAR_MODULUS_RANGE_PA: [f64; 2] = [1e6, 1e12];
 
 /// An isotropic linear elastic body.
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
@@ -26,14 +33,16 @@ impl Material {
         poisson_ratio: 0.3,
     };
 
-    /// Check G > 0 and 0 ≤ ν ≤ 0.5; `name` prefixes the parameter names in errors.
+    /// Check G > 0 and ν inside [`POISSON_RATIO_RANGE`]; `name` prefixes the parameter names
+    /// in errors.
     pub fn validate(&self, name: &str) -> Result<()> {
         require_positive(&format!("{name}.shear_modulus_pa"), self.shear_modulus_pa)?;
+        let [low, high] = POISSON_RATIO_RANGE;
         require_in_range(
             &format!("{name}.poisson_ratio"),
             self.poisson_ratio,
-            0.0,
-            0.5,
+            low,
+            high,
         )?;
         Ok(())
     }
@@ -49,7 +58,8 @@ impl Material {
     }
 }
 
-/// Contact modulus E* of two bodies: 1/E* = (1−ν1)/(2G1) + (1−ν2)/(2G2) (MODEL.md §2), in Pa.
+/// Contact modulus E* of two bodies: 1/E* = (1−ν1)/(2G1) + (1−ν2)/(2G2) (docs/model.md#materials),
+/// in Pa.
 pub fn contact_modulus_pa(a: &Material, b: &Material) -> f64 {
     1.0 / (a.contact_compliance_per_pa() + b.contact_compliance_per_pa())
 }

@@ -16,10 +16,9 @@ use rayon::prelude::*;
 use realfft::RealFftPlanner;
 use realfft::num_complex::Complex64;
 
-use crate::dynamics::{LevelRun, Sweep};
+use crate::dynamics::{LevelRun, PLATE_MASS_RANGE_KG, REACTION_MASS_RANGE_KG, Sweep, SweepSpec};
 use crate::error::{Error, Result, number_text, require_in_range, require_positive};
 use crate::resources::ensure_fits;
-use crate::scenario::{REACTION_MASS_RANGE_KG, SweepSpec};
 use crate::spectra::{
     Resonance, SpectraOptions, Transfer, pick_resonance, spectrum, transfer_of_spectra,
 };
@@ -707,8 +706,7 @@ impl AnalysisOptions {
     pub fn validate(&self) -> Result<()> {
         let [low, high] = REACTION_MASS_RANGE_KG;
         require_in_range("reaction_mass_kg", self.reaction_mass_kg, low, high)?;
-        let (low, high) = crate::params::find("vibrator.plate_mass_kg")
-            .map_or((0.0, f64::MAX), |spec| (spec.min, spec.max));
+        let [low, high] = PLATE_MASS_RANGE_KG;
         require_in_range("plate_mass_kg", self.plate_mass_kg, low, high)?;
         // The sweep as far as the analysis knows it. Its tail, as long as the sweep, only keeps
         // the check of the Fig. 5 acceleration window (unused here) satisfied.

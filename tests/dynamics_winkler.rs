@@ -127,7 +127,7 @@ fn bad_fit_parameters_name_themselves() {
     let err = |options: WinklerFitOptions| fit_units(curve, &options).unwrap_err().to_string();
     let e = err(WinklerFitOptions::new(1e-5, 3.0, 2200.0, 320e3, 275e3));
     assert!(
-        e.contains("model.unit_stiffness_fraction") && e.contains("[0.0001, 1]"),
+        e.contains("model.unit_stiffness_fraction") && e.contains("[0.001, 1]"),
         "{e}"
     );
     let e = err(WinklerFitOptions::new(0.03, 0.0, 2200.0, 320e3, 275e3));

@@ -8,9 +8,9 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use proptest::prelude::*;
-use vibrocontact::params::{ParamKind, ParamSpec, registry};
 use vibrocontact::presets::SHIPPED;
 use vibrocontact::records::{AnalysisOptions, PilotColumn, Record, analyze_record, parse_record};
+use vibrocontact::scenario::registry::{ParamKind, ParamSpec, registry};
 use vibrocontact::scenario::{Scenario, Variant, VariantValue, validate_levels};
 use vibrocontact::surface::io::{SurfaceFormat, parse_surface};
 

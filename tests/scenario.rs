@@ -129,7 +129,8 @@ fn the_integration_step_is_optional_and_checked() {
         .unwrap_err()
         .to_string();
     assert!(
-        err.contains("model.integration_steps_per_sample") && err.contains("[1, 64]"),
+        err.contains("model.integration_steps_per_sample")
+            && err.contains("a whole number from 1 to 64"),
         "{err}"
     );
 }

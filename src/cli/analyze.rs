@@ -10,12 +10,12 @@ use anyhow::{Context, Result, bail};
 use clap::Args;
 use serde::Serialize;
 use vibrocontact::atomic_file::Overwrite;
+use vibrocontact::dynamics::REACTION_MASS_RANGE_KG;
 use vibrocontact::figures::{Figure, FigureSeries};
 use vibrocontact::records::{
     AnalysisOptions, DEFAULT_PILOT_COLUMN, PilotColumn, Record, RecordAnalysis, SplitBy,
     SweepAnalysis, analyze_record, read_record,
 };
-use vibrocontact::scenario::REACTION_MASS_RANGE_KG;
 
 use super::common::{number_in, registry_value, write_output};
 

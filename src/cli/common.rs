@@ -9,7 +9,7 @@ use clap::{Args, ValueEnum};
 use vibrocontact::atomic_file::{Overwrite, write_atomically};
 use vibrocontact::contact::LevelStats;
 use vibrocontact::error::number_text;
-use vibrocontact::params::{self, ParamKind, format_number};
+use vibrocontact::scenario::registry::{self, ParamKind, format_number};
 use vibrocontact::scenario::{Damping, Scenario, SurfaceKind};
 
 /// The paper's profiles and the flat reference, as the command line names them.
@@ -193,7 +193,7 @@ fn parse_number(text: &str, range: &str) -> std::result::Result<f64, String> {
 }
 
 /// A value parser for an option in `unit` (`si_per_unit` SI units each) that sets the registry
-/// parameter `key` ([`vibrocontact::params`]): the value as given, refused outside the
+/// parameter `key` ([`vibrocontact::scenario::registry`]): the value as given, refused outside the
 /// parameter's range (stated in the option's unit).
 pub fn registry_value(
     key: &'static str,
@@ -201,7 +201,7 @@ pub fn registry_value(
     si_per_unit: f64,
 ) -> impl Fn(&str) -> std::result::Result<f64, String> + Clone + Send + Sync + 'static {
     move |text: &str| {
-        let spec = params::find(key).ok_or_else(|| format!("{key} is not a parameter"))?;
+        let spec = registry::find(key).ok_or_else(|| format!("{key} is not a parameter"))?;
         let per_display_unit = spec.scale / si_per_unit;
         let range = match spec.kind {
             ParamKind::Continuous => format!(
@@ -244,7 +244,7 @@ pub fn number_in(
 /// A value parser for a grid spacing in mm: above 0 and at most the explorer's coarsest grid
 /// (a finer grid than the explorer's is refused only when it would not fit in memory).
 pub fn grid_spacing_mm(text: &str) -> std::result::Result<f64, String> {
-    let coarsest = params::find("surface.grid_spacing_m").map_or(50.0, |spec| spec.max);
+    let coarsest = registry::find("surface.grid_spacing_m").map_or(50.0, |spec| spec.max);
     let range = format!("a number above 0 and at most {coarsest} mm");
     let value = parse_number(text, &range)?;
     if value.is_finite() && value > 0.0 && value <= coarsest {

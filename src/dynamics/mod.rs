@@ -15,12 +15,22 @@ use crate::error::{Error, Result};
 use crate::monitor::Monitor;
 use integrator::{Rk4, System};
 pub use single_spring::SingleSpring;
-pub use sweep::{Drive, Sweep};
+pub use sweep::{Drive, Sweep, SweepSpec, validate_levels};
 pub use winkler::{Unit, Winkler, WinklerFit, WinklerFitOptions};
 
-/// Integration steps per output sample used when a scenario does not say (MODEL.md §7: the
-/// step must be well below the shortest period; see docs/dynamics.md for the step study).
+/// Integration steps per output sample used when a scenario does not say
+/// (docs/model.md#winkler-multispring: the step must be well below the shortest period; see
+/// docs/dynamics.md for the step study).
 pub const DEFAULT_STEPS_PER_SAMPLE: usize = 2;
+/// Valid requested integration steps per output sample (a stiff model may take more, up to
+/// [`MAX_STEPS_PER_SAMPLE`]).
+pub const STEPS_PER_SAMPLE_RANGE: [usize; 2] = [1, 64];
+
+/// Valid base-plate masses M, in kg.
+pub const PLATE_MASS_RANGE_KG: [f64; 2] = [100.0, 10_000.0];
+/// Valid reaction masses, in kg (a vibrator's reaction mass is a few tonnes). The dynamic
+/// models leave it out; the synthetic records and their analysis use it (`records`).
+pub const REACTION_MASS_RANGE_KG: [f64; 2] = [100.0, 100_000.0];
 
 /// Samples between two cancel checks (a few ms of work for the largest models).
 const CHECK_EVERY_SAMPLES: usize = 256;
@@ -93,13 +103,14 @@ impl Default for RunOptions {
 }
 
 impl RunOptions {
-    /// Check the settings.
+    /// Check the settings: steps per sample inside [`STEPS_PER_SAMPLE_RANGE`].
     pub fn validate(&self) -> Result<()> {
-        if !(1..=64).contains(&self.steps_per_sample) {
+        let [low, high] = STEPS_PER_SAMPLE_RANGE;
+        if !(low..=high).contains(&self.steps_per_sample) {
             return Err(Error::invalid(
                 "model.integration_steps_per_sample",
                 self.steps_per_sample,
-                "an integer in [1, 64]",
+                &format!("a whole number from {low} to {high}"),
             ));
         }
         Ok(())
@@ -488,7 +499,6 @@ mod run_tests {
 
     use super::*;
     use crate::contact::ForceDisplacement;
-    use crate::scenario::SweepSpec;
 
     fn model() -> SingleSpring {
         let curve =

@@ -1,10 +1,113 @@
-//! The drive sweep (MODEL.md §5): a linear up-sweep with cosine tapers, a quiet tail, and the
-//! driving force at a drive level.
+//! The drive sweep (docs/model.md#the-sweep): a linear up-sweep with cosine tapers, a quiet
+//! tail, and the driving force at a drive level. The sweep's specification and its valid ranges
+//! live here; the scenario's parameter registry shows these ranges, it does not restate them.
 
 use std::f64::consts::PI;
 
-use crate::error::{Error, Result, require_in_range, require_positive};
-use crate::scenario::SweepSpec;
+use serde::{Deserialize, Serialize};
+
+use crate::error::{Error, Result, number_text, require_in_range, require_positive};
+
+/// Valid start frequencies f1, in Hz.
+pub const START_HZ_RANGE: [f64; 2] = [1.0, 200.0];
+/// Valid end frequencies f2, in Hz.
+pub const END_HZ_RANGE: [f64; 2] = [2.0, 400.0];
+/// Valid sweep lengths T, in s.
+pub const DURATION_S_RANGE: [f64; 2] = [1.0, 60.0];
+/// Valid taper lengths τ, in s (at most half the longest sweep; each sweep also requires
+/// τ ≤ T/2).
+pub const TAPER_S_RANGE: [f64; 2] = [0.0, 30.0];
+/// Longest quiet tail after a sweep, in s.
+pub const MAX_TAIL_S: f64 = 60.0;
+/// Highest sample rate of a sweep, in Hz.
+pub const MAX_SAMPLE_RATE_HZ: f64 = 100_000.0;
+
+/// The drive sweep as a preset states it (docs/model.md#the-sweep).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepSpec {
+    /// Start frequency f1 in Hz.
+    pub start_hz: f64,
+    /// End frequency f2 in Hz.
+    pub end_hz: f64,
+    /// Sweep length T in s.
+    pub duration_s: f64,
+    /// Cosine taper at each end, in s.
+    pub taper_s: f64,
+    /// Quiet time recorded after the sweep, in s.
+    pub tail_s: f64,
+    /// Output sample rate in Hz.
+    pub sample_rate_hz: f64,
+}
+
+impl SweepSpec {
+    /// Check the sweep: f1, f2, T and τ inside [`START_HZ_RANGE`], [`END_HZ_RANGE`],
+    /// [`DURATION_S_RANGE`] and [`TAPER_S_RANGE`]; f2 > f1; τ ≤ T/2; 0 ≤ tail ≤ [`MAX_TAIL_S`];
+    /// 4 f2 ≤ f_s ≤ [`MAX_SAMPLE_RATE_HZ`].
+    pub fn validate(&self) -> Result<()> {
+        for (name, value, [low, high]) in [
+            ("sweep.start_hz", self.start_hz, START_HZ_RANGE),
+            ("sweep.end_hz", self.end_hz, END_HZ_RANGE),
+            ("sweep.duration_s", self.duration_s, DURATION_S_RANGE),
+            ("sweep.taper_s", self.taper_s, TAPER_S_RANGE),
+        ] {
+            require_in_range(name, value, low, high)?;
+        }
+        if self.end_hz <= self.start_hz {
+            return Err(Error::invalid(
+                "sweep.end_hz",
+                number_text(self.end_hz),
+                &format!("more than sweep.start_hz = {} Hz", self.start_hz),
+            ));
+        }
+        if self.taper_s > 0.5 * self.duration_s {
+            return Err(Error::invalid(
+                "sweep.taper_s",
+                number_text(self.taper_s),
+                &format!("at most half the sweep, {} s", 0.5 * self.duration_s),
+            ));
+        }
+        require_in_range("sweep.tail_s", self.tail_s, 0.0, MAX_TAIL_S)?;
+        require_positive("sweep.sample_rate_hz", self.sample_rate_hz)?;
+        if self.sample_rate_hz < 4.0 * self.end_hz || self.sample_rate_hz > MAX_SAMPLE_RATE_HZ {
+            return Err(Error::invalid(
+                "sweep.sample_rate_hz",
+                number_text(self.sample_rate_hz),
+                &format!(
+                    "at least 4 x sweep.end_hz = {} Hz and at most {MAX_SAMPLE_RATE_HZ} Hz",
+                    4.0 * self.end_hz
+                ),
+            ));
+        }
+        Ok(())
+    }
+}
+
+/// Whether a drive level in % is valid: finite, in (0, 100].
+fn is_drive_level(level_pct: f64) -> bool {
+    level_pct.is_finite() && level_pct > 0.0 && level_pct <= 100.0
+}
+
+/// Drive levels: at least one, each in (0, 100] % of the maximum drive force.
+pub fn validate_levels(levels_pct: &[f64]) -> Result<()> {
+    if levels_pct.is_empty() {
+        return Err(Error::invalid(
+            "drive_levels_pct",
+            "[]",
+            "at least one level in (0, 100]",
+        ));
+    }
+    for (k, &level) in levels_pct.iter().enumerate() {
+        if !is_drive_level(level) {
+            return Err(Error::invalid(
+                &format!("drive_levels_pct[{k}]"),
+                number_text(level),
+                "a percentage in (0, 100]",
+            ));
+        }
+    }
+    Ok(())
+}
 
 /// A validated linear up-sweep f1 → f2 over T seconds with cosine tapers of τ at both ends,
 /// recorded at a fixed sample rate for T plus a quiet tail.
@@ -19,7 +122,7 @@ pub struct Sweep {
 }
 
 impl Sweep {
-    /// Validate a sweep specification (MODEL.md §5; the same ranges as the scenario's).
+    /// Validate a sweep specification (see [`SweepSpec::validate`]).
     pub fn new(spec: &SweepSpec) -> Result<Self> {
         spec.validate()?;
         Ok(Sweep {
@@ -77,7 +180,7 @@ impl Sweep {
         k as f64 / self.sample_rate_hz
     }
 
-    /// Sweep phase in cycles, φ(t) = f1 t + (f2 − f1) t² / (2T), for 0 ≤ t ≤ T (§5).
+    /// Sweep phase in cycles, φ(t) = f1 t + (f2 − f1) t² / (2T), for 0 ≤ t ≤ T (docs/model.md#the-sweep).
     pub fn phase_cycles(&self, t_s: f64) -> f64 {
         let t = t_s.clamp(0.0, self.duration_s);
         self.start_hz * t + (self.end_hz - self.start_hz) * t * t / (2.0 * self.duration_s)
@@ -91,7 +194,7 @@ impl Sweep {
     }
 
     /// Cosine taper w(t): ½(1 − cos(π t/τ)) in the first τ, mirrored in the last τ, 1 in
-    /// between, 0 outside the sweep (§5).
+    /// between, 0 outside the sweep (docs/model.md#the-sweep).
     pub fn taper(&self, t_s: f64) -> f64 {
         if !(0.0..=self.duration_s).contains(&t_s) {
             return 0.0;
@@ -104,7 +207,7 @@ impl Sweep {
         }
     }
 
-    /// The unit sweep s(t) = w(t) sin(2π φ(t)), zero outside [0, T] (§5).
+    /// The unit sweep s(t) = w(t) sin(2π φ(t)), zero outside [0, T] (docs/model.md#the-sweep).
     pub fn signal(&self, t_s: f64) -> f64 {
         let w = self.taper(t_s);
         if w == 0.0 {
@@ -115,7 +218,7 @@ impl Sweep {
     }
 }
 
-/// The driving force F_d(t) = L · F_max · s(t) at one drive level (§5).
+/// The driving force F_d(t) = L · F_max · s(t) at one drive level (docs/model.md#the-sweep).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Drive {
     sweep: Sweep,
@@ -127,7 +230,7 @@ impl Drive {
     /// The drive at `level_pct` in (0, 100] % of `max_drive_force_n`.
     pub fn new(sweep: Sweep, level_pct: f64, max_drive_force_n: f64) -> Result<Self> {
         require_positive("loads.max_drive_force_n", max_drive_force_n)?;
-        if !(level_pct.is_finite() && level_pct > 0.0 && level_pct <= 100.0) {
+        if !is_drive_level(level_pct) {
             return Err(Error::invalid(
                 "drive level",
                 level_pct,
@@ -189,7 +292,7 @@ impl Drive {
     }
 }
 
-/// The paper's sweep (MODEL.md §5): 8 → 80 Hz in 12 s, 0.25 s tapers, 1 s tail, 2 kHz; the
+/// The paper's sweep (docs/model.md#the-sweep): 8 → 80 Hz in 12 s, 0.25 s tapers, 1 s tail, 2 kHz; the
 /// fixture of the unit tests here and in the spectra.
 #[cfg(test)]
 pub(crate) fn paper_sweep() -> Sweep {

@@ -18,6 +18,9 @@ use crate::contact::ForceDisplacement;
 use crate::error::{Error, Result, require_in_range, require_non_negative, require_positive};
 use crate::monitor::Monitor;
 
+/// Valid static stiffnesses of one unit, as a fraction of the curve's smallest tangent
+/// stiffness over the visited loads (below 0.001 a fit needs thousands of units).
+pub const UNIT_STIFFNESS_FRACTION_RANGE: [f64; 2] = [0.001, 1.0];
 /// More units than this means the unit stiffness fraction is far too small for the curve.
 pub const MAX_UNITS: usize = 5000;
 /// Points of the walk along the curve (the crossings are then refined by bisection).
@@ -116,11 +119,12 @@ impl WinklerFitOptions {
     }
 
     fn validate(&self) -> Result<()> {
+        let [low, high] = UNIT_STIFFNESS_FRACTION_RANGE;
         require_in_range(
             "model.unit_stiffness_fraction",
             self.unit_stiffness_fraction,
-            1e-4,
-            1.0,
+            low,
+            high,
         )?;
         require_positive(
             "model.contact_to_ground_stiffness_ratio",

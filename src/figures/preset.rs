@@ -19,10 +19,10 @@ use crate::contact::power_law::PowerLawBody;
 use crate::dynamics::winkler::static_force_n;
 use crate::error::{Error, Result};
 use crate::monitor::Monitor;
-use crate::params::format_number;
 use crate::pipeline::{
     DynamicModel, DynamicsRun, run_dynamics, scenario_contact_modulus_pa, surface_and_curve,
 };
+use crate::scenario::registry::format_number;
 use crate::scenario::{Scenario, SurfaceKind};
 use crate::spectra::{SpectraOptions, wrapped_phase_deg};
 use crate::surface::Surface;

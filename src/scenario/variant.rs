@@ -1,52 +1,23 @@
-//! Variants: named partial overrides of a scenario, drawn as comparison curves (issue 5).
+//! Variants: named partial overrides of a scenario, drawn as comparison curves (issue 5), and
+//! the same overrides given on the command line. The fourth layer of `scenario`: it sets keys
+//! through the registry and checks the result with the validation below it.
 //!
-//! A variant sets parameters by the keys of the registry in [`crate::params`], with numbers in
-//! SI (the unit the key names) and choices by name, plus `drive_levels_pct` as a comma
+//! A variant sets parameters by the keys of the registry in [`super::registry`], with numbers
+//! in SI (the unit the key names) and choices by name, plus `drive_levels_pct` as a comma
 //! separated list. Values go through the registry's setters, so a variant accepts exactly what
 //! the terminal explorer's sliders accept, and is refused with the same ranges.
 
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use serde::{Deserialize, Serialize};
-
-use super::{Scenario, validate_levels};
+use super::data::{Scenario, Variant, VariantValue};
+use super::registry::{self, ParamKind, ParamSpec};
+use super::validate::base_errors;
+use crate::dynamics::validate_levels;
 use crate::error::{Error, Result};
-use crate::params::{self, ParamKind, ParamSpec};
 
 /// The special key that sets the drive levels (a list, given as text: `"10, 50, 90"`).
 pub const DRIVE_LEVELS_KEY: &str = "drive_levels_pct";
-
-/// A named partial override of a scenario. In RON:
-/// `(label: "G = 50 MPa", set: { "soil.shear_modulus_pa": 50e6 })`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(deny_unknown_fields)]
-pub struct Variant {
-    /// Legend label of the curve.
-    pub label: String,
-    /// Parameter key → value; an empty set is the base scenario itself.
-    pub set: BTreeMap<String, VariantValue>,
-}
-
-/// A value in a variant: a number in SI, or a choice name (or a list of drive levels).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
-#[serde(untagged)]
-pub enum VariantValue {
-    /// A number in the SI unit the key names (`surface.max_height_m: 0.002`).
-    Number(f64),
-    /// A choice name (`"a"`, `"flat"`, `"single spring"`, `"auto"`), or for
-    /// `drive_levels_pct` a comma separated list of percentages.
-    Text(String),
-}
-
-impl std::fmt::Display for VariantValue {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self {
-            VariantValue::Number(v) => write!(f, "{v}"),
-            VariantValue::Text(t) => write!(f, "\"{t}\""),
-        }
-    }
-}
 
 /// One error found in a scenario, and where it belongs.
 #[derive(Debug)]
@@ -89,7 +60,7 @@ fn variant_name(index: usize, variant: &Variant) -> String {
 
 /// The valid keys, for the error on an unknown one.
 fn valid_keys() -> String {
-    let mut keys: Vec<&str> = params::registry().iter().map(|p| p.key).collect();
+    let mut keys: Vec<&str> = registry::registry().iter().map(|p| p.key).collect();
     keys.push(DRIVE_LEVELS_KEY);
     keys.join(", ")
 }
@@ -110,23 +81,28 @@ fn display_value(spec: &ParamSpec, value: &VariantValue) -> std::result::Result<
     }
 }
 
-/// Set one key on `scenario`; returns the display value set (for the consistency check).
+/// Set one key on `scenario`; returns the display value set (for the consistency check). A
+/// number outside the range is refused with the registry's own message
+/// ([`ParamSpec::check_si`]).
 fn set_key(scenario: &mut Scenario, key: &str, value: &VariantValue) -> Result<Option<f64>> {
     if key == DRIVE_LEVELS_KEY {
         scenario.drive_levels_pct = parse_levels(value)?;
         return Ok(None);
     }
-    let spec = params::find(key).ok_or_else(|| {
+    let spec = registry::find(key).ok_or_else(|| {
         Error::invalid(
             "key",
             format!("'{key}'"),
             &format!("a parameter key, one of {}", valid_keys()),
         )
     })?;
-    let refuse = |expected: &str| Error::invalid(key, value, expected);
-    let display = display_value(spec, value).map_err(|expected| refuse(&expected))?;
+    let display =
+        display_value(spec, value).map_err(|expected| Error::invalid(key, value, &expected))?;
+    if let VariantValue::Number(value_si) = value {
+        spec.check_si(*value_si)?;
+    }
     spec.set_display_value(scenario, display)
-        .map_err(|_| refuse(&spec.range_with_si()))?;
+        .map_err(|_| Error::invalid(key, value, &spec.range_with_si()))?;
     Ok(Some(display))
 }
 
@@ -150,51 +126,50 @@ fn parse_levels(value: &VariantValue) -> Result<Vec<f64>> {
     Ok(levels)
 }
 
-/// Apply every key of a variant to a copy of `base`, collecting every error as a problem.
+/// Set every key of `set` on `scenario`, collecting each refused key with its error; then
+/// refuse keys another key of the same set overrode, and keys without effect on the result.
+fn set_keys(scenario: &mut Scenario, set: &BTreeMap<String, VariantValue>) -> Vec<(String, Error)> {
+    let mut refused = Vec::new();
+    let mut applied = Vec::new();
+    for (key, value) in set {
+        match set_key(scenario, key, value) {
+            Ok(Some(display)) => applied.push((key.as_str(), display)),
+            Ok(None) => {}
+            Err(error) => refused.push((key.clone(), error)),
+        }
+    }
+    for (key, display) in applied {
+        let Some(spec) = registry::find(key) else {
+            continue;
+        };
+        let now = spec.display_value(scenario);
+        let expected = if (now - display).abs() > 1e-9 * display.abs().max(1.0) {
+            "a value that no other key of the same variant changes (two keys set the same parameter)"
+        } else if !spec.applies(scenario) {
+            "a key that applies to this variant (it has no effect here, e.g. a power-law key on a rough profile or a Winkler key on the single spring)"
+        } else {
+            continue;
+        };
+        refused.push((key.to_string(), Error::invalid(key, &set[key], expected)));
+    }
+    refused
+}
+
+/// Variant `index` of `base` applied to a copy of `base` without variants, every refused key
+/// as a problem.
 fn overridden(base: &Scenario, index: usize) -> std::result::Result<Scenario, Vec<Problem>> {
     let variant = &base.variants[index];
     let name = variant_name(index, variant);
-    let problem = |key: &str, error: Error| Problem {
-        variant: Some(index),
-        key: Some(key.to_string()),
-        error: in_variant(&name, error),
-    };
     let mut scenario = base.clone();
     scenario.variants.clear();
-    let mut problems = Vec::new();
-    let mut set = Vec::new();
-    for (key, value) in &variant.set {
-        match set_key(&mut scenario, key, value) {
-            Ok(Some(display)) => set.push((key.as_str(), display)),
-            Ok(None) => {}
-            Err(error) => problems.push(problem(key, error)),
-        }
-    }
-    for (key, display) in set {
-        let Some(spec) = params::find(key) else {
-            continue;
-        };
-        let now = spec.display_value(&scenario);
-        if (now - display).abs() > 1e-9 * display.abs().max(1.0) {
-            problems.push(problem(
-                key,
-                Error::invalid(
-                    key,
-                    &variant.set[key],
-                    "a value that no other key of the same variant changes (two keys set the same parameter)",
-                ),
-            ));
-        } else if !spec.applies(&scenario) {
-            problems.push(problem(
-                key,
-                Error::invalid(
-                    key,
-                    &variant.set[key],
-                    "a key that applies to this variant (it has no effect here, e.g. a power-law key on a rough profile or a Winkler key on the single spring)",
-                ),
-            ));
-        }
-    }
+    let problems: Vec<Problem> = set_keys(&mut scenario, &variant.set)
+        .into_iter()
+        .map(|(key, error)| Problem {
+            variant: Some(index),
+            key: Some(key),
+            error: in_variant(&name, error),
+        })
+        .collect();
     if problems.is_empty() {
         Ok(scenario)
     } else {
@@ -215,8 +190,22 @@ pub(super) fn apply(base: &Scenario, index: usize) -> Result<Scenario> {
         ));
     };
     let scenario = overridden(base, index).map_err(|mut p| p.swap_remove(0).error)?;
-    match scenario.base_errors().into_iter().next() {
+    match base_errors(&scenario).into_iter().next() {
         Some(error) => Err(in_variant(&variant_name(index, variant), error)),
+        None => Ok(scenario),
+    }
+}
+
+/// `base` with the keys of `set` applied, its variants kept, the first refused key's error
+/// named in `context` (see [`Scenario::with_overrides`]).
+pub(super) fn with_overrides(
+    base: &Scenario,
+    context: &str,
+    set: &BTreeMap<String, VariantValue>,
+) -> Result<Scenario> {
+    let mut scenario = base.clone();
+    match set_keys(&mut scenario, set).into_iter().next() {
+        Some((_, error)) => Err(in_variant(context, error)),
         None => Ok(scenario),
     }
 }
@@ -252,8 +241,7 @@ pub(super) fn variant_problems(base: &Scenario, base_messages: &[String]) -> Vec
         match overridden(base, index) {
             Err(found) => problems.extend(found),
             Ok(scenario) => problems.extend(
-                scenario
-                    .base_errors()
+                base_errors(&scenario)
                     .into_iter()
                     .filter(|e| !base_messages.contains(&e.to_string()))
                     .map(|e| labelled(in_variant(&name, e))),

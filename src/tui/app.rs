@@ -5,7 +5,7 @@ use std::path::PathBuf;
 use std::time::{Duration, Instant};
 
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers, MouseEvent, MouseEventKind};
-use vibrocontact::params::{ParamKind, ParamSpec, registry};
+use vibrocontact::scenario::registry::{ParamKind, ParamSpec, registry};
 use vibrocontact::scenario::{Scenario, validate_levels};
 
 use super::results::Results;
@@ -221,7 +221,7 @@ const LEVEL_SETS: [&[f64]; 4] = [
 pub fn format_levels(levels: &[f64]) -> String {
     levels
         .iter()
-        .map(|l| vibrocontact::params::format_number(*l))
+        .map(|l| vibrocontact::scenario::registry::format_number(*l))
         .collect::<Vec<_>>()
         .join(", ")
 }
@@ -233,7 +233,7 @@ pub fn summarise_levels(levels: &[f64]) -> String {
         .is_some_and(|st| st > 0.0 && levels.windows(2).all(|w| ((w[1] - w[0]) - st).abs() < 1e-9));
     match (even && levels.len() >= 4, step) {
         (true, Some(st)) => {
-            let f = vibrocontact::params::format_number;
+            let f = vibrocontact::scenario::registry::format_number;
             format!(
                 "{}…{} by {}",
                 f(levels[0]),
@@ -342,7 +342,7 @@ impl App {
             Row::WindowStart => (self.window_range_s(), "s"),
             _ => (self.map_load_range_kn(), "kN"),
         };
-        let fmt = vibrocontact::params::format_number;
+        let fmt = vibrocontact::scenario::registry::format_number;
         if !(value.is_finite() && value >= range.0 && value <= range.1) {
             return Err(format!(
                 "{} = {} is not valid: expected {} to {} {unit}",
@@ -366,15 +366,15 @@ impl App {
             Row::DriveLevels => format!("{} %", summarise_levels(&self.scenario.drive_levels_pct)),
             Row::SelectedLevel => format!(
                 "{} %",
-                vibrocontact::params::format_number(self.selected_level_pct())
+                vibrocontact::scenario::registry::format_number(self.selected_level_pct())
             ),
             Row::WindowStart => format!(
                 "{} s",
-                vibrocontact::params::format_number(self.window_start_s())
+                vibrocontact::scenario::registry::format_number(self.window_start_s())
             ),
             Row::MapLoad => format!(
                 "{} kN",
-                vibrocontact::params::format_number(self.map_load_kn())
+                vibrocontact::scenario::registry::format_number(self.map_load_kn())
             ),
         }
     }
@@ -398,14 +398,17 @@ impl App {
             Row::SelectedLevel => "one of the drive levels".to_string(),
             Row::WindowStart => {
                 let (a, b) = self.window_range_s();
-                format!("0 to {} s", vibrocontact::params::format_number(b.max(a)))
+                format!(
+                    "0 to {} s",
+                    vibrocontact::scenario::registry::format_number(b.max(a))
+                )
             }
             Row::MapLoad => {
                 let (a, b) = self.map_load_range_kn();
                 format!(
                     "{} to {} kN",
-                    vibrocontact::params::format_number(a),
-                    vibrocontact::params::format_number(b)
+                    vibrocontact::scenario::registry::format_number(a),
+                    vibrocontact::scenario::registry::format_number(b)
                 )
             }
         }
@@ -642,12 +645,18 @@ impl App {
         match self.selected_row() {
             Row::Param(p) => match p.kind {
                 ParamKind::Choice(_) => p.format_value(&self.scenario),
-                _ => vibrocontact::params::format_number(p.display_value(&self.scenario)),
+                _ => {
+                    vibrocontact::scenario::registry::format_number(p.display_value(&self.scenario))
+                }
             },
             Row::DriveLevels => format_levels(&self.scenario.drive_levels_pct),
-            Row::SelectedLevel => vibrocontact::params::format_number(self.selected_level_pct()),
-            Row::WindowStart => vibrocontact::params::format_number(self.window_start_s()),
-            Row::MapLoad => vibrocontact::params::format_number(self.map_load_kn()),
+            Row::SelectedLevel => {
+                vibrocontact::scenario::registry::format_number(self.selected_level_pct())
+            }
+            Row::WindowStart => {
+                vibrocontact::scenario::registry::format_number(self.window_start_s())
+            }
+            Row::MapLoad => vibrocontact::scenario::registry::format_number(self.map_load_kn()),
         }
     }
 

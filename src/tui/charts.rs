@@ -2,7 +2,7 @@
 //! log10 of the values and labelling whole decades (the Chart has no log axis of its own).
 
 use ratatui::text::Line;
-use vibrocontact::params::format_number;
+use vibrocontact::scenario::registry::format_number;
 
 /// Evenly spaced "nice" ticks (steps of 1, 2 or 5 × 10^k) covering `[low, high]`, at most
 /// `max_ticks` of them. The first and last enclose the range, so they serve as axis bounds.

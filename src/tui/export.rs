@@ -6,7 +6,7 @@ use std::time::{SystemTime, UNIX_EPOCH};
 use anyhow::{Context, Result, bail};
 use vibrocontact::atomic_file::Overwrite;
 use vibrocontact::figures::{Emphasis, Figure, FigureSeries, MapFigure};
-use vibrocontact::params::format_number;
+use vibrocontact::scenario::registry::format_number;
 
 use super::app::App;
 use super::results::Results;

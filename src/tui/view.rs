@@ -9,7 +9,7 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{
     Axis, Block, Chart, Clear, Dataset, GraphType, Paragraph, Tabs, Widget, Wrap,
 };
-use vibrocontact::params::format_number;
+use vibrocontact::scenario::registry::format_number;
 
 use super::app::{App, Mode, Row, Tab};
 use super::charts::{exact_axis, linear_axis, log_axis, x_range, y_range};

@@ -5,11 +5,11 @@
 use std::path::Path;
 use std::sync::OnceLock;
 
-use vibrocontact::params::registry;
 use vibrocontact::records::{
     AnalysisOptions, DEFAULT_PILOT_COLUMN, PilotColumn, analyze_record, parse_record,
 };
 use vibrocontact::scenario::Scenario;
+use vibrocontact::scenario::registry::registry;
 use vibrocontact::surface::io::{SurfaceFormat, parse_surface};
 
 /// Any text as a preset: parsed and validated, or refused; a valid one survives its own round

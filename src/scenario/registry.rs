@@ -1,11 +1,21 @@
 //! The adjustable parameters of a scenario, described once for every front end: what each is
-//! physically, its display unit, valid range and nudge step, and how to read and write it.
+//! physically, its display unit, valid range and nudge step, and how to read and write it on
+//! the plain data ([`super::data`]). The second layer of `scenario`: it knows the data, nothing
+//! of validation or presets.
 //!
 //! The terminal explorer lists these as sliders; values are shown and typed in display units
-//! (mm, MPa, kN, Hz) and stored in SI.
+//! (mm, MPa, kN, Hz) and stored in SI. Where the physics checks a range itself (the sweep, the
+//! materials' Poisson ratio, the plate mass, the Winkler unit fraction, the integration steps),
+//! the range here is the physics' constant; the others live only here.
 
+use super::data::{Damping, ModelKind, Scenario, SurfaceKind};
+use crate::dynamics::sweep::{DURATION_S_RANGE, END_HZ_RANGE, START_HZ_RANGE, TAPER_S_RANGE};
+use crate::dynamics::winkler::UNIT_STIFFNESS_FRACTION_RANGE;
+use crate::dynamics::{PLATE_MASS_RANGE_KG, STEPS_PER_SAMPLE_RANGE};
 use crate::error::{Error, Result, number_text};
-use crate::scenario::{Damping, ModelKind, Scenario, SurfaceKind};
+use crate::material::{
+    PLATE_SHEAR_MODULUS_RANGE_PA, POISSON_RATIO_RANGE, SOIL_SHEAR_MODULUS_RANGE_PA,
+};
 
 /// How a parameter's value is edited.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -84,6 +94,11 @@ impl ParamSpec {
         }
         (self.set)(scenario, value * self.scale);
         Ok(())
+    }
+
+    /// Check this parameter's value in `scenario` against the range (see [`ParamSpec::check_si`]).
+    pub fn check(&self, scenario: &Scenario) -> Result<()> {
+        self.check_si((self.get)(scenario))
     }
 
     /// Check a value in SI (the unit the key names) against the range; the error names the
@@ -252,6 +267,9 @@ fn damping_value(d: Damping, fallback: f64) -> f64 {
     }
 }
 
+/// Pascals per megapascal, the display unit of the shear moduli.
+const MPA: f64 = 1e6;
+
 /// Ground damping ratio shown while in auto mode (the paper-reference calibration's value).
 const AUTO_RATIO_SHOWN: f64 = 0.18;
 /// Single-spring damping shown while in auto mode, in N s/m.
@@ -398,9 +416,9 @@ static REGISTRY: &[ParamSpec] = &[
         group: "Materials",
         label: "soil G",
         unit: "MPa",
-        scale: 1e6,
-        min: 1.0,
-        max: 100_000.0,
+        scale: MPA,
+        min: SOIL_SHEAR_MODULUS_RANGE_PA[0] / MPA,
+        max: SOIL_SHEAR_MODULUS_RANGE_PA[1] / MPA,
         step: 10.0,
         kind: ParamKind::Continuous,
         help: "Shear modulus of the soil. The soil dominates the contact modulus E*: doubling G nearly doubles every force on the curve and raises the resonance by about the square root of two.",
@@ -414,8 +432,8 @@ static REGISTRY: &[ParamSpec] = &[
         label: "soil nu",
         unit: "",
         scale: 1.0,
-        min: 0.0,
-        max: 0.5,
+        min: POISSON_RATIO_RANGE[0],
+        max: POISSON_RATIO_RANGE[1],
         step: 0.01,
         kind: ParamKind::Continuous,
         help: "Poisson ratio of the soil (0.5 is incompressible). It enters E* through (1 - nu)/(2G) and matters little: the curves for 0.3 and 0.45 nearly coincide.",
@@ -428,9 +446,9 @@ static REGISTRY: &[ParamSpec] = &[
         group: "Materials",
         label: "plate G",
         unit: "MPa",
-        scale: 1e6,
-        min: 1.0,
-        max: 1_000_000.0,
+        scale: MPA,
+        min: PLATE_SHEAR_MODULUS_RANGE_PA[0] / MPA,
+        max: PLATE_SHEAR_MODULUS_RANGE_PA[1] / MPA,
         step: 1000.0,
         kind: ParamKind::Continuous,
         help: "Shear modulus of the base plate (steel: 80 GPa). Far stiffer than soil, so it hardly changes anything unless you make it soil-like.",
@@ -444,8 +462,8 @@ static REGISTRY: &[ParamSpec] = &[
         label: "plate nu",
         unit: "",
         scale: 1.0,
-        min: 0.0,
-        max: 0.5,
+        min: POISSON_RATIO_RANGE[0],
+        max: POISSON_RATIO_RANGE[1],
         step: 0.01,
         kind: ParamKind::Continuous,
         help: "Poisson ratio of the base plate (steel: 0.3).",
@@ -504,8 +522,8 @@ static REGISTRY: &[ParamSpec] = &[
         label: "plate mass",
         unit: "kg",
         scale: 1.0,
-        min: 100.0,
-        max: 10_000.0,
+        min: PLATE_MASS_RANGE_KG[0],
+        max: PLATE_MASS_RANGE_KG[1],
         step: 100.0,
         kind: ParamKind::Continuous,
         help: "Mass of the base plate. The resonance scales as 1/sqrt(mass): a heavier plate rings lower at every drive level.",
@@ -546,8 +564,8 @@ static REGISTRY: &[ParamSpec] = &[
         label: "unit stiffness",
         unit: "",
         scale: 1.0,
-        min: 0.001,
-        max: 1.0,
+        min: UNIT_STIFFNESS_FRACTION_RANGE[0],
+        max: UNIT_STIFFNESS_FRACTION_RANGE[1],
         step: 0.005,
         kind: ParamKind::Continuous,
         help: "Static stiffness of one Winkler unit as a fraction of the curve's smallest tangent stiffness over the visited loads. Smaller means more units and a finer fit of the curve.",
@@ -668,8 +686,8 @@ static REGISTRY: &[ParamSpec] = &[
         label: "RK4 steps/sample",
         unit: "",
         scale: 1.0,
-        min: 1.0,
-        max: 64.0,
+        min: STEPS_PER_SAMPLE_RANGE[0] as f64,
+        max: STEPS_PER_SAMPLE_RANGE[1] as f64,
         step: 1.0,
         kind: ParamKind::Integer,
         help: "Integration steps per output sample: the RK4 step is 1 / (sample rate x this). The default 2 (0.25 ms at 2 kHz) moves no resonance by more than 0.01 Hz when halved; raise it only to check convergence.",
@@ -683,8 +701,8 @@ static REGISTRY: &[ParamSpec] = &[
         label: "start frequency",
         unit: "Hz",
         scale: 1.0,
-        min: 1.0,
-        max: 200.0,
+        min: START_HZ_RANGE[0],
+        max: START_HZ_RANGE[1],
         step: 1.0,
         kind: ParamKind::Continuous,
         help: "Frequency at the start of the linear up-sweep (the paper: 8 Hz). The transfer spectra are shown only inside the swept band.",
@@ -698,8 +716,8 @@ static REGISTRY: &[ParamSpec] = &[
         label: "end frequency",
         unit: "Hz",
         scale: 1.0,
-        min: 2.0,
-        max: 400.0,
+        min: END_HZ_RANGE[0],
+        max: END_HZ_RANGE[1],
         step: 1.0,
         kind: ParamKind::Continuous,
         help: "Frequency at the end of the sweep (the paper: 80 Hz). It must stay above the resonance for the peak to be seen.",
@@ -713,8 +731,8 @@ static REGISTRY: &[ParamSpec] = &[
         label: "sweep length",
         unit: "s",
         scale: 1.0,
-        min: 1.0,
-        max: 60.0,
+        min: DURATION_S_RANGE[0],
+        max: DURATION_S_RANGE[1],
         step: 1.0,
         kind: ParamKind::Continuous,
         help: "Length of the sweep (the paper: 12 s). A slower sweep gives the response more time at each frequency: sharper, slightly higher peaks.",
@@ -728,8 +746,8 @@ static REGISTRY: &[ParamSpec] = &[
         label: "taper",
         unit: "s",
         scale: 1.0,
-        min: 0.0,
-        max: 30.0,
+        min: TAPER_S_RANGE[0],
+        max: TAPER_S_RANGE[1],
         step: 0.05,
         kind: ParamKind::Continuous,
         help: "Length of the cosine taper at each end of the sweep (the paper: 0.25 s). At most half the sweep.",

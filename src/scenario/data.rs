@@ -1,0 +1,239 @@
+//! The scenario as plain data: the serde structs of a RON preset, with no validation and no
+//! knowledge of the parameter registry (the bottom layer of `scenario`).
+//!
+//! The schema is versioned (`version: 1`), every field carries its unit in its name, and unknown
+//! fields are rejected so that a typo in a preset is an error rather than a silently ignored
+//! line. Later issues extend it with optional fields only, so version-1 presets stay valid.
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+use serde::{Deserialize, Serialize};
+
+use crate::dynamics::{DEFAULT_STEPS_PER_SAMPLE, RunOptions, SweepSpec};
+use crate::material::Material;
+use crate::surface::PaperProfile;
+
+/// The schema version this build reads and writes.
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// What the plate is pressed onto.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum SurfaceKind {
+    /// The paper's profile a (10 × 10 lattice).
+    ProfileA,
+    /// The paper's profile b (10 × 10 + 30 × 30).
+    ProfileB,
+    /// The paper's profile c (10 × 10 + 30 × 30 + 90 × 90), the reference.
+    ProfileC,
+    /// A flat surface: the flat-punch reference.
+    Flat,
+    /// An axisymmetric power-law body h(r) = α^(1−n) rⁿ (Fig. 2).
+    PowerLaw,
+    /// A height map read from `imported_path`.
+    Imported,
+}
+
+impl SurfaceKind {
+    /// The paper profile this kind stands for, if any.
+    pub fn paper_profile(self) -> Option<PaperProfile> {
+        match self {
+            SurfaceKind::ProfileA => Some(PaperProfile::A),
+            SurfaceKind::ProfileB => Some(PaperProfile::B),
+            SurfaceKind::ProfileC => Some(PaperProfile::C),
+            _ => None,
+        }
+    }
+}
+
+/// The surface under the plate.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SurfaceSpec {
+    /// Which surface.
+    pub kind: SurfaceKind,
+    /// Seed of the random lattices (paper profiles).
+    pub seed: u64,
+    /// Heights are normalised to run from 0 to this (paper profiles), in m.
+    pub max_height_m: f64,
+    /// Grid spacing Δ in m (also the spacing of an imported height map).
+    pub grid_spacing_m: f64,
+    /// Wavelengths shorter than this are removed (paper profiles), in m.
+    pub lowpass_cutoff_m: f64,
+    /// Plate length along x (columns), in m.
+    pub length_x_m: f64,
+    /// Plate width along y (rows), in m.
+    pub length_y_m: f64,
+    /// Exponent n of the power-law body.
+    pub power_law_exponent: f64,
+    /// α of the power-law body (its radius, and its height at that radius), in m.
+    pub power_law_alpha_m: f64,
+    /// Height map file (.npy or .csv, metres) for `Imported`; relative paths are taken from
+    /// the preset's folder.
+    #[serde(default)]
+    pub imported_path: Option<PathBuf>,
+}
+
+impl SurfaceSpec {
+    /// Grid rows and columns of the footprint (not for power-law or imported surfaces).
+    pub fn grid_shape(&self) -> (usize, usize) {
+        let cells = |length: f64| ((length / self.grid_spacing_m).round() as usize).max(1);
+        (cells(self.length_y_m), cells(self.length_x_m))
+    }
+}
+
+/// How far the quasistatic curve goes.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct CurveSpec {
+    /// Stop once the force exceeds this, in N.
+    pub max_force_n: f64,
+    /// Base number of displacement steps (more are added where the curve bends).
+    pub steps: usize,
+}
+
+/// Forces on the base plate.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Loads {
+    /// Static hold-down force on the plate, in N.
+    pub static_force_n: f64,
+    /// Peak driving force at 100 % drive, in N.
+    pub max_drive_force_n: f64,
+}
+
+/// The vibrator's masses.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Vibrator {
+    /// Base-plate mass M in kg.
+    pub plate_mass_kg: f64,
+    /// Reaction mass in kg (for synthetic field records).
+    pub reaction_mass_kg: f64,
+}
+
+/// A damping that is either found automatically or given.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+pub enum Damping {
+    /// Found by the model's rule (docs/model.md#single-nonlinear-spring,
+    /// docs/model.md#winkler-multispring).
+    Auto,
+    /// This value, in the unit the field name states.
+    Value(f64),
+}
+
+/// Which dynamic model stands on the curve.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum ModelKind {
+    /// One nonlinear contact spring under the plate (docs/model.md#single-nonlinear-spring,
+    /// Fig. 5).
+    SingleSpring,
+    /// The multispring Winkler model (docs/model.md#winkler-multispring, Figs 6–7).
+    Winkler,
+}
+
+/// The dynamic model and its free choices.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ModelSpec {
+    /// Which model.
+    pub kind: ModelKind,
+    /// Winkler: static stiffness of one unit as a fraction of the curve's smallest tangent
+    /// stiffness over the loads the sweep visits.
+    pub unit_stiffness_fraction: f64,
+    /// Winkler: k_c : k_g, the contact spring's stiffness over the ground spring's.
+    pub contact_to_ground_stiffness_ratio: f64,
+    /// Winkler: damping ratio of each ground unit, ζ = c_g / (2 √(k_g m_i)).
+    pub ground_damping_ratio: Damping,
+    /// Single spring: viscous damping c in N s/m.
+    pub spring_damping_ns_per_m: Damping,
+    /// RK4 steps per output sample: the integration step is 1 / (sample rate × this)
+    /// (docs/model.md#winkler-multispring "Numerics"; docs/dynamics.md has the step study).
+    #[serde(default = "default_steps_per_sample")]
+    pub integration_steps_per_sample: usize,
+}
+
+fn default_steps_per_sample() -> usize {
+    DEFAULT_STEPS_PER_SAMPLE
+}
+
+impl ModelSpec {
+    /// The integrator settings of this model.
+    pub fn run_options(&self) -> RunOptions {
+        RunOptions {
+            steps_per_sample: self.integration_steps_per_sample,
+        }
+    }
+}
+
+/// Every parameter of one run.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Scenario {
+    /// Schema version; must be 1.
+    pub version: u32,
+    /// Short name.
+    pub name: String,
+    /// What the scenario shows and what to look at.
+    pub description: String,
+    /// Surface.
+    pub surface: SurfaceSpec,
+    /// The soil (the half-space).
+    pub soil: Material,
+    /// The base plate.
+    pub plate: Material,
+    /// The quasistatic curve.
+    pub curve: CurveSpec,
+    /// Static and driving forces.
+    pub loads: Loads,
+    /// Masses.
+    pub vibrator: Vibrator,
+    /// Dynamic model.
+    pub model: ModelSpec,
+    /// Sweep.
+    pub sweep: SweepSpec,
+    /// Drive levels in % of the maximum drive force, each in (0, 100].
+    pub drive_levels_pct: Vec<f64>,
+    /// Which values were calibrated, how and why (free text).
+    #[serde(default)]
+    pub calibration: String,
+    /// Named partial overrides of this scenario, drawn as comparison curves (one figure with
+    /// several curves is one preset); see [`Variant`].
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub variants: Vec<Variant>,
+}
+
+/// A named partial override of a scenario. In RON:
+/// `(label: "G = 50 MPa", set: { "soil.shear_modulus_pa": 50e6 })`.
+///
+/// A variant sets parameters by the keys of the parameter registry
+/// ([`crate::scenario::registry`]), with numbers in SI (the unit the key names) and choices by
+/// name, plus `drive_levels_pct` as a comma separated list.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Variant {
+    /// Legend label of the curve.
+    pub label: String,
+    /// Parameter key → value; an empty set is the base scenario itself.
+    pub set: BTreeMap<String, VariantValue>,
+}
+
+/// A value in a variant: a number in SI, or a choice name (or a list of drive levels).
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum VariantValue {
+    /// A number in the SI unit the key names (`surface.max_height_m: 0.002`).
+    Number(f64),
+    /// A choice name (`"a"`, `"flat"`, `"single spring"`, `"auto"`), or for
+    /// `drive_levels_pct` a comma separated list of percentages.
+    Text(String),
+}
+
+impl std::fmt::Display for VariantValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            VariantValue::Number(v) => write!(f, "{v}"),
+            VariantValue::Text(t) => write!(f, "\"{t}\""),
+        }
+    }
+}

@@ -1,0 +1,225 @@
+//! Validation of a scenario (the third layer of `scenario`, above the data and the registry):
+//! every parameter the registry describes against the registry's range, then each section's
+//! own rules (finite numbers, relations between fields, fields the registry does not show).
+//!
+//! A scenario is validated once where it enters (load, or an edit through the face); the
+//! pipeline's stages trust it, and re-check only what a direct library caller could get wrong
+//! cheaply (the sweep in `Sweep::new`, the surface in `build_surface`, the materials).
+
+use super::data::{
+    CurveSpec, Damping, ModelSpec, SCHEMA_VERSION, Scenario, SurfaceKind, SurfaceSpec,
+};
+use super::registry::{self, ParamSpec};
+use crate::dynamics::REACTION_MASS_RANGE_KG;
+use crate::dynamics::validate_levels;
+use crate::dynamics::winkler::UNIT_STIFFNESS_FRACTION_RANGE;
+use crate::error::{
+    Error, Result, number_text, require_in_range, require_non_negative, require_positive,
+};
+
+/// The registry key of the grid spacing: checked against the registry's coarsest grid, but
+/// not against its finest (the explorer's limit); a finer grid is refused only when it would
+/// not fit in memory.
+pub(super) const GRID_SPACING_KEY: &str = "surface.grid_spacing_m";
+
+/// Every error of the scenario itself (not its variants): every parameter outside its registry
+/// range, then the first error of each section that names no parameter already reported.
+pub(super) fn base_errors(scenario: &Scenario) -> Vec<Error> {
+    let mut errors = version_error(scenario.version)
+        .into_iter()
+        .collect::<Vec<_>>();
+    errors.extend(range_errors(scenario));
+    let sections = [
+        scenario.surface.validate(),
+        scenario.soil.validate("soil"),
+        scenario.plate.validate("plate"),
+        validate_curve(&scenario.curve),
+        validate_loads_and_masses(scenario),
+        validate_model(&scenario.model),
+        scenario.sweep.validate(),
+        validate_levels(&scenario.drive_levels_pct),
+    ];
+    for error in sections.into_iter().filter_map(Result::err) {
+        if !names_reported(&errors, &error) {
+            errors.push(error);
+        }
+    }
+    errors
+}
+
+fn version_error(version: u32) -> Option<Error> {
+    (version != SCHEMA_VERSION).then(|| {
+        Error::invalid(
+            "version",
+            version,
+            &format!("{SCHEMA_VERSION} (the schema this build reads)"),
+        )
+    })
+}
+
+/// Whether `error` concerns a parameter one of `reported` already names.
+fn names_reported(reported: &[Error], error: &Error) -> bool {
+    let Error::InvalidParameter { name, .. } = error else {
+        return false;
+    };
+    reported
+        .iter()
+        .any(|e| matches!(e, Error::InvalidParameter { name: n, .. } if n == name))
+}
+
+/// Every parameter that applies to this scenario and lies outside the range the registry gives
+/// it: the ranges within which every stage of the pipeline gives finite results.
+fn range_errors(scenario: &Scenario) -> Vec<Error> {
+    registry::registry()
+        .iter()
+        .filter(|spec| spec.applies(scenario))
+        .filter_map(|spec| range_error(spec, scenario).err())
+        .collect()
+}
+
+fn range_error(spec: &ParamSpec, scenario: &Scenario) -> Result<()> {
+    if spec.key == GRID_SPACING_KEY {
+        return check_grid_spacing(spec, scenario.surface.grid_spacing_m);
+    }
+    spec.check(scenario)
+}
+
+/// A grid spacing above 0 and at most the registry's coarsest.
+fn check_grid_spacing(spec: &ParamSpec, spacing_m: f64) -> Result<()> {
+    let coarsest_m = spec.max * spec.scale;
+    if spacing_m.is_finite() && spacing_m > 0.0 && spacing_m <= coarsest_m {
+        Ok(())
+    } else {
+        Err(Error::invalid(
+            GRID_SPACING_KEY,
+            number_text(spacing_m),
+            &format!(
+                "a number above 0 and at most {} m ({} {})",
+                number_text(coarsest_m),
+                spec.max,
+                spec.unit
+            ),
+        ))
+    }
+}
+
+impl SurfaceSpec {
+    /// Check the surface: every number finite (a preset never holds NaN or infinity, even in
+    /// a field its kind does not use), those of its kind positive, the grid no coarser than
+    /// the footprint or the power-law body, and a height map for an imported surface.
+    pub fn validate(&self) -> Result<()> {
+        require_positive(GRID_SPACING_KEY, self.grid_spacing_m)?;
+        for (name, value) in [
+            ("surface.max_height_m", self.max_height_m),
+            ("surface.lowpass_cutoff_m", self.lowpass_cutoff_m),
+            ("surface.length_x_m", self.length_x_m),
+            ("surface.length_y_m", self.length_y_m),
+            ("surface.power_law_exponent", self.power_law_exponent),
+            ("surface.power_law_alpha_m", self.power_law_alpha_m),
+        ] {
+            if !value.is_finite() {
+                return Err(Error::invalid(name, number_text(value), "a finite number"));
+            }
+        }
+        match self.kind {
+            SurfaceKind::ProfileA | SurfaceKind::ProfileB | SurfaceKind::ProfileC => {
+                require_positive("surface.max_height_m", self.max_height_m)?;
+                require_positive("surface.lowpass_cutoff_m", self.lowpass_cutoff_m)?;
+                validate_footprint(self)
+            }
+            SurfaceKind::Flat => validate_footprint(self),
+            SurfaceKind::PowerLaw => validate_power_law(self),
+            SurfaceKind::Imported => match &self.imported_path {
+                Some(_) => Ok(()),
+                None => Err(Error::invalid(
+                    "surface.imported_path",
+                    "none",
+                    "a .npy or .csv height map for kind Imported",
+                )),
+            },
+        }
+    }
+}
+
+fn validate_power_law(spec: &SurfaceSpec) -> Result<()> {
+    if spec.power_law_exponent < 1.0 {
+        return Err(Error::invalid(
+            "surface.power_law_exponent",
+            number_text(spec.power_law_exponent),
+            "a finite number >= 1",
+        ));
+    }
+    require_positive("surface.power_law_alpha_m", spec.power_law_alpha_m)?;
+    if spec.grid_spacing_m > spec.power_law_alpha_m {
+        return Err(Error::invalid(
+            GRID_SPACING_KEY,
+            number_text(spec.grid_spacing_m),
+            &format!("at most power_law_alpha_m = {} m", spec.power_law_alpha_m),
+        ));
+    }
+    Ok(())
+}
+
+fn validate_footprint(spec: &SurfaceSpec) -> Result<()> {
+    require_positive("surface.length_x_m", spec.length_x_m)?;
+    require_positive("surface.length_y_m", spec.length_y_m)?;
+    let smaller = spec.length_x_m.min(spec.length_y_m);
+    if spec.grid_spacing_m > smaller {
+        return Err(Error::invalid(
+            GRID_SPACING_KEY,
+            number_text(spec.grid_spacing_m),
+            &format!(
+                "at most the plate's smaller side, {} m",
+                number_text(smaller)
+            ),
+        ));
+    }
+    Ok(())
+}
+
+fn validate_curve(curve: &CurveSpec) -> Result<()> {
+    require_positive("curve.max_force_n", curve.max_force_n)?;
+    if !(2..=10_000).contains(&curve.steps) {
+        return Err(Error::invalid(
+            "curve.steps",
+            curve.steps,
+            "an integer in [2, 10000]",
+        ));
+    }
+    Ok(())
+}
+
+fn validate_loads_and_masses(scenario: &Scenario) -> Result<()> {
+    require_positive("loads.static_force_n", scenario.loads.static_force_n)?;
+    require_positive("loads.max_drive_force_n", scenario.loads.max_drive_force_n)?;
+    require_positive("vibrator.plate_mass_kg", scenario.vibrator.plate_mass_kg)?;
+    let [low, high] = REACTION_MASS_RANGE_KG;
+    require_in_range(
+        "vibrator.reaction_mass_kg",
+        scenario.vibrator.reaction_mass_kg,
+        low,
+        high,
+    )?;
+    Ok(())
+}
+
+fn validate_model(model: &ModelSpec) -> Result<()> {
+    let [low, high] = UNIT_STIFFNESS_FRACTION_RANGE;
+    require_in_range(
+        "model.unit_stiffness_fraction",
+        model.unit_stiffness_fraction,
+        low,
+        high,
+    )?;
+    require_positive(
+        "model.contact_to_ground_stiffness_ratio",
+        model.contact_to_ground_stiffness_ratio,
+    )?;
+    if let Damping::Value(z) = model.ground_damping_ratio {
+        require_non_negative("model.ground_damping_ratio", z)?;
+    }
+    if let Damping::Value(c) = model.spring_damping_ns_per_m {
+        require_non_negative("model.spring_damping_ns_per_m", c)?;
+    }
+    model.run_options().validate()
+}
