@@ -6,7 +6,7 @@ use std::time::Instant;
 
 use anyhow::Result;
 use clap::Args;
-use vibrocontact::contact::{CurveRun, compute_curve};
+use vibrocontact::contact::{CURVE_STEPS_RANGE, CurveRun, compute_curve};
 use vibrocontact::monitor::Monitor;
 use vibrocontact::pipeline::{build_surface, curve_options, scenario_contact_modulus_pa};
 use vibrocontact::scenario::Scenario;
@@ -25,7 +25,7 @@ pub struct CurveArgs {
     #[arg(long, allow_hyphen_values = true, value_name = "F", value_parser = registry_value("curve.max_force_n", "kN", 1e3))]
     max_force_kn: Option<f64>,
     /// Base number of displacement steps; more are added where the curve bends [default: the preset's, 40]
-    #[arg(long, allow_hyphen_values = true, value_name = "N", value_parser = whole_in(2usize, 10_000))]
+    #[arg(long, allow_hyphen_values = true, value_name = "N", value_parser = whole_in(CURVE_STEPS_RANGE[0], CURVE_STEPS_RANGE[1]))]
     steps: Option<usize>,
     /// Write the CSV here instead of standard output
     #[arg(long, value_name = "FILE")]

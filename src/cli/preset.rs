@@ -1,11 +1,13 @@
-//! `vibrocontact preset list | show NAME | check FILE…`: the shipped and user presets.
+//! `vibrocontact preset list | show NAME [--set KEY=VALUE…] | check FILE…`: the shipped and
+//! user presets.
 
+use std::collections::BTreeMap;
 use std::path::Path;
 
 use anyhow::{Result, bail};
 use clap::{Args, Subcommand};
 use vibrocontact::presets::{self, PresetOrigin};
-use vibrocontact::scenario::Scenario;
+use vibrocontact::scenario::{Scenario, VariantValue};
 
 /// Options of `vibrocontact preset`.
 #[derive(Debug, Args)]
@@ -18,11 +20,16 @@ pub struct PresetArgs {
 enum PresetCommand {
     /// List the shipped presets and those in the user preset folder (or VIBROCONTACT_PRESET_DIR)
     List,
-    /// Print a preset's RON text
+    /// Print a preset's RON text, or with --set a new preset derived from it
     Show {
         /// A shipped or saved preset's name, or a .ron file
         #[arg(value_name = "NAME|FILE")]
         name: String,
+        /// Set a parameter as a preset's variant does: a parameter key (an unknown one lists
+        /// them all), a number in the SI unit the key names or a choice name, or
+        /// drive_levels_pct=10,50,90; repeatable. The result is validated and printed as RON
+        #[arg(long = "set", value_name = "KEY=VALUE", value_parser = key_value)]
+        set: Vec<(String, VariantValue)>,
     },
     /// Validate preset files (or names) and print every error found; fails if any does
     Check {
@@ -39,12 +46,35 @@ const LIST_DESCRIPTION_CHARS: usize = 96;
 pub fn run(args: &PresetArgs) -> Result<()> {
     match &args.command {
         PresetCommand::List => list(),
-        PresetCommand::Show { name } => {
+        PresetCommand::Show { name, set } if set.is_empty() => {
             print!("{}", presets::source(name)?.text);
             Ok(())
         }
+        PresetCommand::Show { name, set } => show_derived(name, set),
         PresetCommand::Check { files } => check(files),
     }
+}
+
+/// A `KEY=VALUE` override: the value a number where it reads as one, else text.
+fn key_value(text: &str) -> std::result::Result<(String, VariantValue), String> {
+    let (key, value) = text
+        .split_once('=')
+        .ok_or_else(|| format!("'{text}' is not KEY=VALUE"))?;
+    let value = value.trim();
+    let value = match value.parse::<f64>() {
+        Ok(number) => VariantValue::Number(number),
+        Err(_) => VariantValue::Text(value.to_string()),
+    };
+    Ok((key.trim().to_string(), value))
+}
+
+/// Print the preset `name` with the overrides `set` applied, validated, as RON.
+fn show_derived(name: &str, set: &[(String, VariantValue)]) -> Result<()> {
+    let source = presets::source(name)?;
+    let base = Scenario::from_file_text(&source.text, &source.path)?;
+    let set: BTreeMap<String, VariantValue> = set.iter().cloned().collect();
+    print!("{}", base.with_overrides("--set", &set)?.to_ron());
+    Ok(())
 }
 
 /// The first line of `text`, cut at a word boundary to at most `max` characters.

@@ -235,14 +235,23 @@ fn prolong(
     out
 }
 
+/// Valid base numbers of displacement steps of a curve.
+pub const CURVE_STEPS_RANGE: [usize; 2] = [2, 10_000];
+
 fn validate(options: &CurveOptions, contact_modulus_pa: f64) -> Result<()> {
     require_positive("max force (N)", options.max_force_n)?;
     require_positive("contact modulus E* (Pa)", contact_modulus_pa)?;
-    if options.steps < 2 || options.steps > 10_000 {
+    check_steps("steps", options.steps)
+}
+
+/// Check a base number of displacement steps against [`CURVE_STEPS_RANGE`]; `name` names it.
+pub fn check_steps(name: &str, steps: usize) -> Result<()> {
+    let [low, high] = CURVE_STEPS_RANGE;
+    if !(low..=high).contains(&steps) {
         return Err(Error::invalid(
-            "steps",
-            options.steps,
-            "an integer in [2, 10000]",
+            name,
+            steps,
+            &format!("an integer in [{low}, {high}]"),
         ));
     }
     Ok(())

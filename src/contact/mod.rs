@@ -8,7 +8,8 @@ pub mod power_law;
 mod solver;
 
 pub use curve::{
-    CurveOptions, CurveRun, DisplacementRun, LevelStats, compute_curve, forces_at_displacements,
+    CURVE_STEPS_RANGE, CurveOptions, CurveRun, DisplacementRun, LevelStats, check_steps,
+    compute_curve, forces_at_displacements,
 };
 pub use force_displacement::ForceDisplacement;
 pub use solver::{ContactSolver, Preconditioner, SolveReport, Tolerance};

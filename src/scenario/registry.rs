@@ -17,6 +17,11 @@ use crate::material::{
     PLATE_SHEAR_MODULUS_RANGE_PA, POISSON_RATIO_RANGE, SOIL_SHEAR_MODULUS_RANGE_PA,
 };
 
+/// The key of the grid spacing, whose smallest value is the explorer's finest grid only: in a
+/// preset, a variant or on the command line any spacing above 0 is valid, and a finer grid is
+/// refused only when it would not fit in memory.
+pub const GRID_SPACING_KEY: &str = "surface.grid_spacing_m";
+
 /// How a parameter's value is edited.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum ParamKind {
@@ -96,14 +101,26 @@ impl ParamSpec {
         Ok(())
     }
 
+    /// Set from a value in SI (the unit the key names), refusing values [`ParamSpec::check_si`]
+    /// refuses: the setter of presets, variants and the command line.
+    pub fn set_si(&self, scenario: &mut Scenario, value_si: f64) -> Result<()> {
+        self.check_si(value_si)?;
+        (self.set)(scenario, value_si);
+        Ok(())
+    }
+
     /// Check this parameter's value in `scenario` against the range (see [`ParamSpec::check_si`]).
     pub fn check(&self, scenario: &Scenario) -> Result<()> {
         self.check_si((self.get)(scenario))
     }
 
     /// Check a value in SI (the unit the key names) against the range; the error names the
-    /// key, the value and the range in display units and in SI.
+    /// key, the value and the range in display units and in SI. The grid spacing is checked
+    /// against its coarsest end only (see [`GRID_SPACING_KEY`]).
     pub fn check_si(&self, value_si: f64) -> Result<()> {
+        if self.key == GRID_SPACING_KEY {
+            return self.check_above_zero_si(value_si);
+        }
         if self.accepts(value_si / self.scale) {
             Ok(())
         } else {
@@ -111,6 +128,25 @@ impl ParamSpec {
                 self.key,
                 number_text(value_si),
                 &self.range_with_si(),
+            ))
+        }
+    }
+
+    /// Check a value in SI: above 0 and at most the range's end.
+    fn check_above_zero_si(&self, value_si: f64) -> Result<()> {
+        let max_si = self.max * self.scale;
+        if value_si.is_finite() && value_si > 0.0 && value_si <= max_si {
+            Ok(())
+        } else {
+            Err(Error::invalid(
+                self.key,
+                number_text(value_si),
+                &format!(
+                    "a number above 0 and at most {} {} (in SI: {})",
+                    self.max,
+                    self.unit,
+                    number_text(max_si)
+                ),
             ))
         }
     }
@@ -322,7 +358,7 @@ static REGISTRY: &[ParamSpec] = &[
         applies: is_paper_profile,
     },
     ParamSpec {
-        key: "surface.grid_spacing_m",
+        key: GRID_SPACING_KEY,
         group: "Surface",
         label: "grid spacing",
         unit: "mm",

@@ -9,18 +9,13 @@
 use super::data::{
     CurveSpec, Damping, ModelSpec, SCHEMA_VERSION, Scenario, SurfaceKind, SurfaceSpec,
 };
-use super::registry::{self, ParamSpec};
-use crate::dynamics::REACTION_MASS_RANGE_KG;
-use crate::dynamics::validate_levels;
+use super::registry::{self, GRID_SPACING_KEY};
+use crate::contact::check_steps;
 use crate::dynamics::winkler::UNIT_STIFFNESS_FRACTION_RANGE;
+use crate::dynamics::{REACTION_MASS_RANGE_KG, validate_levels};
 use crate::error::{
     Error, Result, number_text, require_in_range, require_non_negative, require_positive,
 };
-
-/// The registry key of the grid spacing: checked against the registry's coarsest grid, but
-/// not against its finest (the explorer's limit); a finer grid is refused only when it would
-/// not fit in memory.
-pub(super) const GRID_SPACING_KEY: &str = "surface.grid_spacing_m";
 
 /// Every error of the scenario itself (not its variants): every parameter outside its registry
 /// range, then the first error of each section that names no parameter already reported.
@@ -68,39 +63,14 @@ fn names_reported(reported: &[Error], error: &Error) -> bool {
 }
 
 /// Every parameter that applies to this scenario and lies outside the range the registry gives
-/// it: the ranges within which every stage of the pipeline gives finite results.
+/// it ([`super::registry::ParamSpec::check_si`]): the ranges within which every stage of the
+/// pipeline gives finite results.
 fn range_errors(scenario: &Scenario) -> Vec<Error> {
     registry::registry()
         .iter()
         .filter(|spec| spec.applies(scenario))
-        .filter_map(|spec| range_error(spec, scenario).err())
+        .filter_map(|spec| spec.check(scenario).err())
         .collect()
-}
-
-fn range_error(spec: &ParamSpec, scenario: &Scenario) -> Result<()> {
-    if spec.key == GRID_SPACING_KEY {
-        return check_grid_spacing(spec, scenario.surface.grid_spacing_m);
-    }
-    spec.check(scenario)
-}
-
-/// A grid spacing above 0 and at most the registry's coarsest.
-fn check_grid_spacing(spec: &ParamSpec, spacing_m: f64) -> Result<()> {
-    let coarsest_m = spec.max * spec.scale;
-    if spacing_m.is_finite() && spacing_m > 0.0 && spacing_m <= coarsest_m {
-        Ok(())
-    } else {
-        Err(Error::invalid(
-            GRID_SPACING_KEY,
-            number_text(spacing_m),
-            &format!(
-                "a number above 0 and at most {} m ({} {})",
-                number_text(coarsest_m),
-                spec.max,
-                spec.unit
-            ),
-        ))
-    }
 }
 
 impl SurfaceSpec {
@@ -179,14 +149,7 @@ fn validate_footprint(spec: &SurfaceSpec) -> Result<()> {
 
 fn validate_curve(curve: &CurveSpec) -> Result<()> {
     require_positive("curve.max_force_n", curve.max_force_n)?;
-    if !(2..=10_000).contains(&curve.steps) {
-        return Err(Error::invalid(
-            "curve.steps",
-            curve.steps,
-            "an integer in [2, 10000]",
-        ));
-    }
-    Ok(())
+    check_steps("curve.steps", curve.steps)
 }
 
 fn validate_loads_and_masses(scenario: &Scenario) -> Result<()> {

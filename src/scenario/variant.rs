@@ -98,11 +98,12 @@ fn set_key(scenario: &mut Scenario, key: &str, value: &VariantValue) -> Result<O
     })?;
     let display =
         display_value(spec, value).map_err(|expected| Error::invalid(key, value, &expected))?;
-    if let VariantValue::Number(value_si) = value {
-        spec.check_si(*value_si)?;
+    match value {
+        VariantValue::Number(value_si) => spec.set_si(scenario, *value_si)?,
+        VariantValue::Text(_) => spec
+            .set_display_value(scenario, display)
+            .map_err(|_| Error::invalid(key, value, &spec.range_text()))?,
     }
-    spec.set_display_value(scenario, display)
-        .map_err(|_| Error::invalid(key, value, &spec.range_with_si()))?;
     Ok(Some(display))
 }
 
