@@ -58,8 +58,8 @@ impl Material {
     }
 }
 
-/// Contact modulus E* of two bodies: 1/E* = (1−ν1)/(2G1) + (1−ν2)/(2G2) (docs/model.md#materials),
-/// in Pa.
+/// Contact modulus E* of two bodies, in Pa: 1/E* = (1−ν1)/(2G1) + (1−ν2)/(2G2)
+/// (docs/model.md#materials).
 pub fn contact_modulus_pa(a: &Material, b: &Material) -> f64 {
     1.0 / (a.contact_compliance_per_pa() + b.contact_compliance_per_pa())
 }

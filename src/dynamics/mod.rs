@@ -1,4 +1,5 @@
-//! Vibrator dynamics (MODEL.md §5–§7): the drive sweep, the base plate on one nonlinear contact
+//! Vibrator dynamics (docs/model.md#the-sweep, docs/model.md#single-nonlinear-spring,
+//! docs/model.md#winkler-multispring): the drive sweep, the base plate on one nonlinear contact
 //! spring or on a fitted Winkler multispring, integrated through the sweep at one drive level.
 //!
 //! Every model starts from its static equilibrium under the hold-down force, is integrated by
@@ -268,7 +269,8 @@ enum Mode {
 }
 
 /// Integrate `model` under `drive` from its static equilibrium through the sweep and its tail
-/// (MODEL.md §6, §7), recording every series.
+/// (docs/model.md#single-nonlinear-spring, docs/model.md#winkler-multispring), recording every
+/// series.
 pub fn run_level<M: ContactModel>(
     model: &M,
     drive: &Drive,
@@ -412,7 +414,8 @@ fn integrate<M: ContactModel>(
     })
 }
 
-/// The result of an automatic damping search (MODEL.md §6, §7).
+/// The result of an automatic damping search (docs/model.md#single-nonlinear-spring,
+/// docs/model.md#winkler-multispring).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct AutoDamping {
     /// The damping found (the model's unit: N s/m or a damping ratio).

@@ -180,7 +180,8 @@ impl Sweep {
         k as f64 / self.sample_rate_hz
     }
 
-    /// Sweep phase in cycles, φ(t) = f1 t + (f2 − f1) t² / (2T), for 0 ≤ t ≤ T (docs/model.md#the-sweep).
+    /// Sweep phase in cycles, φ(t) = f1 t + (f2 − f1) t² / (2T), for 0 ≤ t ≤ T
+    /// (docs/model.md#the-sweep).
     pub fn phase_cycles(&self, t_s: f64) -> f64 {
         let t = t_s.clamp(0.0, self.duration_s);
         self.start_hz * t + (self.end_hz - self.start_hz) * t * t / (2.0 * self.duration_s)
@@ -292,8 +293,8 @@ impl Drive {
     }
 }
 
-/// The paper's sweep (docs/model.md#the-sweep): 8 → 80 Hz in 12 s, 0.25 s tapers, 1 s tail, 2 kHz; the
-/// fixture of the unit tests here and in the spectra.
+/// The paper's sweep (docs/model.md#the-sweep): 8 → 80 Hz in 12 s, 0.25 s tapers, 1 s tail, 2 kHz;
+/// the fixture of the unit tests here and in the spectra.
 #[cfg(test)]
 pub(crate) fn paper_sweep() -> Sweep {
     Sweep::new(&SweepSpec {

@@ -1,5 +1,6 @@
-//! The multispring Winkler model (MODEL.md §7, Figs 6–7): N unilateral contact springs k_c with
-//! initial gaps g_i, each on its own ground mass m_i held by a spring k_g and a damper c_g:
+//! The multispring Winkler model (docs/model.md#winkler-multispring, Figs 6–7): N unilateral
+//! contact springs k_c with initial gaps g_i, each on its own ground mass m_i held by a spring k_g
+//! and a damper c_g:
 //!
 //! ```text
 //! f_i = k_c · max(0, x − y_i − g_i)
@@ -7,9 +8,10 @@
 //! m_i ÿ_i = f_i − k_g y_i − c_g ẏ_i
 //! ```
 //!
-//! The units are fitted to a quasistatic curve (§7 steps 1–3), the integration starts from the
-//! nonlinear static equilibrium, and the ground damping is given or found automatically as
-//! just enough to keep at least one unit in contact at the highest drive level.
+//! The units are fitted to a quasistatic curve (docs/model.md#winkler-multispring, steps 1–3), the
+//! integration starts from the nonlinear static equilibrium, and the ground damping is given or
+//! found automatically as just enough to keep at least one unit in contact at the highest drive
+//! level.
 
 use super::{
     AutoDamping, Contact, ContactModel, Drive, RunOptions, decouples, smallest_keeping_contact,
@@ -52,7 +54,8 @@ pub struct Unit {
 }
 
 impl Unit {
-    /// Static stiffness of the unit, k_e = k_c k_g / (k_c + k_g), in N/m (§7 step 1).
+    /// Static stiffness of the unit, k_e = k_c k_g / (k_c + k_g), in N/m
+    /// (docs/model.md#winkler-multispring, step 1).
     pub fn static_stiffness_n_per_m(&self) -> f64 {
         self.k_contact_n_per_m * self.k_ground_n_per_m
             / (self.k_contact_n_per_m + self.k_ground_n_per_m)
@@ -76,7 +79,7 @@ impl Unit {
 }
 
 /// The static force Σ k_e max(0, d − g_i) of a unit set at plate displacement d, in N: the
-/// fitted curve (§7 step 2).
+/// fitted curve (docs/model.md#winkler-multispring, step 2).
 pub fn static_force_n(units: &[Unit], d_m: f64) -> f64 {
     units
         .iter()
@@ -84,7 +87,7 @@ pub fn static_force_n(units: &[Unit], d_m: f64) -> f64 {
         .sum()
 }
 
-/// The free choices of a fit (§7).
+/// The free choices of a fit (docs/model.md#winkler-multispring).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct WinklerFitOptions {
     /// Static stiffness of one unit as a fraction of the curve's smallest tangent stiffness
@@ -163,10 +166,11 @@ pub struct WinklerFit {
     pub max_relative_error: f64,
 }
 
-/// Fit units to a quasistatic curve (§7): k_e = fraction × the smallest tangent stiffness over
-/// the visited loads; walk along the curve from first contact to the top of the visited loads
-/// and add a unit with gap g = d wherever the units so far stop carrying F(d); split k_e by the
-/// ratio k_c : k_g; give each ground mass an equal share of the plate mass.
+/// Fit units to a quasistatic curve (docs/model.md#winkler-multispring): k_e = fraction × the
+/// smallest tangent stiffness over the visited loads; walk along the curve from first contact to
+/// the top of the visited loads and add a unit with gap g = d wherever the units so far stop
+/// carrying F(d); split k_e by the ratio k_c : k_g; give each ground mass an equal share of the
+/// plate mass.
 pub fn fit_units(curve: &ForceDisplacement, options: &WinklerFitOptions) -> Result<WinklerFit> {
     options.validate()?;
     let d_lo = curve.displacement_at(options.min_load_n);
@@ -230,9 +234,10 @@ fn min_tangent_stiffness(curve: &ForceDisplacement, d_lo: f64, d_hi: f64) -> f64
         .fold(f64::INFINITY, f64::min)
 }
 
-/// §7 step 2: gaps of units of static stiffness `k_e` such that Σ k_e (d − g_i)+ carries F(d)
-/// from first contact to `d_hi`. Between two gaps the fitted line lies on or above the curve;
-/// each new gap sits where the units so far would fall below it (found by bisection).
+/// Gaps of units of static stiffness `k_e` such that Σ k_e (d − g_i)+ carries F(d) from first
+/// contact to `d_hi` (docs/model.md#winkler-multispring, step 2). Between two gaps the fitted
+/// line lies on or above the curve; each new gap sits where the units so far would fall below
+/// it (found by bisection).
 fn walk_gaps(curve: &ForceDisplacement, k_e: f64, d_hi: f64, fraction: f64) -> Result<Vec<f64>> {
     let shortfall = |gaps: &[f64], d: f64| {
         curve.force_at(d) - k_e * gaps.iter().map(|g| (d - g).max(0.0)).sum::<f64>()
@@ -396,9 +401,9 @@ impl Winkler {
         })
     }
 
-    /// The smallest ground damping ratio for which at least one unit stays in contact
-    /// throughout `drive` (the highest drive level; the paper's rule, §7), by bisection to
-    /// 0.5 %.
+    /// The smallest ground damping ratio for which at least one unit stays in contact throughout
+    /// `drive` (the highest drive level; the paper's rule, docs/model.md#winkler-multispring), by
+    /// bisection to 0.5 %.
     pub fn auto_damping_ratio(
         &self,
         drive: &Drive,
