@@ -139,7 +139,7 @@ fn bad_fit_parameters_name_themselves() {
     );
     // A drive far above the static load visits loads down to zero, where the rough curve has
     // almost no stiffness: the fraction would need more units than allowed.
-    let e = err(WinklerFitOptions::new(1e-4, 3.0, 2200.0, 100e3, 275e3));
+    let e = err(WinklerFitOptions::new(1e-3, 3.0, 2200.0, 100e3, 275e3));
     assert!(e.contains("at most 5000 units"), "{e}");
     let e = Winkler::new(2200.0, 0.0, &paper_fit().units)
         .unwrap_err()

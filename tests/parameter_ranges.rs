@@ -352,3 +352,34 @@ fn the_winkler_fit_refuses_the_unit_fractions_the_registry_refuses() {
     }
     fit(spec.max).unwrap();
 }
+
+#[test]
+fn winkler_checks_the_scenario_it_switches_to() {
+    let mut s = Scenario::paper_reference();
+    find("model.kind")
+        .unwrap()
+        .set_from_text(&mut s, "single spring")
+        .unwrap();
+    // Outside the Winkler range, but valid on the single spring, where it does not apply.
+    s.model.contact_to_ground_stiffness_ratio = 500.0;
+    s.validate().unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let preset = dir.path().join("spring.ron");
+    std::fs::write(&preset, s.to_ron()).unwrap();
+    let out = vibrocontact(&[
+        "winkler",
+        "--preset",
+        preset.to_str().unwrap(),
+        "--out",
+        dir.path().join("units.csv").to_str().unwrap(),
+    ]);
+    let err = stderr(&out);
+    assert!(
+        !out.status.success(),
+        "the Winkler fit ran with kc:kg = 500"
+    );
+    assert!(
+        err.contains("model.contact_to_ground_stiffness_ratio = 500") && err.contains("0.1 to 100"),
+        "{err}"
+    );
+}

@@ -65,7 +65,8 @@ pub struct DynamicsArgs {
 }
 
 impl DynamicsArgs {
-    /// The preset (or the default) with these options applied, validated.
+    /// The preset (or the default) with these options applied, not yet validated: each
+    /// command applies its own options, then validates once ([`validated`]).
     pub fn scenario(&self) -> Result<Scenario> {
         let mut scenario = match &self.preset {
             Some(path) => Scenario::load(path)?,
@@ -86,9 +87,6 @@ impl DynamicsArgs {
         if let Some(DampingArg(d)) = self.damping_ratio {
             scenario.model.ground_damping_ratio = d;
         }
-        scenario
-            .validate()
-            .map_err(|e| anyhow::anyhow!(command_line_names(&e.to_string())))?;
         Ok(scenario)
     }
 
@@ -99,6 +97,14 @@ impl DynamicsArgs {
             None => Ok(surface_and_curve(scenario, &Monitor::none())?.1.curve),
         }
     }
+}
+
+/// `scenario` validated, an error naming the options that set the parameters.
+pub fn validated(scenario: Scenario) -> Result<Scenario> {
+    scenario
+        .validate()
+        .map_err(|e| anyhow::anyhow!(command_line_names(&e.to_string())))?;
+    Ok(scenario)
 }
 
 /// Translate the scenario's parameter names in an error into the options that set them.
@@ -233,10 +239,7 @@ fn scenario(args: &SweepArgs) -> Result<Scenario> {
     if let Some(DampingArg(d)) = args.damping_ns_per_m {
         scenario.model.spring_damping_ns_per_m = d;
     }
-    scenario
-        .validate()
-        .map_err(|e| anyhow::anyhow!(command_line_names(&e.to_string())))?;
-    Ok(scenario)
+    validated(scenario)
 }
 
 /// The model before damping, and the damping rule: from `--springs`, or fitted to the curve.

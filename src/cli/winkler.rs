@@ -13,7 +13,7 @@ use vibrocontact::pipeline::{DampingRule, DriveSettings, DynamicModel, damp_mode
 use vibrocontact::scenario::ModelKind;
 
 use super::common::write_output;
-use super::sweep::DynamicsArgs;
+use super::sweep::{DynamicsArgs, validated};
 
 /// Options of `vibrocontact winkler`.
 #[derive(Debug, Args)]
@@ -33,6 +33,7 @@ const SHOWN_LOAD_FRACTIONS: [f64; 5] = [0.0, 0.25, 0.5, 0.75, 1.0];
 pub fn run(args: &WinklerArgs, force: bool) -> Result<()> {
     let mut scenario = args.dynamics.scenario()?;
     scenario.model.kind = ModelKind::Winkler;
+    let scenario = validated(scenario)?;
     let curve = args.dynamics.curve(&scenario)?;
     let fitted = fit_model(&scenario, &curve)?;
     let settings = DriveSettings::of(&scenario)?;
