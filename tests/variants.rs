@@ -305,3 +305,37 @@ fn every_shipped_preset_and_variant_runs() {
         }
     }
 }
+
+#[test]
+fn overrides_keep_the_variants_and_are_refused_as_a_variant_key_is() {
+    let base = parse(r#"(label: "G = 50 MPa", set: { "soil.shear_modulus_pa": 50e6 })"#);
+    let set = |key: &str, value: VariantValue| {
+        std::collections::BTreeMap::from([(key.to_string(), value)])
+    };
+    let derived = base
+        .with_overrides(
+            "--set",
+            &set("soil.poisson_ratio", VariantValue::Number(0.3)),
+        )
+        .unwrap();
+    assert_eq!(derived.soil.poisson_ratio, 0.3);
+    assert_eq!(derived.variants, base.variants);
+    assert_eq!(derived.variant(0).unwrap().soil.poisson_ratio, 0.3);
+    let refused = |key: &str, value: VariantValue| {
+        base.with_overrides("--set", &set(key, value))
+            .unwrap_err()
+            .to_string()
+    };
+    let e = refused("surface.power_law_exponent", VariantValue::Number(3.0));
+    assert!(
+        e.starts_with("--set: surface.power_law_exponent") && e.contains("no effect"),
+        "{e}"
+    );
+    let e = refused("soil.shear_modulus_pa", VariantValue::Number(0.5e6));
+    assert!(
+        e.contains("soil.shear_modulus_pa = 500000 is not valid: expected 1 to 100000 MPa"),
+        "{e}"
+    );
+    let e = refused("model.kind", VariantValue::Text("rigid".into()));
+    assert!(e.contains("one of single spring, Winkler"), "{e}");
+}

@@ -47,7 +47,7 @@ pub struct ScenarioArgs {
     #[arg(long, value_enum)]
     pub profile: Option<ProfileArg>,
     /// Seed of the random lattices of the rough profiles
-    #[arg(long, allow_hyphen_values = true, value_name = "N", value_parser = whole_in(0u64, u64::from(u32::MAX)))]
+    #[arg(long, allow_hyphen_values = true, value_name = "N", value_parser = registry_whole("surface.seed"))]
     pub seed: Option<u64>,
     /// Maximum height of the rough profile, in mm
     #[arg(long, allow_hyphen_values = true, value_name = "H", value_parser = registry_value("surface.max_height_m", "mm", 1e-3))]
@@ -269,6 +269,17 @@ where
             Ok(value) => Err(format!("{value} is not {range}")),
             Err(_) => Err(format!("'{text}' is not {range}")),
         }
+    }
+}
+
+/// A value parser for a whole-number option that sets the registry parameter `key`: refused
+/// outside the parameter's range.
+pub fn registry_whole(
+    key: &'static str,
+) -> impl Fn(&str) -> std::result::Result<u64, String> + Clone + Send + Sync + 'static {
+    move |text: &str| {
+        let spec = registry::find(key).ok_or_else(|| format!("{key} is not a parameter"))?;
+        whole_in(spec.min as u64, spec.max as u64)(text)
     }
 }
 
