@@ -3,8 +3,9 @@
 //! own rules (finite numbers, relations between fields, fields the registry does not show).
 //!
 //! A scenario is validated once where it enters (load, or an edit through the face); the
-//! pipeline's stages trust it, and re-check only what a direct library caller could get wrong
-//! cheaply (the sweep in `Sweep::new`, the surface in `build_surface`, the materials).
+//! pipeline's stages trust it, and re-check cheaply, without the registry, only what a direct
+//! library caller could get wrong: the sweep in `Sweep::new`, the surface's own rules in
+//! `build_surface`, the materials, the Winkler fit's options and the integrator's steps.
 
 use super::data::{
     CurveSpec, Damping, ModelSpec, SCHEMA_VERSION, Scenario, SurfaceKind, SurfaceSpec,
