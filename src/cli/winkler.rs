@@ -14,7 +14,7 @@ use vibrocontact::pipeline::{Basis, DynamicModel, DynamicsRequest, Pipeline};
 use vibrocontact::scenario::ModelKind;
 
 use super::common::write_output;
-use super::sweep::DynamicsArgs;
+use super::sweep::{DynamicsArgs, validated};
 
 /// Options of `vibrocontact winkler`.
 #[derive(Debug, Args)]
@@ -34,6 +34,7 @@ const SHOWN_LOAD_FRACTIONS: [f64; 5] = [0.0, 0.25, 0.5, 0.75, 1.0];
 pub fn run(args: &WinklerArgs, force: bool) -> Result<()> {
     let mut scenario = args.dynamics.scenario()?;
     scenario.model.kind = ModelKind::Winkler;
+    let scenario = validated(scenario)?;
     let monitor = Monitor::none();
     let mut pipeline = Pipeline::new();
     let basis = args.dynamics.basis(&monitor)?;

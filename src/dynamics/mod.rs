@@ -1,4 +1,5 @@
-//! Vibrator dynamics (MODEL.md §5–§7): the drive sweep, the base plate on one nonlinear contact
+//! Vibrator dynamics (docs/model.md#the-sweep, docs/model.md#single-nonlinear-spring,
+//! docs/model.md#winkler-multispring): the drive sweep, the base plate on one nonlinear contact
 //! spring or on a fitted Winkler multispring, integrated through the sweep at one drive level.
 //!
 //! Every model starts from its static equilibrium under the hold-down force, is integrated by
@@ -15,12 +16,22 @@ use crate::error::{Error, Result};
 use crate::monitor::Monitor;
 use integrator::{Rk4, System};
 pub use single_spring::SingleSpring;
-pub use sweep::{Drive, Sweep};
+pub use sweep::{Drive, Sweep, SweepSpec, validate_levels};
 pub use winkler::{Unit, Winkler, WinklerFit, WinklerFitOptions};
 
-/// Integration steps per output sample used when a scenario does not say (MODEL.md §7: the
-/// step must be well below the shortest period; see docs/dynamics.md for the step study).
+/// Integration steps per output sample used when a scenario does not say
+/// (docs/model.md#winkler-multispring: the step must be well below the shortest period; see
+/// docs/dynamics.md for the step study).
 pub const DEFAULT_STEPS_PER_SAMPLE: usize = 2;
+/// Valid requested integration steps per output sample (a stiff model may take more, up to
+/// [`MAX_STEPS_PER_SAMPLE`]).
+pub const STEPS_PER_SAMPLE_RANGE: [usize; 2] = [1, 64];
+
+/// Valid base-plate masses M, in kg.
+pub const PLATE_MASS_RANGE_KG: [f64; 2] = [100.0, 10_000.0];
+/// Valid reaction masses, in kg (a vibrator's reaction mass is a few tonnes). The dynamic
+/// models leave it out; the synthetic records and their analysis use it (`records`).
+pub const REACTION_MASS_RANGE_KG: [f64; 2] = [100.0, 100_000.0];
 
 /// Samples between two cancel checks (a few ms of work for the largest models).
 const CHECK_EVERY_SAMPLES: usize = 256;
@@ -93,13 +104,14 @@ impl Default for RunOptions {
 }
 
 impl RunOptions {
-    /// Check the settings.
+    /// Check the settings: steps per sample inside [`STEPS_PER_SAMPLE_RANGE`].
     pub fn validate(&self) -> Result<()> {
-        if !(1..=64).contains(&self.steps_per_sample) {
+        let [low, high] = STEPS_PER_SAMPLE_RANGE;
+        if !(low..=high).contains(&self.steps_per_sample) {
             return Err(Error::invalid(
                 "model.integration_steps_per_sample",
                 self.steps_per_sample,
-                "an integer in [1, 64]",
+                &format!("a whole number from {low} to {high}"),
             ));
         }
         Ok(())
@@ -257,7 +269,8 @@ enum Mode {
 }
 
 /// Integrate `model` under `drive` from its static equilibrium through the sweep and its tail
-/// (MODEL.md §6, §7), recording every series.
+/// (docs/model.md#single-nonlinear-spring, docs/model.md#winkler-multispring), recording every
+/// series.
 pub fn run_level<M: ContactModel>(
     model: &M,
     drive: &Drive,
@@ -401,7 +414,8 @@ fn integrate<M: ContactModel>(
     })
 }
 
-/// The result of an automatic damping search (MODEL.md §6, §7).
+/// The result of an automatic damping search (docs/model.md#single-nonlinear-spring,
+/// docs/model.md#winkler-multispring).
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
 pub struct AutoDamping {
     /// The damping found (the model's unit: N s/m or a damping ratio).
@@ -488,7 +502,6 @@ mod run_tests {
 
     use super::*;
     use crate::contact::ForceDisplacement;
-    use crate::scenario::SweepSpec;
 
     fn model() -> SingleSpring {
         let curve =

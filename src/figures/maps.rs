@@ -62,8 +62,8 @@ fn draw_map_cells<DB: DrawingBackend>(
         .disable_mesh()
         .x_desc("x (mm)")
         .y_desc("y (mm)")
-        .x_label_formatter(&|v| crate::params::format_number(*v))
-        .y_label_formatter(&|v| crate::params::format_number(*v))
+        .x_label_formatter(&|v| crate::scenario::registry::format_number(*v))
+        .y_label_formatter(&|v| crate::scenario::registry::format_number(*v))
         .label_style(("sans-serif", 16))
         .draw()
         .map_err(|e| e.to_string())?;

@@ -8,9 +8,8 @@ use super::format::{
     BASE_PLATE_COLUMN, CORRELATION_WINDOW_S, LOW_CUT_START_FRACTION, MIN_SAMPLES_PER_END_PERIOD,
     REACTION_MASS_COLUMN, Record, Segment, SplitBy, TIME_STEP_TOLERANCE, describe,
 };
-use crate::dynamics::Sweep;
+use crate::dynamics::{PLATE_MASS_RANGE_KG, REACTION_MASS_RANGE_KG, Sweep, SweepSpec};
 use crate::error::{Error, Result, require_in_range};
-use crate::scenario::{REACTION_MASS_RANGE_KG, SweepSpec};
 use crate::spectra::{
     PilotCorrelation, Resonance, SpectraOptions, Transfer, double_integrate, inverse_spectrum,
     pick_resonance, pilot_correlation, spectrum, transfer_of_spectra, without_mean,
@@ -52,8 +51,7 @@ impl AnalysisOptions {
     pub fn validate(&self) -> Result<()> {
         let [low, high] = REACTION_MASS_RANGE_KG;
         require_in_range("reaction_mass_kg", self.reaction_mass_kg, low, high)?;
-        let (low, high) = crate::params::find("vibrator.plate_mass_kg")
-            .map_or((0.0, f64::MAX), |spec| (spec.min, spec.max));
+        let [low, high] = PLATE_MASS_RANGE_KG;
         require_in_range("plate_mass_kg", self.plate_mass_kg, low, high)?;
         // The sweep as far as the analysis knows it. Its tail, as long as the sweep, only keeps
         // the check of the Fig. 5 acceleration window (unused here) satisfied.

@@ -7,7 +7,7 @@ use anyhow::{Context, Result, bail};
 use vibrocontact::atomic_file::Overwrite;
 use vibrocontact::figures::chart::Chart;
 use vibrocontact::figures::{Drawable, MapFigure};
-use vibrocontact::params::format_number;
+use vibrocontact::scenario::registry::format_number;
 
 use super::app::App;
 use super::results::Results;

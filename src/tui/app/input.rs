@@ -1,7 +1,7 @@
 //! What every key and mouse event does to the explorer's state, mode by mode.
 
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers, MouseEvent, MouseEventKind};
-use vibrocontact::params::ParamKind;
+use vibrocontact::scenario::registry::ParamKind;
 use vibrocontact::scenario::Scenario;
 
 use super::{
@@ -241,12 +241,12 @@ impl App {
         match self.selected_row() {
             Row::Param(p) => match p.kind {
                 ParamKind::Choice(_) => p.format_value(&self.scenario),
-                _ => vibrocontact::params::format_number(p.display_value(&self.scenario)),
+                _ => vibrocontact::scenario::registry::format_number(p.display_value(&self.scenario)),
             },
             Row::DriveLevels => format_levels(&self.scenario.drive_levels_pct),
-            Row::SelectedLevel => vibrocontact::params::format_number(self.selected_level_pct()),
-            Row::WindowStart => vibrocontact::params::format_number(self.window_start_s()),
-            Row::MapLoad => vibrocontact::params::format_number(self.map_load_kn()),
+            Row::SelectedLevel => vibrocontact::scenario::registry::format_number(self.selected_level_pct()),
+            Row::WindowStart => vibrocontact::scenario::registry::format_number(self.window_start_s()),
+            Row::MapLoad => vibrocontact::scenario::registry::format_number(self.map_load_kn()),
         }
     }
 

@@ -7,7 +7,7 @@ use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::style::{Color, Style};
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Paragraph, Widget};
-use vibrocontact::params::format_number;
+use vibrocontact::scenario::registry::format_number;
 
 use super::{pane_block, waiting};
 use crate::tui::app::App;

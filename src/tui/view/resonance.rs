@@ -6,7 +6,7 @@ use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::text::Line;
 use ratatui::widgets::{Block, Paragraph, Wrap};
 use vibrocontact::figures::chart::{Chart, ChartAxis, ChartSeries, SeriesRole, y_range};
-use vibrocontact::params::format_number;
+use vibrocontact::scenario::registry::format_number;
 
 use super::chart::{Corner, draw_chart, draw_variant_list};
 use super::{ChartPane, SWEEP_PENDING, ScreenLayout, pane_block, waiting};

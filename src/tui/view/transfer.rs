@@ -4,7 +4,7 @@
 use ratatui::Frame;
 use ratatui::layout::Rect;
 use vibrocontact::figures::chart::{Chart, ChartAxis, ChartSeries, SeriesRole, x_range, y_range};
-use vibrocontact::params::format_number;
+use vibrocontact::scenario::registry::format_number;
 
 use super::chart::draw_chart;
 use super::{ChartPane, SWEEP_PENDING, ScreenLayout, pane_block, waiting};

@@ -1,198 +1,16 @@
-//! The adjustable parameters of a scenario, described once for every front end: what each is
-//! physically, its display unit, valid range and nudge step, and how to read and write it.
-//!
-//! The terminal explorer lists these as sliders; values are shown and typed in display units
-//! (mm, MPa, kN, Hz) and stored in SI.
+//! The adjustable parameters of a scenario, in display order: the table every front end shows.
+//! Where the physics checks a range itself (the sweep, the materials' Poisson ratio, the plate
+//! mass, the Winkler unit fraction, the integration steps), the range here is the physics'
+//! constant; the others live only here.
 
-use crate::error::{Error, Result, number_text};
-use crate::scenario::{Damping, ModelKind, Scenario, SurfaceKind};
-
-/// How a parameter's value is edited.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum ParamKind {
-    /// A real number in `[min, max]` (display units).
-    Continuous,
-    /// A whole number in `[min, max]`.
-    Integer,
-    /// One of a few named options; the value is the option's index.
-    Choice(&'static [&'static str]),
-}
-
-/// One adjustable parameter.
-#[derive(Clone, Copy)]
-pub struct ParamSpec {
-    /// Stable key, e.g. `surface.max_height_m`.
-    pub key: &'static str,
-    /// Group heading in the parameter pane.
-    pub group: &'static str,
-    /// Short label.
-    pub label: &'static str,
-    /// Display unit (empty for dimensionless).
-    pub unit: &'static str,
-    /// SI value = display value × scale.
-    pub scale: f64,
-    /// Smallest valid display value.
-    pub min: f64,
-    /// Largest valid display value.
-    pub max: f64,
-    /// Nudge step in display units (Shift ×10, Alt ×0.1).
-    pub step: f64,
-    /// How it is edited.
-    pub kind: ParamKind,
-    /// What it means physically and what to watch when it changes.
-    pub help: &'static str,
-    get: fn(&Scenario) -> f64,
-    set: fn(&mut Scenario, f64),
-    applies: fn(&Scenario) -> bool,
-}
-
-impl std::fmt::Debug for ParamSpec {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.debug_struct("ParamSpec").field("key", &self.key).finish()
-    }
-}
-
-impl ParamSpec {
-    /// The value in display units.
-    pub fn display_value(&self, scenario: &Scenario) -> f64 {
-        (self.get)(scenario) / self.scale
-    }
-
-    /// Whether the parameter matters for this scenario (e.g. the power-law exponent only for a
-    /// power-law surface); others are shown dimmed.
-    pub fn applies(&self, scenario: &Scenario) -> bool {
-        (self.applies)(scenario)
-    }
-
-    /// Whether a display value is inside the range (and whole, for integers and choices).
-    pub fn accepts(&self, value: f64) -> bool {
-        value.is_finite()
-            && value >= self.min
-            && value <= self.max
-            && (!matches!(self.kind, ParamKind::Integer | ParamKind::Choice(_))
-                || value.fract() == 0.0)
-    }
-
-    /// Set from a display value, refusing values outside the range (never clamping).
-    pub fn set_display_value(&self, scenario: &mut Scenario, value: f64) -> Result<()> {
-        if !self.accepts(value) {
-            return Err(Error::invalid(
-                self.label,
-                number_text(value),
-                &self.range_text(),
-            ));
-        }
-        (self.set)(scenario, value * self.scale);
-        Ok(())
-    }
-
-    /// Check a value in SI (the unit the key names) against the range; the error names the
-    /// key, the value and the range in display units and in SI.
-    pub fn check_si(&self, value_si: f64) -> Result<()> {
-        if self.accepts(value_si / self.scale) {
-            Ok(())
-        } else {
-            Err(Error::invalid(
-                self.key,
-                number_text(value_si),
-                &self.range_with_si(),
-            ))
-        }
-    }
-
-    /// The range in words, in display units and, where they differ, in SI too.
-    pub fn range_with_si(&self) -> String {
-        match self.kind {
-            ParamKind::Continuous if self.scale != 1.0 => format!(
-                "{} (in SI: {} to {})",
-                self.range_text(),
-                format_number(self.min * self.scale),
-                format_number(self.max * self.scale)
-            ),
-            _ => self.range_text(),
-        }
-    }
-
-    /// The valid range in words, e.g. `0.001 to 50 mm`.
-    pub fn range_text(&self) -> String {
-        match self.kind {
-            ParamKind::Choice(options) => format!("one of {}", options.join(", ")),
-            ParamKind::Integer => format!("a whole number from {} to {}", self.min, self.max),
-            ParamKind::Continuous => format!("{} to {} {}", self.min, self.max, self.unit)
-                .trim_end()
-                .to_string(),
-        }
-    }
-
-    /// Parse typed text (display units; for a choice, its name or index) and set it.
-    pub fn set_from_text(&self, scenario: &mut Scenario, text: &str) -> Result<()> {
-        let text = text.trim();
-        let value = match self.kind {
-            ParamKind::Choice(options) => options
-                .iter()
-                .position(|o| o.eq_ignore_ascii_case(text))
-                .map(|i| i as f64)
-                .or_else(|| text.parse::<f64>().ok()),
-            _ => text.parse::<f64>().ok(),
-        };
-        match value {
-            Some(v) => self.set_display_value(scenario, v),
-            None => Err(Error::invalid(
-                self.label,
-                format!("'{text}'"),
-                &self.range_text(),
-            )),
-        }
-    }
-
-    /// Nudge by `steps` steps (negative: down); a step beyond the range stops at the end of
-    /// the range, and choices wrap around.
-    pub fn nudge(&self, scenario: &mut Scenario, steps: f64) {
-        let current = self.display_value(scenario);
-        let next = match self.kind {
-            ParamKind::Choice(options) => {
-                let n = options.len() as f64;
-                (current + steps.signum()).rem_euclid(n)
-            }
-            ParamKind::Integer => (current + (steps * self.step).round()).clamp(self.min, self.max),
-            ParamKind::Continuous => {
-                let raw = current + steps * self.step;
-                // Keep values on a tidy grid of the step so repeated nudges do not drift.
-                let tidy = (raw / (self.step * 0.1)).round() * self.step * 0.1;
-                tidy.clamp(self.min, self.max)
-            }
-        };
-        (self.set)(scenario, next * self.scale);
-    }
-
-    /// The value as shown, e.g. `1.00 mm`, `Winkler`.
-    pub fn format_value(&self, scenario: &Scenario) -> String {
-        let v = self.display_value(scenario);
-        match self.kind {
-            ParamKind::Choice(options) => {
-                options.get(v as usize).copied().unwrap_or("?").to_string()
-            }
-            ParamKind::Integer => format!("{v:.0}"),
-            ParamKind::Continuous => format!("{} {}", format_number(v), self.unit)
-                .trim_end()
-                .to_string(),
-        }
-    }
-}
-
-/// A number with about four significant digits, without a trailing zero run.
-pub fn format_number(v: f64) -> String {
-    if v == 0.0 {
-        return "0".to_string();
-    }
-    let digits = (3 - v.abs().log10().floor() as i32).clamp(0, 6) as usize;
-    let s = format!("{v:.digits$}");
-    if s.contains('.') {
-        s.trim_end_matches('0').trim_end_matches('.').to_string()
-    } else {
-        s
-    }
-}
+use super::spec::{GRID_SPACING_KEY, ParamKind, ParamSpec};
+use crate::dynamics::sweep::{DURATION_S_RANGE, END_HZ_RANGE, START_HZ_RANGE, TAPER_S_RANGE};
+use crate::dynamics::winkler::UNIT_STIFFNESS_FRACTION_RANGE;
+use crate::dynamics::{PLATE_MASS_RANGE_KG, STEPS_PER_SAMPLE_RANGE};
+use crate::material::{
+    PLATE_SHEAR_MODULUS_RANGE_PA, POISSON_RATIO_RANGE, SOIL_SHEAR_MODULUS_RANGE_PA,
+};
+use crate::scenario::data::{Damping, ModelKind, Scenario, SurfaceKind};
 
 const SURFACE_KINDS: &[&str] = &["a", "b", "c", "flat", "power-law", "imported"];
 const MODEL_KINDS: &[&str] = &["single spring", "Winkler"];
@@ -252,12 +70,15 @@ fn damping_value(d: Damping, fallback: f64) -> f64 {
     }
 }
 
+/// Pascals per megapascal, the display unit of the shear moduli.
+const MPA: f64 = 1e6;
+
 /// Ground damping ratio shown while in auto mode (the paper-reference calibration's value).
 const AUTO_RATIO_SHOWN: f64 = 0.18;
 /// Single-spring damping shown while in auto mode, in N s/m.
 const AUTO_SPRING_DAMPING_SHOWN: f64 = 5e4;
 
-static REGISTRY: &[ParamSpec] = &[
+pub(super) static REGISTRY: &[ParamSpec] = &[
     ParamSpec {
         key: "surface.kind",
         group: "Surface",
@@ -304,7 +125,7 @@ static REGISTRY: &[ParamSpec] = &[
         applies: is_paper_profile,
     },
     ParamSpec {
-        key: "surface.grid_spacing_m",
+        key: GRID_SPACING_KEY,
         group: "Surface",
         label: "grid spacing",
         unit: "mm",
@@ -398,9 +219,9 @@ static REGISTRY: &[ParamSpec] = &[
         group: "Materials",
         label: "soil G",
         unit: "MPa",
-        scale: 1e6,
-        min: 1.0,
-        max: 100_000.0,
+        scale: MPA,
+        min: SOIL_SHEAR_MODULUS_RANGE_PA[0] / MPA,
+        max: SOIL_SHEAR_MODULUS_RANGE_PA[1] / MPA,
         step: 10.0,
         kind: ParamKind::Continuous,
         help: "Shear modulus of the soil. The soil dominates the contact modulus E*: doubling G nearly doubles every force on the curve and raises the resonance by about the square root of two.",
@@ -414,8 +235,8 @@ static REGISTRY: &[ParamSpec] = &[
         label: "soil nu",
         unit: "",
         scale: 1.0,
-        min: 0.0,
-        max: 0.5,
+        min: POISSON_RATIO_RANGE[0],
+        max: POISSON_RATIO_RANGE[1],
         step: 0.01,
         kind: ParamKind::Continuous,
         help: "Poisson ratio of the soil (0.5 is incompressible). It enters E* through (1 - nu)/(2G) and matters little: the curves for 0.3 and 0.45 nearly coincide.",
@@ -428,9 +249,9 @@ static REGISTRY: &[ParamSpec] = &[
         group: "Materials",
         label: "plate G",
         unit: "MPa",
-        scale: 1e6,
-        min: 1.0,
-        max: 1_000_000.0,
+        scale: MPA,
+        min: PLATE_SHEAR_MODULUS_RANGE_PA[0] / MPA,
+        max: PLATE_SHEAR_MODULUS_RANGE_PA[1] / MPA,
         step: 1000.0,
         kind: ParamKind::Continuous,
         help: "Shear modulus of the base plate (steel: 80 GPa). Far stiffer than soil, so it hardly changes anything unless you make it soil-like.",
@@ -444,8 +265,8 @@ static REGISTRY: &[ParamSpec] = &[
         label: "plate nu",
         unit: "",
         scale: 1.0,
-        min: 0.0,
-        max: 0.5,
+        min: POISSON_RATIO_RANGE[0],
+        max: POISSON_RATIO_RANGE[1],
         step: 0.01,
         kind: ParamKind::Continuous,
         help: "Poisson ratio of the base plate (steel: 0.3).",
@@ -504,8 +325,8 @@ static REGISTRY: &[ParamSpec] = &[
         label: "plate mass",
         unit: "kg",
         scale: 1.0,
-        min: 100.0,
-        max: 10_000.0,
+        min: PLATE_MASS_RANGE_KG[0],
+        max: PLATE_MASS_RANGE_KG[1],
         step: 100.0,
         kind: ParamKind::Continuous,
         help: "Mass of the base plate. The resonance scales as 1/sqrt(mass): a heavier plate rings lower at every drive level.",
@@ -546,8 +367,8 @@ static REGISTRY: &[ParamSpec] = &[
         label: "unit stiffness",
         unit: "",
         scale: 1.0,
-        min: 0.001,
-        max: 1.0,
+        min: UNIT_STIFFNESS_FRACTION_RANGE[0],
+        max: UNIT_STIFFNESS_FRACTION_RANGE[1],
         step: 0.005,
         kind: ParamKind::Continuous,
         help: "Static stiffness of one Winkler unit as a fraction of the curve's smallest tangent stiffness over the visited loads. Smaller means more units and a finer fit of the curve.",
@@ -668,8 +489,8 @@ static REGISTRY: &[ParamSpec] = &[
         label: "RK4 steps/sample",
         unit: "",
         scale: 1.0,
-        min: 1.0,
-        max: 64.0,
+        min: STEPS_PER_SAMPLE_RANGE[0] as f64,
+        max: STEPS_PER_SAMPLE_RANGE[1] as f64,
         step: 1.0,
         kind: ParamKind::Integer,
         help: "Integration steps per output sample: the RK4 step is 1 / (sample rate x this). The default 2 (0.25 ms at 2 kHz) moves no resonance by more than 0.01 Hz when halved; raise it only to check convergence.",
@@ -683,8 +504,8 @@ static REGISTRY: &[ParamSpec] = &[
         label: "start frequency",
         unit: "Hz",
         scale: 1.0,
-        min: 1.0,
-        max: 200.0,
+        min: START_HZ_RANGE[0],
+        max: START_HZ_RANGE[1],
         step: 1.0,
         kind: ParamKind::Continuous,
         help: "Frequency at the start of the linear up-sweep (the paper: 8 Hz). The transfer spectra are shown only inside the swept band.",
@@ -698,8 +519,8 @@ static REGISTRY: &[ParamSpec] = &[
         label: "end frequency",
         unit: "Hz",
         scale: 1.0,
-        min: 2.0,
-        max: 400.0,
+        min: END_HZ_RANGE[0],
+        max: END_HZ_RANGE[1],
         step: 1.0,
         kind: ParamKind::Continuous,
         help: "Frequency at the end of the sweep (the paper: 80 Hz). It must stay above the resonance for the peak to be seen.",
@@ -713,8 +534,8 @@ static REGISTRY: &[ParamSpec] = &[
         label: "sweep length",
         unit: "s",
         scale: 1.0,
-        min: 1.0,
-        max: 60.0,
+        min: DURATION_S_RANGE[0],
+        max: DURATION_S_RANGE[1],
         step: 1.0,
         kind: ParamKind::Continuous,
         help: "Length of the sweep (the paper: 12 s). A slower sweep gives the response more time at each frequency: sharper, slightly higher peaks.",
@@ -728,8 +549,8 @@ static REGISTRY: &[ParamSpec] = &[
         label: "taper",
         unit: "s",
         scale: 1.0,
-        min: 0.0,
-        max: 30.0,
+        min: TAPER_S_RANGE[0],
+        max: TAPER_S_RANGE[1],
         step: 0.05,
         kind: ParamKind::Continuous,
         help: "Length of the cosine taper at each end of the sweep (the paper: 0.25 s). At most half the sweep.",
@@ -738,97 +559,3 @@ static REGISTRY: &[ParamSpec] = &[
         applies: always,
     },
 ];
-
-/// Every adjustable parameter, in display order.
-pub fn registry() -> &'static [ParamSpec] {
-    REGISTRY
-}
-
-/// The parameter with this key.
-pub fn find(key: &str) -> Option<&'static ParamSpec> {
-    REGISTRY.iter().find(|p| p.key == key)
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn every_parameter_reads_back_what_it_writes_and_the_preset_is_in_range() {
-        let base = Scenario::paper_reference();
-        for p in registry() {
-            let v = p.display_value(&base);
-            assert!(
-                v >= p.min && v <= p.max,
-                "{}: {v} outside [{}, {}]",
-                p.key,
-                p.min,
-                p.max
-            );
-            let mut s = base.clone();
-            let target = match p.kind {
-                ParamKind::Continuous => 0.5 * (p.min + p.max),
-                _ => p.max,
-            };
-            p.set_display_value(&mut s, target).unwrap();
-            assert!(
-                (p.display_value(&s) - target).abs() <= 1e-9 * target.abs().max(1.0),
-                "{}",
-                p.key
-            );
-        }
-    }
-
-    #[test]
-    fn out_of_range_and_garbage_are_refused_and_leave_the_value() {
-        let p = find("surface.max_height_m").unwrap();
-        let mut s = Scenario::paper_reference();
-        let err = p.set_from_text(&mut s, "60").unwrap_err().to_string();
-        assert!(
-            err.contains("max height") && err.contains("0.001 to 50 mm"),
-            "{err}"
-        );
-        assert!(p.set_from_text(&mut s, "abc").is_err());
-        assert!(p.set_from_text(&mut s, "nan").is_err());
-        assert_eq!(s.surface.max_height_m, 1e-3);
-        p.set_from_text(&mut s, " 2.5 ").unwrap();
-        assert!((s.surface.max_height_m - 2.5e-3).abs() < 1e-15);
-    }
-
-    #[test]
-    fn nudges_step_and_stop_at_the_range() {
-        let p = find("soil.poisson_ratio").unwrap();
-        let mut s = Scenario::paper_reference();
-        p.nudge(&mut s, 1.0);
-        assert!((s.soil.poisson_ratio - 0.46).abs() < 1e-12);
-        p.nudge(&mut s, 100.0);
-        assert_eq!(s.soil.poisson_ratio, 0.5);
-        let kind = find("surface.kind").unwrap();
-        kind.nudge(&mut s, 1.0);
-        assert_eq!(s.surface.kind, SurfaceKind::Flat);
-        kind.nudge(&mut s, -1.0);
-        kind.nudge(&mut s, -1.0);
-        kind.nudge(&mut s, -1.0);
-        assert_eq!(s.surface.kind, SurfaceKind::ProfileA);
-        kind.nudge(&mut s, -1.0);
-        assert_eq!(s.surface.kind, SurfaceKind::Imported);
-    }
-
-    #[test]
-    fn choices_accept_names() {
-        let p = find("model.kind").unwrap();
-        let mut s = Scenario::paper_reference();
-        p.set_from_text(&mut s, "single spring").unwrap();
-        assert_eq!(s.model.kind, ModelKind::SingleSpring);
-        assert_eq!(p.format_value(&s), "single spring");
-    }
-
-    #[test]
-    fn numbers_are_formatted_tidily() {
-        assert_eq!(format_number(1.0), "1");
-        assert_eq!(format_number(0.45), "0.45");
-        assert_eq!(format_number(320.0), "320");
-        assert_eq!(format_number(2.2), "2.2");
-        assert_eq!(format_number(100_000.0), "100000");
-    }
-}
