@@ -1,8 +1,8 @@
 //! What every key and mouse event does to the explorer's state, mode by mode.
 
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers, MouseEvent, MouseEventKind};
-use vibrocontact::scenario::registry::ParamKind;
 use vibrocontact::scenario::Scenario;
+use vibrocontact::scenario::registry::ParamKind;
 
 use super::{
     App, Effect, LEVEL_SETS, MAP_LOAD_STEP_KN, Mode, Row, Tab, WINDOW_STEP_S, format_levels,
@@ -241,11 +241,17 @@ impl App {
         match self.selected_row() {
             Row::Param(p) => match p.kind {
                 ParamKind::Choice(_) => p.format_value(&self.scenario),
-                _ => vibrocontact::scenario::registry::format_number(p.display_value(&self.scenario)),
+                _ => {
+                    vibrocontact::scenario::registry::format_number(p.display_value(&self.scenario))
+                }
             },
             Row::DriveLevels => format_levels(&self.scenario.drive_levels_pct),
-            Row::SelectedLevel => vibrocontact::scenario::registry::format_number(self.selected_level_pct()),
-            Row::WindowStart => vibrocontact::scenario::registry::format_number(self.window_start_s()),
+            Row::SelectedLevel => {
+                vibrocontact::scenario::registry::format_number(self.selected_level_pct())
+            }
+            Row::WindowStart => {
+                vibrocontact::scenario::registry::format_number(self.window_start_s())
+            }
             Row::MapLoad => vibrocontact::scenario::registry::format_number(self.map_load_kn()),
         }
     }

@@ -1,0 +1,549 @@
+//! One drive level of any contact model: the model as the integrator sees it
+//! ([`ContactModel`]), the run's numerical settings and their limits, the integration from the
+//! static equilibrium with decoupling tracking, and the bisection of the automatic dampings.
+
+use super::integrator::{Rk4, System};
+use super::sweep::{Drive, Sweep};
+use crate::error::{Error, Result};
+use crate::monitor::Monitor;
+
+/// Integration steps per output sample used when a scenario does not say
+/// (docs/model.md#winkler-multispring: the step must be well below the shortest period; see
+/// docs/dynamics.md for the step study).
+pub const DEFAULT_STEPS_PER_SAMPLE: usize = 2;
+/// Valid requested integration steps per output sample (a stiff model may take more, up to
+/// [`MAX_STEPS_PER_SAMPLE`]).
+pub const STEPS_PER_SAMPLE_RANGE: [usize; 2] = [1, 64];
+
+/// Valid base-plate masses M, in kg.
+pub const PLATE_MASS_RANGE_KG: [f64; 2] = [100.0, 10_000.0];
+/// Valid reaction masses, in kg (a vibrator's reaction mass is a few tonnes). The dynamic
+/// models leave it out; the synthetic records and their analysis use it (`records`).
+pub const REACTION_MASS_RANGE_KG: [f64; 2] = [100.0, 100_000.0];
+
+/// Samples between two cancel checks (a few ms of work for the largest models).
+const CHECK_EVERY_SAMPLES: usize = 256;
+
+/// Largest |λ| h an RK4 step h may take on the model's fastest rate λ: RK4 is stable to about
+/// 2.8 on the real and the imaginary axis, and this margin keeps the fastest mode accurate.
+const MAX_RATE_TIMES_STEP: f64 = 2.0;
+/// Most RK4 steps per output sample taken to follow a stiff model; a model that needs more is
+/// refused with an explanation.
+pub const MAX_STEPS_PER_SAMPLE: usize = 1024;
+
+/// The contact state of the plate at one instant.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Contact {
+    /// Total contact force on the plate, in N (≥ 0; 0 when fully decoupled).
+    pub force_n: f64,
+    /// How far the plate is clear of the nearest contact point, in m: positive when it has
+    /// lost contact everywhere, ≤ 0 (an overlap) while something touches.
+    pub separation_m: f64,
+}
+
+/// A base plate standing on contact springs: the part of a model the integrator needs.
+pub trait ContactModel: Sync {
+    /// Number of states; the first two are the plate displacement x (m, down positive) and
+    /// velocity ẋ (m/s).
+    fn dimension(&self) -> usize;
+    /// The static equilibrium under the hold-down force (the initial state).
+    fn static_state(&self) -> Vec<f64>;
+    /// Write the state derivative under a driving force F_d (N) into `rate`.
+    fn rate(&self, drive_force_n: f64, state: &[f64], rate: &mut [f64]);
+    /// The contact force and separation of a state.
+    fn contact(&self, state: &[f64]) -> Contact;
+    /// Static hold-down force F_s in N.
+    fn static_force_n(&self) -> f64;
+    /// An estimate from above of the fastest rate of the linearised model with every contact
+    /// closed, max |λ| in 1/s (stiffness and damping, by rows: damping / mass + √(stiffness /
+    /// mass)): the integrator shortens its step to follow it.
+    fn fastest_rate_per_s(&self) -> f64;
+}
+
+/// A model under a drive: the ODE system ẏ = f(t, y) the integrator steps.
+struct Driven<'a, M: ContactModel> {
+    model: &'a M,
+    drive: &'a Drive,
+}
+
+impl<M: ContactModel> System for Driven<'_, M> {
+    fn dimension(&self) -> usize {
+        self.model.dimension()
+    }
+
+    fn rate(&self, t_s: f64, state: &[f64], rate: &mut [f64]) {
+        self.model.rate(self.drive.force_n(t_s), state, rate);
+    }
+}
+
+/// Numerical settings of a run.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct RunOptions {
+    /// RK4 steps per output sample: the step is 1 / (sample rate × this).
+    pub steps_per_sample: usize,
+}
+
+impl Default for RunOptions {
+    fn default() -> Self {
+        RunOptions {
+            steps_per_sample: DEFAULT_STEPS_PER_SAMPLE,
+        }
+    }
+}
+
+impl RunOptions {
+    /// Check the settings: steps per sample inside [`STEPS_PER_SAMPLE_RANGE`].
+    pub fn validate(&self) -> Result<()> {
+        let [low, high] = STEPS_PER_SAMPLE_RANGE;
+        if !(low..=high).contains(&self.steps_per_sample) {
+            return Err(Error::invalid(
+                "model.integration_steps_per_sample",
+                self.steps_per_sample,
+                &format!("a whole number from {low} to {high}"),
+            ));
+        }
+        Ok(())
+    }
+
+    /// The RK4 step for a sweep, in s (a stiff model may need a shorter one: see
+    /// [`RunOptions::steps_for`]).
+    pub fn step_s(&self, sweep: &Sweep) -> f64 {
+        sweep.sample_interval_s() / self.steps_per_sample as f64
+    }
+
+    /// Steps per sample for `model` on `sweep`: the requested number, or more where the model's
+    /// fastest rate needs a shorter step to stay stable (a very stiff soil under a light
+    /// plate, or a strong damper). Refused beyond [`MAX_STEPS_PER_SAMPLE`].
+    pub fn steps_for<M: ContactModel>(&self, model: &M, sweep: &Sweep) -> Result<usize> {
+        self.validate()?;
+        let rate = model.fastest_rate_per_s();
+        let needed = (rate * sweep.sample_interval_s() / MAX_RATE_TIMES_STEP).ceil();
+        if !(needed.is_finite() && needed <= MAX_STEPS_PER_SAMPLE as f64) {
+            return Err(Error::invalid(
+                "dynamic model",
+                format!(
+                    "a mode with rate {} 1/s ({:.0} Hz)",
+                    crate::error::number_text(rate),
+                    rate / (2.0 * std::f64::consts::PI)
+                ),
+                &format!(
+                    "a model the RK4 integrator can follow with at most {MAX_STEPS_PER_SAMPLE} \
+                     steps per sample at {} Hz: a softer soil, a heavier plate or less damping",
+                    sweep.sample_rate_hz()
+                ),
+            ));
+        }
+        Ok(self.steps_per_sample.max(needed as usize))
+    }
+}
+
+/// Whether, when, for how long and by how much the plate lost all contact during a run
+/// (tracked at the start of every integration step).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct Decoupling {
+    /// The plate lost contact with everything at least once.
+    pub decoupled: bool,
+    /// Total time without any contact, in s.
+    pub decoupled_time_s: f64,
+    /// Number of separate episodes without contact.
+    pub episodes: usize,
+    /// When contact was first lost, in s from the sweep start.
+    pub first_decoupled_s: Option<f64>,
+    /// The sweep frequency at that moment, in Hz.
+    pub first_decoupled_frequency_hz: Option<f64>,
+    /// The largest clearance between the plate and the nearest contact point, in m (0 when it
+    /// never decoupled).
+    pub max_separation_m: f64,
+    /// The smallest total contact force during the run, in N.
+    pub min_contact_force_n: f64,
+}
+
+/// Running decoupling bookkeeping.
+struct DecouplingTracker {
+    report: Decoupling,
+    in_episode: bool,
+}
+
+impl DecouplingTracker {
+    fn new() -> Self {
+        DecouplingTracker {
+            report: Decoupling {
+                decoupled: false,
+                decoupled_time_s: 0.0,
+                episodes: 0,
+                first_decoupled_s: None,
+                first_decoupled_frequency_hz: None,
+                max_separation_m: 0.0,
+                min_contact_force_n: f64::INFINITY,
+            },
+            in_episode: false,
+        }
+    }
+
+    /// Account for the state at `t_s`, standing for `duration_s` of the run.
+    fn observe(&mut self, t_s: f64, duration_s: f64, contact: Contact, sweep: &Sweep) {
+        let r = &mut self.report;
+        r.min_contact_force_n = r.min_contact_force_n.min(contact.force_n);
+        let free = contact.force_n <= 0.0;
+        if free {
+            if !r.decoupled {
+                r.decoupled = true;
+                r.first_decoupled_s = Some(t_s);
+                r.first_decoupled_frequency_hz = Some(sweep.frequency_hz(t_s));
+            }
+            if !self.in_episode {
+                r.episodes += 1;
+            }
+            r.decoupled_time_s += duration_s;
+            r.max_separation_m = r.max_separation_m.max(contact.separation_m);
+        }
+        self.in_episode = free;
+    }
+}
+
+/// The time series of one drive level, sampled at the sweep's rate from t = 0.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LevelRun {
+    /// Drive level in %.
+    pub level_pct: f64,
+    /// Peak driving force in N.
+    pub drive_amplitude_n: f64,
+    /// Sample rate in Hz.
+    pub sample_rate_hz: f64,
+    /// Integration step in s.
+    pub step_s: f64,
+    /// Static equilibrium displacement x_s in m.
+    pub static_displacement_m: f64,
+    /// Static hold-down force F_s in N.
+    pub static_force_n: f64,
+    /// Driving force F_d in N.
+    pub drive_force_n: Vec<f64>,
+    /// Plate displacement x in m (down positive, from first contact).
+    pub displacement_m: Vec<f64>,
+    /// Plate velocity in m/s.
+    pub velocity_m_per_s: Vec<f64>,
+    /// Plate acceleration in m/s².
+    pub acceleration_m_per_s2: Vec<f64>,
+    /// Total contact force in N.
+    pub contact_force_n: Vec<f64>,
+    /// Loss of contact during the run.
+    pub decoupling: Decoupling,
+}
+
+impl LevelRun {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.displacement_m.len()
+    }
+
+    /// True for a run without samples (never produced by [`run_level`]).
+    pub fn is_empty(&self) -> bool {
+        self.displacement_m.is_empty()
+    }
+
+    /// Time of sample k in s.
+    pub fn time_s(&self, k: usize) -> f64 {
+        k as f64 / self.sample_rate_hz
+    }
+}
+
+/// What a run keeps.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Mode {
+    /// Every sample of every series.
+    Record,
+    /// Nothing but the decoupling report; stop at the first loss of contact.
+    StopAtDecoupling,
+}
+
+/// Integrate `model` under `drive` from its static equilibrium through the sweep and its tail
+/// (docs/model.md#single-nonlinear-spring, docs/model.md#winkler-multispring), recording every
+/// series.
+pub fn run_level<M: ContactModel>(
+    model: &M,
+    drive: &Drive,
+    options: &RunOptions,
+    monitor: &Monitor,
+) -> Result<LevelRun> {
+    integrate(model, drive, options, Mode::Record, monitor)
+}
+
+/// Whether the plate loses all contact under `drive` (the run stops as soon as it does).
+pub fn decouples<M: ContactModel>(
+    model: &M,
+    drive: &Drive,
+    options: &RunOptions,
+    monitor: &Monitor,
+) -> Result<bool> {
+    let run = integrate(model, drive, options, Mode::StopAtDecoupling, monitor)?;
+    Ok(run.decoupling.decoupled)
+}
+
+/// The integrator, its step and the decoupling bookkeeping of one run.
+struct Stepper<'a, M: ContactModel> {
+    system: Driven<'a, M>,
+    rk: Rk4,
+    step_s: f64,
+    steps_per_sample: usize,
+    tracker: DecouplingTracker,
+}
+
+impl<M: ContactModel> Stepper<'_, M> {
+    /// Advance `state` from sample time `t_s` to the next sample, tracking the contact at every
+    /// step; returns ẍ at `t_s` (the first stage of the first step).
+    fn advance(&mut self, t_s: f64, state: &mut [f64], contact: Contact) -> f64 {
+        let sweep = self.system.drive.sweep();
+        let mut acceleration = 0.0;
+        for s in 0..self.steps_per_sample {
+            let t = t_s + s as f64 * self.step_s;
+            let c = if s == 0 {
+                contact
+            } else {
+                self.system.model.contact(state)
+            };
+            self.tracker.observe(t, self.step_s, c, sweep);
+            self.rk.step(&self.system, t, state, self.step_s);
+            if s == 0 {
+                acceleration = self.rk.start_rate()[1];
+            }
+        }
+        acceleration
+    }
+
+    /// The last sample: no step follows; returns ẍ there.
+    fn finish(&mut self, t_s: f64, state: &[f64], contact: Contact) -> f64 {
+        self.tracker
+            .observe(t_s, 0.0, contact, self.system.drive.sweep());
+        let mut rate = vec![0.0; state.len()];
+        self.system.rate(t_s, state, &mut rate);
+        rate[1]
+    }
+}
+
+fn integrate<M: ContactModel>(
+    model: &M,
+    drive: &Drive,
+    options: &RunOptions,
+    mode: Mode,
+    monitor: &Monitor,
+) -> Result<LevelRun> {
+    let sweep = drive.sweep();
+    let steps_per_sample = options.steps_for(model, sweep)?;
+    let samples = sweep.sample_count();
+    let mut stepper = Stepper {
+        system: Driven { model, drive },
+        rk: Rk4::new(model.dimension()),
+        step_s: sweep.sample_interval_s() / steps_per_sample as f64,
+        steps_per_sample,
+        tracker: DecouplingTracker::new(),
+    };
+    let mut state = model.static_state();
+    let capacity = if mode == Mode::Record { samples } else { 0 };
+    let mut series: [Vec<f64>; 5] = std::array::from_fn(|_| Vec::with_capacity(capacity));
+    for k in 0..samples {
+        if k % CHECK_EVERY_SAMPLES == 0 {
+            monitor.check()?;
+            monitor.report(
+                "dynamics",
+                || {
+                    format!(
+                        "level {} %: t = {:.2} s",
+                        drive.level_pct(),
+                        sweep.time_s(k)
+                    )
+                },
+                k as f64 / samples as f64,
+            );
+        }
+        let t = sweep.time_s(k);
+        let contact = model.contact(&state);
+        let (x, v) = (state[0], state[1]);
+        let acceleration = if k + 1 < samples {
+            stepper.advance(t, &mut state, contact)
+        } else {
+            stepper.finish(t, &state, contact)
+        };
+        if mode == Mode::Record {
+            for (series, value) in
+                series
+                    .iter_mut()
+                    .zip([drive.force_n(t), x, v, acceleration, contact.force_n])
+            {
+                series.push(value);
+            }
+        } else if stepper.tracker.report.decoupled {
+            break;
+        }
+    }
+    let [
+        drive_force_n,
+        displacement_m,
+        velocity_m_per_s,
+        acceleration_m_per_s2,
+        contact_force_n,
+    ] = series;
+    let mut decoupling = stepper.tracker.report;
+    if !decoupling.min_contact_force_n.is_finite() {
+        decoupling.min_contact_force_n = 0.0;
+    }
+    Ok(LevelRun {
+        level_pct: drive.level_pct(),
+        drive_amplitude_n: drive.amplitude_n(),
+        sample_rate_hz: sweep.sample_rate_hz(),
+        step_s: stepper.step_s,
+        static_displacement_m: model.static_state()[0],
+        static_force_n: model.static_force_n(),
+        drive_force_n,
+        displacement_m,
+        velocity_m_per_s,
+        acceleration_m_per_s2,
+        contact_force_n,
+        decoupling,
+    })
+}
+
+/// The result of an automatic damping search (docs/model.md#single-nonlinear-spring,
+/// docs/model.md#winkler-multispring).
+#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
+pub struct AutoDamping {
+    /// The damping found (the model's unit: N s/m or a damping ratio).
+    pub value: f64,
+    /// False when even the search limit lets the plate decouple; `value` is then that limit
+    /// and the runs report the decoupling.
+    pub contact_kept: bool,
+    /// Sweeps run by the search.
+    pub runs: usize,
+}
+
+/// The smallest damping in [0, `limit`] for which `decouples(damping)` is false, by doubling
+/// from `start` to bracket it and bisecting to `relative_tolerance` of the value. Assumes that
+/// more damping never makes the plate lose contact sooner (checked in docs/dynamics.md).
+pub fn smallest_keeping_contact(
+    start: f64,
+    limit: f64,
+    relative_tolerance: f64,
+    mut decouples: impl FnMut(f64) -> Result<bool>,
+) -> Result<AutoDamping> {
+    let mut runs = 1;
+    if !decouples(0.0)? {
+        return Ok(AutoDamping {
+            value: 0.0,
+            contact_kept: true,
+            runs,
+        });
+    }
+    let (mut low, mut high) = (0.0, start.min(limit));
+    loop {
+        runs += 1;
+        if !decouples(high)? {
+            break;
+        }
+        if high >= limit {
+            return Ok(AutoDamping {
+                value: limit,
+                contact_kept: false,
+                runs,
+            });
+        }
+        low = high;
+        high = (2.0 * high).min(limit);
+    }
+    while high - low > relative_tolerance * high {
+        let mid = 0.5 * (low + high);
+        runs += 1;
+        if decouples(mid)? {
+            low = mid;
+        } else {
+            high = mid;
+        }
+    }
+    Ok(AutoDamping {
+        value: high,
+        contact_kept: true,
+        runs,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bisection_finds_the_threshold_and_reports_an_unreachable_one() {
+        let found = smallest_keeping_contact(0.5, 4.0, 1e-3, |z| Ok(z < 1.37)).unwrap();
+        assert!(found.contact_kept);
+        assert!(
+            found.value >= 1.37 && found.value < 1.37 * 1.001,
+            "{found:?}"
+        );
+        let none = smallest_keeping_contact(0.5, 4.0, 1e-3, |_| Ok(true)).unwrap();
+        assert_eq!((none.value, none.contact_kept), (4.0, false));
+        let zero = smallest_keeping_contact(0.5, 4.0, 1e-3, |_| Ok(false)).unwrap();
+        assert_eq!((zero.value, zero.runs), (0.0, 1));
+    }
+}
+
+#[cfg(test)]
+mod run_tests {
+    use std::sync::Arc;
+    use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+
+    use super::*;
+    use crate::contact::ForceDisplacement;
+    use crate::dynamics::{SingleSpring, SweepSpec};
+
+    fn model() -> SingleSpring {
+        let curve =
+            ForceDisplacement::new(vec![0.0, 1e-3, 2e-3], vec![0.0, 4e5, 8e5], vec![]).unwrap();
+        SingleSpring::new(curve, 2000.0, 3e5, 1e5).unwrap()
+    }
+
+    fn drive() -> Drive {
+        let sweep = Sweep::new(&SweepSpec {
+            start_hz: 8.0,
+            end_hz: 80.0,
+            duration_s: 2.0,
+            taper_s: 0.1,
+            tail_s: 0.2,
+            sample_rate_hz: 1000.0,
+        })
+        .unwrap();
+        Drive::new(sweep, 50.0, 2e5).unwrap()
+    }
+
+    #[test]
+    fn a_raised_flag_cancels_a_run_and_progress_is_reported() {
+        let flag = Arc::new(AtomicBool::new(true));
+        let cancelled = Monitor::none().with_cancel(flag.clone());
+        let err = run_level(&model(), &drive(), &RunOptions::default(), &cancelled).unwrap_err();
+        assert!(matches!(err, Error::Cancelled));
+        flag.store(false, Ordering::Relaxed);
+        let reports = Arc::new(AtomicUsize::new(0));
+        let counter = reports.clone();
+        let watched = Monitor::none().with_cancel(flag).with_progress(move |p| {
+            assert_eq!(p.stage, "dynamics");
+            counter.fetch_add(1, Ordering::Relaxed);
+        });
+        let run = run_level(&model(), &drive(), &RunOptions::default(), &watched).unwrap();
+        assert_eq!(run.len(), 2201);
+        assert!(reports.load(Ordering::Relaxed) >= 8);
+    }
+
+    #[test]
+    fn series_are_sampled_from_the_static_state() {
+        let m = model();
+        let run = run_level(&m, &drive(), &RunOptions::default(), &Monitor::none()).unwrap();
+        assert_eq!(run.displacement_m[0], m.static_displacement_m());
+        assert_eq!(run.velocity_m_per_s[0], 0.0);
+        assert_eq!(run.drive_force_n[0], 0.0);
+        assert!(run.acceleration_m_per_s2[0].abs() < 1e-9);
+        assert!((run.contact_force_n[0] / 3e5 - 1.0).abs() < 1e-12);
+        assert!(
+            RunOptions {
+                steps_per_sample: 0
+            }
+            .validate()
+            .is_err()
+        );
+    }
+}
