@@ -1,4 +1,4 @@
-//! The contact solver against exact solutions (MODEL.md §4 "Test oracles"). Tolerances are the
+//! The contact solver against exact solutions (docs/model.md#exact-solutions). Tolerances are the
 //! requirements of the contact-core issue; the comments give what was measured.
 
 use vibrocontact::contact::power_law::PowerLawBody;
@@ -107,7 +107,7 @@ fn rectangular_flat_punch_stiffness_after_extrapolation() {
         "K/(E* sqrt A) = {}",
         extrapolated / (E_STAR * 1.8f64.sqrt())
     );
-    // The equal-area circle (1.128) is softer, as MODEL.md says.
+    // The equal-area circle (1.128) is softer, as docs/model.md#exact-solutions says.
     assert!(extrapolated > 1.128 * E_STAR * 1.8f64.sqrt());
 }
 

@@ -1,6 +1,6 @@
 //! The dynamics pipeline against exact linear results: a straight-line curve makes the single
-//! spring a damped linear oscillator (MODEL.md §6, §8), and both models must sit still at their
-//! static equilibrium under zero drive.
+//! spring a damped linear oscillator (docs/model.md#single-nonlinear-spring and #spectra), and
+//! both models must sit still at their static equilibrium under zero drive.
 
 mod common;
 

@@ -1,5 +1,5 @@
-//! The paper-reference calibration (MODEL.md §10, Fig. 7) and the drive-level trends of
-//! Figs 5 and 7: the resonance falls with drive level, distortion and asymmetry grow, and a
+//! The paper-reference calibration (docs/model.md#the-paper-reference-scenario, Fig. 7) and the
+//! drive-level trends of Figs 5 and 7: the resonance falls with drive level, distortion and asymmetry grow, and a
 //! decoupling run still finishes with finite numbers.
 
 mod common;

@@ -1,4 +1,5 @@
-//! The drive sweep of MODEL.md §5: instantaneous frequency, tapers, exact length, bad input.
+//! The drive sweep of docs/model.md#the-sweep: instantaneous frequency, tapers, exact length,
+//! bad input.
 
 use std::f64::consts::PI;
 

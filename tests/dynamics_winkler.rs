@@ -1,5 +1,5 @@
-//! The Winkler fit of MODEL.md §7 on the paper-reference curve: accuracy over the visited
-//! loads, the unit set's bookkeeping, the file round trip and the automatic damping.
+//! The Winkler fit of docs/model.md#winkler-multispring on the paper-reference curve: accuracy
+//! over the visited loads, the unit set's bookkeeping, the file round trip and the automatic damping.
 
 mod common;
 

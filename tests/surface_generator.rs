@@ -1,4 +1,4 @@
-//! The rough-profile generator (MODEL.md §3, Fig. 3) and surface files.
+//! The rough-profile generator (docs/model.md#surfaces, Fig. 3) and surface files.
 
 use vibrocontact::atomic_file::Overwrite;
 use vibrocontact::surface::io::{read_surface, write_surface};

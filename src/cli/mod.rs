@@ -43,12 +43,14 @@ enum Command {
     Sweep(sweep::SweepArgs),
     /// Fit the Winkler multispring unit set to the curve (Fig. 6) and write it as CSV.
     Winkler(winkler::WinklerArgs),
-    /// Analyse a field record (MODEL.md section 9, Figs 8-11): ground force, transfer
+    /// Analyse a field record (docs/model.md#field-records, Figs 8-11): ground force, transfer
     /// force -> displacement and resonance per sweep, correlation with the pilot, figures.
     Analyze(analyze::AnalyzeArgs),
     /// List, show and check presets (shipped, saved in the user folder, or any .ron file).
     Preset(preset::PresetArgs),
-    /// Scan the Winkler model's free choices (plate mass, kc:kg, damping, unit fraction) for the resonance at each drive level: how the presets were calibrated (MODEL.md section 10)
+    /// Scan the Winkler model's free choices (plate mass, kc:kg, damping, unit fraction) for the
+    /// resonance at each drive level: how the presets were calibrated
+    /// (docs/model.md#the-paper-reference-scenario)
     Calibrate(calibrate::CalibrateArgs),
     /// Write the paper's figures (2, 3, 4a-d, 5, 7) or any preset's as PNG, SVG and CSV.
     Figures(figures::FiguresArgs),

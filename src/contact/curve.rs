@@ -1,4 +1,5 @@
-//! Force–displacement curves by stepping the displacement (MODEL.md §4 "A curve").
+//! Force–displacement curves by stepping the displacement
+//! (docs/model.md#quasistatic-contact-solver, "A curve").
 //!
 //! 1. **Plan on a coarse grid** (spacing ×2 or ×4, at least 32 cells across): a secant search
 //!    finds the end displacement with F(d_end) just above the requested maximum, the steps are

@@ -6,7 +6,8 @@ use crate::interp::MonotoneCubic;
 /// A force–displacement curve: d ≥ 0 strictly increasing from first contact, F non-decreasing.
 ///
 /// Between the points it is interpolated by a monotone cubic; F = 0 for d ≤ 0 (the plate has
-/// lifted off) and it continues linearly past the last point (MODEL.md §6).
+/// lifted off) and it continues linearly past the last point
+/// (docs/model.md#quasistatic-contact-solver, "The curve between its points").
 #[derive(Debug, Clone, PartialEq)]
 pub struct ForceDisplacement {
     displacement_m: Vec<f64>,

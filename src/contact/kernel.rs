@@ -36,8 +36,8 @@ mod tests {
 
     #[test]
     fn centre_of_a_square_matches_the_closed_form() {
-        // u = (8 ln(1+√2)/π) p a / E* with a the half-width (MODEL.md §4). The constant is
-        // 2.2443994…; MODEL.md's "≈ 2.2441" is off in the fourth decimal.
+        // u = (8 ln(1+√2)/π) p a / E* with a the half-width (docs/model.md#exact-solutions).
+        // The constant is 2.2443994… (not 2.2441, which is off in the fourth decimal).
         let a = 0.0011;
         let exact = 8.0 * (1.0 + 2f64.sqrt()).ln() / std::f64::consts::PI * a;
         let got = square_cell_influence_m(0.0, 0.0, 2.0 * a);

@@ -1,4 +1,5 @@
-//! The quasistatic contact of a rigid flat plate on a rough elastic half-space (MODEL.md §4).
+//! The quasistatic contact of a rigid flat plate on a rough elastic half-space
+//! (docs/model.md#quasistatic-contact-solver).
 
 pub mod convolution;
 mod curve;

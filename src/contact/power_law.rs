@@ -1,5 +1,6 @@
 //! Exact force–displacement of axisymmetric power-law bodies f(r) = c rⁿ on a half-space, by the
-//! method of dimensionality reduction (Popov 2013; Heß 2012) (MODEL.md §4, Fig. 2):
+//! method of dimensionality reduction (Popov 2013; Heß 2012) (docs/model.md#exact-solutions,
+//! Fig. 2):
 //!
 //!   κ(n) = √π Γ(n/2 + 1) / Γ(n/2 + 1/2),   d = κ c aⁿ,
 //!   F = (2n/(n+1)) κ c E* a^(n+1) = (2n/(n+1)) E* (κ c)^(−1/n) d^((n+1)/n).

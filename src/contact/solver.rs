@@ -1,5 +1,5 @@
 //! Displacement-controlled normal contact of a rigid flat plate on an elastic half-space by a
-//! bound-constrained conjugate gradient (MODEL.md §4).
+//! bound-constrained conjugate gradient (docs/model.md#quasistatic-contact-solver).
 //!
 //! Unknown: the pressure p ≥ 0 on every cell. With the plate pressed a depth d past first
 //! contact, the gap g = g0 − d + K p / E* must satisfy g ≥ 0, p ≥ 0, p g = 0. This is the

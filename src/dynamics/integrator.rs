@@ -1,4 +1,4 @@
-//! Fixed-step classical 4th-order Runge–Kutta (MODEL.md §7 "Numerics").
+//! Fixed-step classical 4th-order Runge–Kutta (docs/model.md#numerics).
 //!
 //! The contact forces are continuous with a kink where a spring touches, the systems have
 //! 2 or 2N + 2 states and are not stiff, and the output is wanted on a fixed sample grid: a

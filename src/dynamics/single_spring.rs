@@ -1,4 +1,4 @@
-//! The base plate on one nonlinear contact spring (MODEL.md §6, Fig. 5):
+//! The base plate on one nonlinear contact spring (docs/model.md#single-nonlinear-spring, Fig. 5):
 //!
 //! ```text
 //! M ẍ = F_s + F_d(t) − F_c(x) − c ẋ,   x(0) = x_s with F_c(x_s) = F_s,   ẋ(0) = 0
@@ -98,7 +98,8 @@ impl SingleSpring {
     }
 
     /// The smallest damping for which the plate never fully lifts off under `full_drive`
-    /// (MODEL.md §6: the paper's rule, at 100 % drive), by bisection to 0.5 %.
+    /// (docs/model.md#single-nonlinear-spring: the paper's rule, at 100 % drive), by bisection to
+    /// 0.5 %.
     pub fn auto_damping(
         &self,
         full_drive: &Drive,

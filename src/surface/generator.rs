@@ -1,4 +1,4 @@
-//! The paper's rough profiles a, b, c (MODEL.md §3, Fig. 3).
+//! The paper's rough profiles a, b, c (docs/model.md#surfaces, Fig. 3).
 //!
 //! Three lattices of 10 × 10, 30 × 30 and 90 × 90 random values are spread over the footprint,
 //! interpolated onto the grid by Catmull–Rom bicubic convolution, summed cumulatively, low-passed

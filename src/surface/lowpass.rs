@@ -1,4 +1,4 @@
-//! The 10 mm low-pass of the paper's rough profiles (MODEL.md §3 step 3).
+//! The 10 mm low-pass of the paper's rough profiles (docs/model.md#surfaces, step 4).
 //!
 //! The grid is not periodic, so it is extended by mirroring (half-sample symmetric, the DCT-II
 //! extension) before an ideal radial filter in the Fourier domain: the extension is continuous

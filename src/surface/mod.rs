@@ -1,5 +1,5 @@
-//! Surfaces on a regular square grid (MODEL.md §3): flat, axisymmetric power law, the paper's
-//! rough profiles, and imported height maps.
+//! Surfaces on a regular square grid (docs/model.md#surfaces): flat, axisymmetric power law,
+//! the paper's rough profiles, and imported height maps.
 //!
 //! Heights `h` are measured upward in metres, stored row-major: row `i` runs along y, column
 //! `j` along x, and cell `(i, j)` has its centre at `((j + ½) Δ, (i + ½) Δ)`.
