@@ -158,6 +158,22 @@ pub struct Decoupling {
     pub min_contact_force_n: f64,
 }
 
+impl Decoupling {
+    /// A run that kept contact throughout, its contact force never below
+    /// `min_contact_force_n`.
+    pub fn kept_contact(min_contact_force_n: f64) -> Self {
+        Decoupling {
+            decoupled: false,
+            decoupled_time_s: 0.0,
+            episodes: 0,
+            first_decoupled_s: None,
+            first_decoupled_frequency_hz: None,
+            max_separation_m: 0.0,
+            min_contact_force_n,
+        }
+    }
+}
+
 /// Running decoupling bookkeeping.
 struct DecouplingTracker {
     report: Decoupling,
@@ -167,15 +183,7 @@ struct DecouplingTracker {
 impl DecouplingTracker {
     fn new() -> Self {
         DecouplingTracker {
-            report: Decoupling {
-                decoupled: false,
-                decoupled_time_s: 0.0,
-                episodes: 0,
-                first_decoupled_s: None,
-                first_decoupled_frequency_hz: None,
-                max_separation_m: 0.0,
-                min_contact_force_n: f64::INFINITY,
-            },
+            report: Decoupling::kept_contact(f64::INFINITY),
             in_episode: false,
         }
     }

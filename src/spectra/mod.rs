@@ -517,15 +517,7 @@ mod tests {
                 .map(|k| 2.0 * (phase(k) + 0.3).sin() + third * (3.0 * phase(k)).cos())
                 .collect(),
             contact_force_n: vec![1.0; n],
-            decoupling: Decoupling {
-                decoupled: false,
-                decoupled_time_s: 0.0,
-                episodes: 0,
-                first_decoupled_s: None,
-                first_decoupled_frequency_hz: None,
-                max_separation_m: 0.0,
-                min_contact_force_n: 1.0,
-            },
+            decoupling: Decoupling::kept_contact(1.0),
         }
     }
 

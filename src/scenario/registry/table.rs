@@ -63,6 +63,25 @@ fn is_single_spring(s: &Scenario) -> bool {
     s.model.kind == ModelKind::SingleSpring
 }
 
+/// The index of a damping's mode among [`DAMPING_MODES`]: 0 automatic, 1 a value.
+fn damping_mode(damping: Damping) -> f64 {
+    if matches!(damping, Damping::Auto) {
+        0.0
+    } else {
+        1.0
+    }
+}
+
+/// A damping switched to the mode with index `mode` (see [`damping_mode`]); a value keeps the
+/// one it had, or starts from `auto_shown`.
+fn with_damping_mode(damping: Damping, mode: f64, auto_shown: f64) -> Damping {
+    if mode < 0.5 {
+        Damping::Auto
+    } else {
+        Damping::Value(damping_value(damping, auto_shown))
+    }
+}
+
 fn damping_value(d: Damping, fallback: f64) -> f64 {
     match d {
         Damping::Value(v) => v,
@@ -402,22 +421,10 @@ pub(super) static REGISTRY: &[ParamSpec] = &[
         step: 1.0,
         kind: ParamKind::Choice(DAMPING_MODES),
         help: "auto: just enough damping that at least one unit stays in contact at the highest drive level (the paper's rule). value: the damping ratio below.",
-        get: |s| {
-            if matches!(s.model.ground_damping_ratio, Damping::Auto) {
-                0.0
-            } else {
-                1.0
-            }
-        },
+        get: |s| damping_mode(s.model.ground_damping_ratio),
         set: |s, v| {
-            s.model.ground_damping_ratio = if v < 0.5 {
-                Damping::Auto
-            } else {
-                Damping::Value(damping_value(
-                    s.model.ground_damping_ratio,
-                    AUTO_RATIO_SHOWN,
-                ))
-            }
+            s.model.ground_damping_ratio =
+                with_damping_mode(s.model.ground_damping_ratio, v, AUTO_RATIO_SHOWN)
         },
         applies: is_winkler,
     },
@@ -447,22 +454,13 @@ pub(super) static REGISTRY: &[ParamSpec] = &[
         step: 1.0,
         kind: ParamKind::Choice(DAMPING_MODES),
         help: "auto: the smallest damping for which the plate never fully lifts off at 100 % drive, found by bisection (the paper's rule). value: the damping below.",
-        get: |s| {
-            if matches!(s.model.spring_damping_ns_per_m, Damping::Auto) {
-                0.0
-            } else {
-                1.0
-            }
-        },
+        get: |s| damping_mode(s.model.spring_damping_ns_per_m),
         set: |s, v| {
-            s.model.spring_damping_ns_per_m = if v < 0.5 {
-                Damping::Auto
-            } else {
-                Damping::Value(damping_value(
-                    s.model.spring_damping_ns_per_m,
-                    AUTO_SPRING_DAMPING_SHOWN,
-                ))
-            }
+            s.model.spring_damping_ns_per_m = with_damping_mode(
+                s.model.spring_damping_ns_per_m,
+                v,
+                AUTO_SPRING_DAMPING_SHOWN,
+            )
         },
         applies: is_single_spring,
     },
