@@ -50,7 +50,11 @@ pub fn chart(app: &App, results: &Results) -> Chart {
         SeriesRole::Scenario,
         points.clone(),
     ));
-    series.push(ChartSeries::new("resonance", SeriesRole::Markers, points));
+    series.push(ChartSeries::new(
+        "resonance picks",
+        SeriesRole::Markers,
+        points,
+    ));
     let (y_lo, y_hi) = y_range(series.iter().map(|s| s.points.as_slice())).unwrap_or((0.0, 1.0));
     Chart {
         title: "Resonance frequency vs drive level".to_string(),
