@@ -25,7 +25,6 @@ fn model_and_levels(scenario: &Scenario, curve: &ForceDisplacement) {
         &fitted,
         DampingRule::of(scenario),
         &settings,
-        &scenario.drive_levels_pct,
         &Monitor::none(),
     )
     .expect("damping");

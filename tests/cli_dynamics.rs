@@ -188,8 +188,19 @@ fn model_mass_loads_and_damping_options_change_the_run() {
     assert_eq!(damped["damping"]["value"].as_f64(), Some(0.4));
     let auto = run(&["--damping-ratio", "auto"]);
     assert_eq!(auto["damping"]["automatic"], true);
-    assert_eq!(auto["damping"]["search_level_pct"].as_f64(), Some(60.0));
+    assert_eq!(auto["damping"]["search_level_pct"].as_f64(), Some(90.0));
     assert_eq!(auto["levels"][1]["decoupling"]["decoupled"], false);
+    let auto_at_60 = run(&["--damping-ratio", "auto", "--damping-search-level", "60"]);
+    assert_eq!(
+        auto_at_60["damping"]["search_level_pct"].as_f64(),
+        Some(60.0)
+    );
+    assert_eq!(auto_at_60["levels"][1]["decoupling"]["decoupled"], false);
+    assert!(
+        auto_at_60["damping"]["value"].as_f64().unwrap()
+            < auto["damping"]["value"].as_f64().unwrap(),
+        "less damping keeps contact at 60 % than at 90 %"
+    );
     let spring = run(&["--model", "spring"]);
     assert_eq!(
         (spring["model"].as_str(), spring["units"].as_u64()),
@@ -418,5 +429,58 @@ fn bad_options_and_presets_name_the_parameter_and_range() {
         assert_ne!(text, PAPER_REFERENCE_RON, "{from}");
         let preset = s.write("bad.ron", &text);
         sweep(&["--preset", &preset], &["bad.ron", name]);
+    }
+}
+
+#[test]
+fn the_automatic_damping_does_not_depend_on_the_levels_asked_for() {
+    let s = Scratch::new();
+    let curve = s.arg("curve.csv");
+    let run = |levels: &str, name: &str| {
+        let target = s.arg(name);
+        let args = [
+            "sweep",
+            "--preset",
+            "paper-reference-contact",
+            "--curve",
+            &curve,
+            "--levels",
+            levels,
+            "--summary",
+            &target,
+            "--out",
+            "/dev/null",
+        ];
+        let out = ok(&args);
+        assert!(
+            stderr(&out).contains("automatic damping searched at 90 % drive"),
+            "{}",
+            stderr(&out)
+        );
+        summary(&s.path(name))
+    };
+    let few = run("10,50", "few.json");
+    let all = run("10,20,30,40,50,60,70,80,90", "all.json");
+    let same = |a: f64, b: f64| (a - b).abs() <= 1e-9 * a.abs().max(b.abs());
+    let value = |s: &serde_json::Value| s["damping"]["value"].as_f64().unwrap();
+    assert!(
+        same(value(&few), value(&all)),
+        "{} vs {}",
+        value(&few),
+        value(&all)
+    );
+    assert_eq!(few["damping"]["search_level_pct"].as_f64(), Some(90.0));
+    let (f_few, f_all) = (resonances(&few), resonances(&all));
+    assert!(same(f_few[0], f_all[0]), "10 %: {f_few:?} vs {f_all:?}");
+    assert!(same(f_few[1], f_all[4]), "50 %: {f_few:?} vs {f_all:?}");
+}
+
+#[test]
+fn a_damping_search_level_outside_its_range_is_refused() {
+    for bad in ["0", "0.5", "101", "nan", "ninety"] {
+        fails_with(
+            &["sweep", "--damping-search-level", bad],
+            &["--damping-search-level", "1 to 100 %"],
+        );
     }
 }

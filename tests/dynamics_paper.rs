@@ -190,3 +190,39 @@ fn a_fully_decoupling_run_finishes_and_says_when() {
     assert!(s.resonance.frequency_hz.is_finite() && s.distortion.overall.is_finite());
     assert!(s.window.asymmetry.is_finite());
 }
+
+/// Whether `a` and `b` agree to 1e-9 of their size.
+fn same(a: f64, b: f64) -> bool {
+    (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
+}
+
+#[test]
+fn a_levels_result_does_not_depend_on_the_other_levels_run() {
+    let mut few = contact_preset();
+    few.drive_levels_pct = vec![10.0, 50.0];
+    let all = contact_preset();
+    assert_eq!(all.drive_levels_pct.len(), 9);
+    let (few_run, all_run) = (run(&few), run(&all));
+    let (a, b) = (few_run.damped.damping, all_run.damped.damping);
+    assert!(same(a.value, b.value), "{a:?} vs {b:?}");
+    assert_eq!(
+        (a.search_level_pct, b.search_level_pct),
+        (Some(90.0), Some(90.0))
+    );
+    let (f_few, f_all) = (resonances(&few_run), resonances(&all_run));
+    assert!(same(f_few[0], f_all[0]), "10 %: {f_few:?} vs {f_all:?}");
+    assert!(same(f_few[1], f_all[4]), "50 %: {f_few:?} vs {f_all:?}");
+}
+
+#[test]
+fn the_declared_search_level_moves_the_automatic_damping() {
+    let mut scenario = contact_preset();
+    scenario.drive_levels_pct = vec![10.0];
+    let at_90 = run(&scenario).damped.damping;
+    scenario.model.damping_search_level_pct = Some(50.0);
+    let at_50 = run(&scenario).damped.damping;
+    assert_eq!(at_50.search_level_pct, Some(50.0));
+    assert!(at_50.search.unwrap().contact_kept);
+    // Less drive needs less damping to keep a unit in contact (0.18 at 50 %, 0.47 at 90 %).
+    assert!(at_50.value < 0.6 * at_90.value, "{at_50:?} vs {at_90:?}");
+}

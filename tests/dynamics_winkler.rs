@@ -92,7 +92,6 @@ fn automatic_ground_damping_just_keeps_one_unit_in_contact() {
         &fitted,
         DampingRule::of(&scenario),
         &settings,
-        &scenario.drive_levels_pct,
         &Monitor::none(),
     )
     .unwrap();

@@ -155,16 +155,18 @@ fn through_registry(spec: &ParamSpec, base: &Scenario, probe: Probe) {
 
 /// The base written as a preset with this parameter's field set to `text` (the value in SI).
 /// The field is found through the data: the one leaf that differs between the base set to the
-/// two ends of the range.
+/// two ends of the range; the base is written with the field at one end, so that an optional
+/// field the base leaves out is in the text to be replaced.
 fn preset_with(spec: &ParamSpec, base: &Scenario, text: &str) -> String {
     let at = |end: f64| {
         let mut s = base.clone();
         spec.set_display_value(&mut s, end).unwrap();
-        serde_json::to_value(&s).unwrap()
+        s
     };
-    let path = differing_leaf(&at(spec.min), &at(spec.max), Vec::new())
+    let json = |s: &Scenario| serde_json::to_value(s).unwrap();
+    let path = differing_leaf(&json(&at(spec.min)), &json(&at(spec.max)), Vec::new())
         .unwrap_or_else(|| panic!("{}: no field differs between its ends", spec.key));
-    replace_field(&base.to_ron(), &path, text)
+    replace_field(&at(spec.min).to_ron(), &path, text)
 }
 
 /// The path of the single leaf where `a` and `b` differ.
@@ -187,7 +189,7 @@ fn differing_leaf(
 }
 
 /// The RON text with the field at `path` (section, field and, for a damping, `Value`)
-/// replaced by `text`.
+/// replaced by `text` (inside `Some(…)` for an optional field).
 fn replace_field(ron: &str, path: &[String], text: &str) -> String {
     let section = ron
         .find(&format!("\n    {}: (", path[0]))
@@ -200,6 +202,7 @@ fn replace_field(ron: &str, path: &[String], text: &str) -> String {
     let value_end = ron[value_start..].find(",\n").unwrap() + value_start;
     let replacement = match path.get(2).map(String::as_str) {
         Some("Value") => format!("Value({text})"),
+        _ if ron[value_start..].starts_with("Some(") => format!("Some({text})"),
         _ => text.to_string(),
     };
     format!("{}{replacement}{}", &ron[..value_start], &ron[value_end..])
@@ -310,7 +313,9 @@ fn every_parameter_accepts_its_ends_and_refuses_beyond_them_everywhere_alike() {
 
 #[test]
 fn the_physics_ranges_are_the_registrys() {
-    use vibrocontact::dynamics::sweep::{DURATION_S_RANGE, END_HZ_RANGE, START_HZ_RANGE};
+    use vibrocontact::dynamics::sweep::{
+        DAMPING_SEARCH_LEVEL_RANGE_PCT, DURATION_S_RANGE, END_HZ_RANGE, START_HZ_RANGE,
+    };
     use vibrocontact::dynamics::winkler::UNIT_STIFFNESS_FRACTION_RANGE;
     use vibrocontact::dynamics::{PLATE_MASS_RANGE_KG, STEPS_PER_SAMPLE_RANGE};
     use vibrocontact::material::POISSON_RATIO_RANGE;
@@ -327,6 +332,10 @@ fn the_physics_ranges_are_the_registrys() {
         UNIT_STIFFNESS_FRACTION_RANGE
     );
     assert_eq!(shown("soil.poisson_ratio"), POISSON_RATIO_RANGE);
+    assert_eq!(
+        shown("model.damping_search_level_pct"),
+        DAMPING_SEARCH_LEVEL_RANGE_PCT
+    );
     assert_eq!(
         shown("model.integration_steps_per_sample"),
         STEPS_PER_SAMPLE_RANGE.map(|n| n as f64)

@@ -32,7 +32,6 @@ fn runs() -> &'static (Scenario, DriveSettings, Vec<LevelRun>) {
             &fitted,
             DampingRule::of(&scenario),
             &settings,
-            &LEVELS_PCT,
             &Monitor::none(),
         )
         .unwrap();

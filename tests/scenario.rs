@@ -134,3 +134,39 @@ fn the_integration_step_is_optional_and_checked() {
         "{err}"
     );
 }
+
+#[test]
+fn the_damping_search_level_is_optional_defaults_by_model_and_is_checked() {
+    use vibrocontact::scenario::{Damping, ModelKind};
+    let mut s = Scenario::paper_reference();
+    assert_eq!(s.model.damping_search_level_pct, None);
+    assert!(
+        !s.to_ron().contains("damping_search_level_pct"),
+        "not written when unset"
+    );
+    assert_eq!(s.model.damping_search_level_pct(), 90.0);
+    s.model.kind = ModelKind::SingleSpring;
+    assert_eq!(s.model.damping_search_level_pct(), 100.0);
+    let declared = PAPER_REFERENCE_RON.replace(
+        "integration_steps_per_sample: 2,",
+        "integration_steps_per_sample: 2,\n        damping_search_level_pct: Some(50.0),",
+    );
+    let s = Scenario::from_ron(&declared, Path::new("declared.ron")).unwrap();
+    assert_eq!(s.model.damping_search_level_pct(), 50.0);
+    let back = Scenario::from_ron(&s.to_ron(), Path::new("round-trip.ron")).unwrap();
+    assert_eq!(back, s);
+    // Refused even where no damping is automatic (the paper reference's is given).
+    assert!(matches!(s.model.ground_damping_ratio, Damping::Value(_)));
+    for bad in ["0.0", "150.0", "-10.0"] {
+        let text = declared.replace("Some(50.0)", &format!("Some({bad})"));
+        let err = Scenario::from_ron(&text, Path::new("p.ron"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            err.contains("model.damping_search_level_pct")
+                && err.contains(bad.trim_end_matches(".0")),
+            "{err}"
+        );
+        assert!(err.contains("[1, 100]"), "{err}");
+    }
+}

@@ -61,6 +61,10 @@ pub struct DynamicsArgs {
     /// Damping ratio of the Winkler ground units (a number in [0, 2], or auto)
     #[arg(long, allow_hyphen_values = true, value_name = "ZETA|auto", value_parser = damping("model.ground_damping_ratio", "", 1.0))]
     pub damping_ratio: Option<DampingArg>,
+    /// Drive level at which an automatic damping is searched, in % [default: the preset's, or
+    /// 100 for the single spring and 90 for Winkler]; the damping does not depend on --levels
+    #[arg(long, allow_hyphen_values = true, value_name = "PCT", value_parser = registry_value("model.damping_search_level_pct", "%", 1.0))]
+    pub damping_search_level: Option<f64>,
 }
 
 impl DynamicsArgs {
@@ -82,6 +86,9 @@ impl DynamicsArgs {
         }
         if let Some(DampingArg(d)) = self.damping_ratio {
             scenario.model.ground_damping_ratio = d;
+        }
+        if let Some(level_pct) = self.damping_search_level {
+            scenario.model.damping_search_level_pct = Some(level_pct);
         }
         Ok(scenario)
     }
@@ -109,8 +116,9 @@ pub fn validated(scenario: Scenario) -> Result<Scenario> {
 
 /// Translate the scenario's parameter names in an error into the options that set them.
 fn command_line_names(message: &str) -> String {
-    const NAMES: [(&str, &str); 5] = [
+    const NAMES: [(&str, &str); 6] = [
         ("drive_levels_pct", "--levels"),
+        ("model.damping_search_level_pct", "--damping-search-level"),
         ("model.ground_damping_ratio", "--damping-ratio"),
         ("model.spring_damping_ns_per_m", "--damping-ns-per-m"),
         ("vibrator.plate_mass_kg", "--plate-mass-kg"),
@@ -472,17 +480,15 @@ fn write_timeseries(path: &Path, force: bool, runs: &[LevelRun]) -> Result<()> {
 /// One line per level on standard error: resonance, distortion and loss of contact.
 fn report_levels(damped: &DampedModel, runs: &[LevelRun], spectra: &[LevelSpectra]) {
     let d = &damped.damping;
-    let how = match d.search {
-        Some(s) if !s.contact_kept => format!(
-            "automatic, but contact is lost at {} % even at this limit",
-            d.search_level_pct.unwrap_or(100.0)
+    let how = match (d.search, d.search_level_pct) {
+        (Some(s), Some(level)) if !s.contact_kept => format!(
+            "automatic damping searched at {level} % drive, but contact is lost there even at the search's limit"
         ),
-        Some(s) => format!(
-            "automatic: just keeps contact at {} % ({} sweeps)",
-            d.search_level_pct.unwrap_or(100.0),
+        (Some(s), Some(level)) => format!(
+            "automatic damping searched at {level} % drive: just keeps contact there ({} sweeps)",
             s.runs
         ),
-        None => "given".to_string(),
+        _ => "given".to_string(),
     };
     eprintln!(
         "{} model, {} unit(s), {} = {:.4} ({how})",

@@ -83,6 +83,10 @@ impl SweepSpec {
     }
 }
 
+/// Valid drive levels at which an automatic damping is searched, in %: a drive level, from 1 %
+/// so that the range has a closed lower end that an editor can show and stop at.
+pub const DAMPING_SEARCH_LEVEL_RANGE_PCT: [f64; 2] = [1.0, 100.0];
+
 /// Whether a drive level in % is valid: finite, in (0, 100].
 fn is_drive_level(level_pct: f64) -> bool {
     level_pct.is_finite() && level_pct > 0.0 && level_pct <= 100.0

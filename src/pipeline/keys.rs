@@ -109,7 +109,8 @@ impl FitKey {
     }
 }
 
-/// What a damped model depends on: the fit, the damping rule and the drive it is tuned at.
+/// What a damped model depends on: the fit, the damping rule (an automatic one with its
+/// declared search level, never the levels that are run) and the drive settings.
 #[derive(Debug, Clone, PartialEq)]
 pub struct DampKey {
     /// The fitted model.
@@ -118,8 +119,6 @@ pub struct DampKey {
     pub rule: DampingRule,
     /// Sweep, peak force and integrator settings.
     pub settings: DriveSettings,
-    /// The highest drive level of the scenario, in % (the Winkler search runs there).
-    pub highest_level_pct: f64,
 }
 
 /// What one drive level's run depends on: the damped model and the level.

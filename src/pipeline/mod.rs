@@ -89,13 +89,13 @@ pub struct StagedCurve {
 /// damped and which drive levels to run.
 #[derive(Debug, Clone)]
 pub struct DynamicsRequest<'a> {
-    /// The scenario (its `drive_levels_pct` set the damping search level).
+    /// The scenario.
     pub scenario: &'a Scenario,
     /// What the model stands on.
     pub basis: Basis,
-    /// How the damping is set.
+    /// How the damping is set (an automatic damping at its own search level).
     pub rule: DampingRule,
-    /// The drive levels to run, in %.
+    /// The drive levels to run, in % (they do not change the damping).
     pub levels_pct: &'a [f64],
 }
 
@@ -293,18 +293,10 @@ impl Pipeline {
             fit: FitKey::of(s, &request.basis),
             rule: request.rule,
             settings,
-            highest_level_pct: s.drive_levels_pct.iter().copied().fold(0.0, f64::max),
         };
         let damped = self.damped.get_or_try(key.clone(), || {
             monitor.timed(stage::DAMPING, || {
-                damp_model(
-                    &fitted,
-                    request.rule,
-                    &settings,
-                    &s.drive_levels_pct,
-                    monitor,
-                )
-                .map(Arc::new)
+                damp_model(&fitted, request.rule, &settings, monitor).map(Arc::new)
             })
         })?;
         Ok((fitted, damped, key))

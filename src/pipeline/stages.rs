@@ -5,12 +5,13 @@
 use rayon::prelude::*;
 
 use crate::contact::{ContactSolver, CurveOptions, ForceDisplacement, Tolerance};
+use crate::dynamics::sweep::DAMPING_SEARCH_LEVEL_RANGE_PCT;
 use crate::dynamics::winkler::fit_units;
 use crate::dynamics::{
     self, AutoDamping, Drive, LevelRun, RunOptions, SingleSpring, Sweep, Unit, Winkler, WinklerFit,
     WinklerFitOptions,
 };
-use crate::error::{Error, Result, require_positive};
+use crate::error::{Error, Result, require_in_range, require_positive};
 use crate::material::contact_modulus_pa;
 use crate::monitor::Monitor;
 use crate::resources::ensure_fits;
@@ -98,7 +99,7 @@ pub fn curve_options(scenario: &Scenario) -> CurveOptions {
 // drive levels → spectra. ----
 //
 // Split so that each change redoes only what it must: a new curve refits the model
-// ([`fit_model`]); new damping, sweep or highest drive level re-resolves the damping
+// ([`fit_model`]); new damping, sweep or damping search level re-resolves the damping
 // ([`damp_model`]); new drive levels rerun only those levels ([`run_levels`]); the spectra of
 // a run ([`spectra_of_runs`]) depend on the run alone.
 
@@ -195,9 +196,13 @@ pub fn model_from_units(scenario: &Scenario, units: &[Unit]) -> Result<FittedMod
 /// How the damping of a model is set.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum DampingRule {
-    /// Found automatically: the single spring at 100 % drive, the Winkler model at the highest
-    /// drive level (docs/model.md#single-nonlinear-spring, docs/model.md#winkler-multispring).
-    Auto,
+    /// Found automatically at one declared drive level, whatever levels are run: the single
+    /// spring's smallest damping that never lifts off, the Winkler model's that keeps a unit in
+    /// contact (docs/model.md#single-nonlinear-spring, docs/model.md#winkler-multispring).
+    Auto {
+        /// The drive level of the search, in % (`model.damping_search_level_pct`).
+        search_level_pct: f64,
+    },
     /// This value: N s/m for the single spring, a ground damping ratio for Winkler.
     Value(f64),
     /// Keep the dampers the model already has (a given unit set).
@@ -212,7 +217,9 @@ impl DampingRule {
             ModelKind::Winkler => scenario.model.ground_damping_ratio,
         };
         match damping {
-            Damping::Auto => DampingRule::Auto,
+            Damping::Auto => DampingRule::Auto {
+                search_level_pct: scenario.model.damping_search_level_pct(),
+            },
             Damping::Value(v) => DampingRule::Value(v),
         }
     }
@@ -231,6 +238,19 @@ pub struct DampingReport {
     pub search_level_pct: Option<f64>,
     /// The automatic search (contact kept or not, runs).
     pub search: Option<AutoDamping>,
+}
+
+impl DampingReport {
+    /// The report of `value` of `quantity`, found by `search` at its level in % (`None`: given).
+    fn new(quantity: &'static str, value: f64, search: Option<(f64, AutoDamping)>) -> Self {
+        DampingReport {
+            quantity,
+            value,
+            automatic: search.is_some(),
+            search_level_pct: search.map(|(level_pct, _)| level_pct),
+            search: search.map(|(_, found)| found),
+        }
+    }
 }
 
 /// A model ready to run, with its damping.
@@ -274,13 +294,12 @@ impl DriveSettings {
     }
 }
 
-/// Resolve the damping of a fitted model by `rule`; `levels_pct` are the drive levels that
-/// will be run (the Winkler search uses the highest).
+/// Resolve the damping of a fitted model by `rule`. An automatic damping is searched at the
+/// rule's own declared level, so the damping never depends on the levels that are run.
 pub fn damp_model(
     fitted: &FittedModel,
     rule: DampingRule,
     settings: &DriveSettings,
-    levels_pct: &[f64],
     monitor: &Monitor,
 ) -> Result<DampedModel> {
     match &fitted.model {
@@ -288,24 +307,18 @@ pub fn damp_model(
             let (value, search) = match rule {
                 DampingRule::Value(c) => (c, None),
                 DampingRule::Keep => (m.damping_ns_per_m(), None),
-                DampingRule::Auto => {
-                    let found = m.auto_damping(&settings.drive(100.0)?, &settings.run, monitor)?;
-                    (found.value, Some(found))
+                DampingRule::Auto { search_level_pct } => {
+                    let drive = search_drive(settings, search_level_pct)?;
+                    let found = m.auto_damping(&drive, &settings.run, monitor)?;
+                    (found.value, Some((search_level_pct, found)))
                 }
             };
             Ok(DampedModel {
                 model: DynamicModel::SingleSpring(m.with_damping(value)?),
-                damping: DampingReport {
-                    quantity: "spring_damping_ns_per_m",
-                    value,
-                    automatic: search.is_some(),
-                    search_level_pct: search.map(|_| 100.0),
-                    search,
-                },
+                damping: DampingReport::new("spring_damping_ns_per_m", value, search),
             })
         }
         DynamicModel::Winkler(m) => {
-            let highest = highest_level(levels_pct)?;
             let (model, value, search) = match rule {
                 DampingRule::Value(z) => (m.with_damping_ratio(z)?, z, None),
                 DampingRule::Keep => {
@@ -314,29 +327,32 @@ pub fn damp_model(
                         units.iter().map(Unit::damping_ratio).sum::<f64>() / units.len() as f64;
                     (m.clone(), mean_ratio, None)
                 }
-                DampingRule::Auto => {
-                    let found =
-                        m.auto_damping_ratio(&settings.drive(highest)?, &settings.run, monitor)?;
-                    (m.with_damping_ratio(found.value)?, found.value, Some(found))
+                DampingRule::Auto { search_level_pct } => {
+                    let drive = search_drive(settings, search_level_pct)?;
+                    let found = m.auto_damping_ratio(&drive, &settings.run, monitor)?;
+                    let model = m.with_damping_ratio(found.value)?;
+                    (model, found.value, Some((search_level_pct, found)))
                 }
             };
             Ok(DampedModel {
                 model: DynamicModel::Winkler(model),
-                damping: DampingReport {
-                    quantity: "ground_damping_ratio",
-                    value,
-                    automatic: search.is_some(),
-                    search_level_pct: search.map(|_| highest),
-                    search,
-                },
+                damping: DampingReport::new("ground_damping_ratio", value, search),
             })
         }
     }
 }
 
-fn highest_level(levels_pct: &[f64]) -> Result<f64> {
-    validate_levels(levels_pct)?;
-    Ok(levels_pct.iter().copied().fold(0.0, f64::max))
+/// The drive of the automatic damping search, its level checked against
+/// [`DAMPING_SEARCH_LEVEL_RANGE_PCT`].
+fn search_drive(settings: &DriveSettings, search_level_pct: f64) -> Result<Drive> {
+    let [low, high] = DAMPING_SEARCH_LEVEL_RANGE_PCT;
+    require_in_range(
+        "model.damping_search_level_pct",
+        search_level_pct,
+        low,
+        high,
+    )?;
+    settings.drive(search_level_pct)
 }
 
 /// Run one drive level of a model.

@@ -77,14 +77,7 @@ fn the_staged_chain_gives_what_the_stage_functions_give() {
     let (_, curve) = surface_and_curve(&s, &monitor).unwrap();
     let settings = DriveSettings::of(&s).unwrap();
     let fitted = fit_model(&s, &curve.curve).unwrap();
-    let damped = damp_model(
-        &fitted,
-        DampingRule::of(&s),
-        &settings,
-        &s.drive_levels_pct,
-        &monitor,
-    )
-    .unwrap();
+    let damped = damp_model(&fitted, DampingRule::of(&s), &settings, &monitor).unwrap();
     let runs = run_levels(&damped.model, &settings, &s.drive_levels_pct, &monitor).unwrap();
     let spectra = spectra_of_runs(&runs, &settings, &SpectraOptions::default()).unwrap();
     let staged = run_dynamics_once(
@@ -146,4 +139,58 @@ fn summaries_keep_what_the_runs_give_and_run_only_new_levels() {
         "90 % reused"
     );
     assert_eq!(second.levels[1].level_pct, 30.0);
+}
+
+/// The cheap scenario with its ground damping found automatically.
+fn coarse_auto() -> Scenario {
+    let mut s = coarse();
+    s.model.ground_damping_ratio = Damping::Auto;
+    s
+}
+
+#[test]
+fn another_level_list_reuses_the_automatic_damping() {
+    let s = coarse_auto();
+    let mut pipeline = Pipeline::new();
+    let monitor = Monitor::none();
+    let options = SpectraOptions::default();
+    let first = pipeline
+        .dynamics(&DynamicsRequest::of(&s), &options, &monitor)
+        .unwrap();
+    let mut fewer = s.clone();
+    fewer.drive_levels_pct = vec![10.0, 50.0];
+    let logged = Monitor::none().with_timings();
+    let second = pipeline
+        .dynamics(&DynamicsRequest::of(&fewer), &options, &logged)
+        .unwrap();
+    let ran: Vec<String> = logged.timings().into_iter().map(|t| t.stage).collect();
+    assert_eq!(
+        ran,
+        ["levels", "spectra"],
+        "the damping is not searched again"
+    );
+    assert!(Arc::ptr_eq(&first.damped, &second.damped));
+    assert!(Arc::ptr_eq(&first.runs[0], &second.runs[0]), "10 % reused");
+    assert_eq!(second.damped.damping.search_level_pct, Some(90.0));
+}
+
+#[test]
+fn the_search_level_redoes_an_automatic_damping_only() {
+    let mut pipeline = Pipeline::new();
+    let given = coarse();
+    stages_run(&mut pipeline, &DynamicsRequest::of(&given));
+    let mut given_elsewhere = given.clone();
+    given_elsewhere.model.damping_search_level_pct = Some(50.0);
+    assert!(
+        stages_run(&mut pipeline, &DynamicsRequest::of(&given_elsewhere)).is_empty(),
+        "a given damping does not depend on the search level"
+    );
+    let auto = coarse_auto();
+    stages_run(&mut pipeline, &DynamicsRequest::of(&auto));
+    let mut auto_elsewhere = auto.clone();
+    auto_elsewhere.model.damping_search_level_pct = Some(50.0);
+    assert_eq!(
+        stages_run(&mut pipeline, &DynamicsRequest::of(&auto_elsewhere)),
+        ["damping", "levels", "spectra"]
+    );
 }

@@ -151,13 +151,37 @@ pub struct ModelSpec {
     /// (docs/model.md#winkler-multispring "Numerics"; docs/dynamics.md has the step study).
     #[serde(default = "default_steps_per_sample")]
     pub integration_steps_per_sample: usize,
+    /// Drive level in % at which an automatic damping is searched; `None` is the model's
+    /// default ([`ModelSpec::damping_search_level_pct`]). Optional, and `None` rather than a
+    /// number, because the default depends on `kind` (100 % for the single spring, 90 % for
+    /// Winkler: the paper's rule, and the highest level of every shipped Winkler preset), so
+    /// version-1 presets without it keep their meaning and switching the model keeps its rule.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub damping_search_level_pct: Option<f64>,
 }
 
 fn default_steps_per_sample() -> usize {
     DEFAULT_STEPS_PER_SAMPLE
 }
 
+/// The single spring's default damping search level, in %: full drive
+/// (docs/model.md#single-nonlinear-spring).
+pub const SINGLE_SPRING_DAMPING_SEARCH_LEVEL_PCT: f64 = 100.0;
+/// The Winkler model's default damping search level, in %: the paper's highest drive level
+/// (docs/model.md#winkler-multispring).
+pub const WINKLER_DAMPING_SEARCH_LEVEL_PCT: f64 = 90.0;
+
 impl ModelSpec {
+    /// The drive level in % at which an automatic damping is searched: the declared one, or
+    /// the model's default ([`SINGLE_SPRING_DAMPING_SEARCH_LEVEL_PCT`],
+    /// [`WINKLER_DAMPING_SEARCH_LEVEL_PCT`]). It never depends on the levels that are run.
+    pub fn damping_search_level_pct(&self) -> f64 {
+        self.damping_search_level_pct.unwrap_or(match self.kind {
+            ModelKind::SingleSpring => SINGLE_SPRING_DAMPING_SEARCH_LEVEL_PCT,
+            ModelKind::Winkler => WINKLER_DAMPING_SEARCH_LEVEL_PCT,
+        })
+    }
+
     /// The integrator settings of this model.
     pub fn run_options(&self) -> RunOptions {
         RunOptions {

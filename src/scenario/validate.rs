@@ -12,6 +12,7 @@ use super::data::{
 };
 use super::registry::{self, GRID_SPACING_KEY};
 use crate::contact::check_steps;
+use crate::dynamics::sweep::DAMPING_SEARCH_LEVEL_RANGE_PCT;
 use crate::dynamics::winkler::UNIT_STIFFNESS_FRACTION_RANGE;
 use crate::dynamics::{REACTION_MASS_RANGE_KG, validate_levels};
 use crate::error::{
@@ -184,6 +185,10 @@ fn validate_model(model: &ModelSpec) -> Result<()> {
     }
     if let Damping::Value(c) = model.spring_damping_ns_per_m {
         require_non_negative("model.spring_damping_ns_per_m", c)?;
+    }
+    if let Some(level_pct) = model.damping_search_level_pct {
+        let [low, high] = DAMPING_SEARCH_LEVEL_RANGE_PCT;
+        require_in_range("model.damping_search_level_pct", level_pct, low, high)?;
     }
     model.run_options().validate()
 }

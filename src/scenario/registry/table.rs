@@ -1,10 +1,12 @@
 //! The adjustable parameters of a scenario, in display order: the table every front end shows.
 //! Where the physics checks a range itself (the sweep, the materials' Poisson ratio, the plate
-//! mass, the Winkler unit fraction, the integration steps), the range here is the physics'
-//! constant; the others live only here.
+//! mass, the Winkler unit fraction, the integration steps) or the pipeline does (the damping
+//! search level), the range here is that constant; the others live only here.
 
 use super::spec::{GRID_SPACING_KEY, ParamKind, ParamSpec};
-use crate::dynamics::sweep::{DURATION_S_RANGE, END_HZ_RANGE, START_HZ_RANGE, TAPER_S_RANGE};
+use crate::dynamics::sweep::{
+    DAMPING_SEARCH_LEVEL_RANGE_PCT, DURATION_S_RANGE, END_HZ_RANGE, START_HZ_RANGE, TAPER_S_RANGE,
+};
 use crate::dynamics::winkler::UNIT_STIFFNESS_FRACTION_RANGE;
 use crate::dynamics::{PLATE_MASS_RANGE_KG, STEPS_PER_SAMPLE_RANGE};
 use crate::material::{
@@ -61,6 +63,15 @@ fn is_winkler(s: &Scenario) -> bool {
 
 fn is_single_spring(s: &Scenario) -> bool {
     s.model.kind == ModelKind::SingleSpring
+}
+
+/// Whether the damping of the scenario's model is found automatically.
+fn has_automatic_damping(s: &Scenario) -> bool {
+    let damping = match s.model.kind {
+        ModelKind::SingleSpring => s.model.spring_damping_ns_per_m,
+        ModelKind::Winkler => s.model.ground_damping_ratio,
+    };
+    matches!(damping, Damping::Auto)
 }
 
 /// The index of a damping's mode among [`DAMPING_MODES`]: 0 automatic, 1 a value.
@@ -420,7 +431,7 @@ pub(super) static REGISTRY: &[ParamSpec] = &[
         max: 1.0,
         step: 1.0,
         kind: ParamKind::Choice(DAMPING_MODES),
-        help: "auto: just enough damping that at least one unit stays in contact at the highest drive level (the paper's rule). value: the damping ratio below.",
+        help: "auto: just enough damping that at least one unit stays in contact at the damping search level (default 90 %, the paper's highest drive level: the paper's rule). value: the damping ratio below.",
         get: |s| damping_mode(s.model.ground_damping_ratio),
         set: |s, v| {
             s.model.ground_damping_ratio =
@@ -453,7 +464,7 @@ pub(super) static REGISTRY: &[ParamSpec] = &[
         max: 1.0,
         step: 1.0,
         kind: ParamKind::Choice(DAMPING_MODES),
-        help: "auto: the smallest damping for which the plate never fully lifts off at 100 % drive, found by bisection (the paper's rule). value: the damping below.",
+        help: "auto: the smallest damping for which the plate never fully lifts off at the damping search level (default 100 % drive: the paper's rule), found by bisection. value: the damping below.",
         get: |s| damping_mode(s.model.spring_damping_ns_per_m),
         set: |s, v| {
             s.model.spring_damping_ns_per_m = with_damping_mode(
@@ -480,6 +491,21 @@ pub(super) static REGISTRY: &[ParamSpec] = &[
         applies: |s| {
             is_single_spring(s) && matches!(s.model.spring_damping_ns_per_m, Damping::Value(_))
         },
+    },
+    ParamSpec {
+        key: "model.damping_search_level_pct",
+        group: "Model",
+        label: "damping search level",
+        unit: "%",
+        scale: 1.0,
+        min: DAMPING_SEARCH_LEVEL_RANGE_PCT[0],
+        max: DAMPING_SEARCH_LEVEL_RANGE_PCT[1],
+        step: 10.0,
+        kind: ParamKind::Continuous,
+        help: "Drive level at which the automatic damping is searched (the paper's rule: 100 % for the single spring, 90 % for Winkler). The damping found there is used at every level, so a level's result does not depend on which other levels are run. Search at a higher level: more damping, a lower and broader resonance at every level, and contact kept up to that level.",
+        get: |s| s.model.damping_search_level_pct(),
+        set: |s, v| s.model.damping_search_level_pct = Some(v),
+        applies: has_automatic_damping,
     },
     ParamSpec {
         key: "model.integration_steps_per_sample",
