@@ -402,8 +402,8 @@ impl Winkler {
     }
 
     /// The smallest ground damping ratio for which at least one unit stays in contact throughout
-    /// `drive` (the highest drive level; the paper's rule, docs/model.md#winkler-multispring), by
-    /// bisection to 0.5 %.
+    /// `drive` (the scenario's damping search level, 90 % by default; the paper's rule,
+    /// docs/model.md#winkler-multispring), by bisection to 0.5 %.
     pub fn auto_damping_ratio(
         &self,
         drive: &Drive,
