@@ -176,10 +176,23 @@ impl ModelSpec {
     /// the model's default ([`SINGLE_SPRING_DAMPING_SEARCH_LEVEL_PCT`],
     /// [`WINKLER_DAMPING_SEARCH_LEVEL_PCT`]). It never depends on the levels that are run.
     pub fn damping_search_level_pct(&self) -> f64 {
-        self.damping_search_level_pct.unwrap_or(match self.kind {
+        self.damping_search_level_pct
+            .unwrap_or(self.default_damping_search_level_pct())
+    }
+
+    /// The model's own damping search level, in %, used when none is declared.
+    pub fn default_damping_search_level_pct(&self) -> f64 {
+        match self.kind {
             ModelKind::SingleSpring => SINGLE_SPRING_DAMPING_SEARCH_LEVEL_PCT,
             ModelKind::Winkler => WINKLER_DAMPING_SEARCH_LEVEL_PCT,
-        })
+        }
+    }
+
+    /// Declare the damping search level; the model's own default is stored as "none declared",
+    /// so that a reset to it follows the model when the model kind changes.
+    pub fn set_damping_search_level_pct(&mut self, level_pct: f64) {
+        self.damping_search_level_pct =
+            (level_pct != self.default_damping_search_level_pct()).then_some(level_pct);
     }
 
     /// The integrator settings of this model.

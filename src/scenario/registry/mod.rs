@@ -28,6 +28,20 @@ mod tests {
     use crate::scenario::{ModelKind, Scenario, SurfaceKind};
 
     #[test]
+    fn a_damping_search_level_set_to_the_default_follows_the_model_kind() {
+        let level = find("model.damping_search_level_pct").unwrap();
+        let kind = find("model.kind").unwrap();
+        let mut s = Scenario::paper_reference();
+        assert_eq!(s.model.kind, ModelKind::Winkler);
+        level.set_display_value(&mut s, 70.0).unwrap();
+        assert_eq!(s.model.damping_search_level_pct, Some(70.0));
+        level.set_display_value(&mut s, 90.0).unwrap();
+        assert_eq!(s.model.damping_search_level_pct, None);
+        kind.set_from_text(&mut s, "single spring").unwrap();
+        assert_eq!(level.display_value(&s), 100.0);
+    }
+
+    #[test]
     fn every_parameter_reads_back_what_it_writes_and_the_preset_is_in_range() {
         let base = Scenario::paper_reference();
         for p in registry() {

@@ -504,7 +504,7 @@ pub(super) static REGISTRY: &[ParamSpec] = &[
         kind: ParamKind::Continuous,
         help: "Drive level at which the automatic damping is searched (the paper's rule: 100 % for the single spring, 90 % for Winkler). The damping found there is used at every level, so a level's result does not depend on which other levels are run. Search at a higher level: more damping, a lower and broader resonance at every level, and contact kept up to that level.",
         get: |s| s.model.damping_search_level_pct(),
-        set: |s, v| s.model.damping_search_level_pct = Some(v),
+        set: |s, v| s.model.set_damping_search_level_pct(v),
         applies: has_automatic_damping,
     },
     ParamSpec {
