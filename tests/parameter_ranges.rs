@@ -180,7 +180,11 @@ fn differing_leaf(
             x.iter().find_map(|(k, v)| {
                 let mut deeper = path.clone();
                 deeper.push(k.clone());
-                differing_leaf(v, y.get(k)?, deeper)
+                match y.get(k) {
+                    Some(w) => differing_leaf(v, w, deeper),
+                    // An optional field written at one end only (the other end is its default).
+                    None => Some(deeper),
+                }
             })
         }
         _ if a != b => Some(path),
