@@ -15,5 +15,8 @@ mod writers;
 
 pub use maps::{MapFigure, MapStack};
 pub use palette::sequence_rgb;
-pub use plot::{Emphasis, Figure, FigureSeries, Layout, LegendPosition, SeriesKind};
+pub use plot::{
+    Emphasis, Figure, FigureSeries, LABEL_PREFIX, Label, LabelPlace, Layout, LegendPosition,
+    SeriesKind,
+};
 pub use writers::{Drawable, csv_header};

@@ -374,6 +374,7 @@ fn chart(
         y_label: y_label.to_string(),
         log_y,
         series,
+        labels: Vec::new(),
     }
 }
 

@@ -3,7 +3,7 @@
 //! draws a [`Chart`] with ratatui, and the same value is drawn with plotters and written as CSV
 //! through [`Chart::to_figure`], so what is exported is what is on screen.
 
-use super::{Emphasis, Figure, FigureSeries, SeriesKind, sequence_rgb};
+use super::{Emphasis, Figure, FigureSeries, Label, LabelPlace, SeriesKind, sequence_rgb};
 
 /// What a series stands for; a front end maps it to a colour, a weight and a marker.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -32,17 +32,90 @@ pub enum SeriesRole {
     Band,
     /// Markers at picked points, e.g. the resonance peaks (drawn as points).
     Markers,
+    /// Picked points of runs in which the plate lost all contact (drawn as open circles).
+    DecoupledMarkers,
 }
 
 impl SeriesRole {
     /// Whether the series is drawn as points rather than a line.
     pub fn is_markers(self) -> bool {
-        self == SeriesRole::Markers
+        matches!(self, SeriesRole::Markers | SeriesRole::DecoupledMarkers)
     }
 
     /// Whether the series is named in a legend (pins and markers are not).
     pub fn in_legend(self) -> bool {
-        !matches!(self, SeriesRole::Pin | SeriesRole::Markers)
+        !matches!(self, SeriesRole::Pin) && !self.is_markers()
+    }
+}
+
+/// The label beside a decoupled level's pick: its time without contact to two significant
+/// digits, e.g. `off 2.6 s`, `off 0.42 s`.
+pub fn decoupled_label(decoupled_time_s: f64) -> String {
+    let decimals = if decoupled_time_s > 0.0 && decoupled_time_s.is_finite() {
+        (1.0 - decoupled_time_s.log10().floor()).clamp(0.0, 4.0) as usize
+    } else {
+        1
+    };
+    format!("off {decoupled_time_s:.decimals$} s")
+}
+
+/// Resonance picks marked by whether the plate kept contact: filled markers for the levels
+/// that did, open circles labelled with their time off the ground for those that did not.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct PickMarkers {
+    /// Picks of levels that kept contact.
+    pub kept: Vec<(f64, f64)>,
+    /// Picks of levels that lost all contact.
+    pub decoupled: Vec<(f64, f64)>,
+    /// "off N s" at each decoupled pick.
+    pub labels: Vec<Label>,
+}
+
+impl PickMarkers {
+    /// Sort `picks` (a point, and the time without contact if the level decoupled); labels
+    /// go `place` of their points.
+    pub fn of(
+        picks: impl IntoIterator<Item = ((f64, f64), Option<f64>)>,
+        place: LabelPlace,
+    ) -> Self {
+        let mut out = PickMarkers::default();
+        for (at, decoupled_time_s) in picks {
+            match decoupled_time_s {
+                Some(t) => {
+                    out.decoupled.push(at);
+                    out.labels.push(Label {
+                        at,
+                        text: decoupled_label(t),
+                        place,
+                    });
+                }
+                None => out.kept.push(at),
+            }
+        }
+        out
+    }
+
+    /// The name of the open circles beside `name`, the filled markers' name.
+    pub fn decoupled_name(name: &str) -> String {
+        format!("{name} (lost contact)")
+    }
+
+    /// The marker series (filled `name`, open `name (lost contact)`; empty ones left out)
+    /// added to `chart`, with the labels.
+    pub fn add_to(self, chart: &mut Chart, name: &str) {
+        if !self.kept.is_empty() {
+            chart
+                .series
+                .push(ChartSeries::new(name, SeriesRole::Markers, self.kept));
+        }
+        if !self.decoupled.is_empty() {
+            chart.series.push(ChartSeries::new(
+                Self::decoupled_name(name),
+                SeriesRole::DecoupledMarkers,
+                self.decoupled,
+            ));
+        }
+        chart.labels.extend(self.labels);
     }
 }
 
@@ -142,6 +215,8 @@ pub struct Chart {
     pub y: ChartAxis,
     /// The series, drawn in order.
     pub series: Vec<ChartSeries>,
+    /// Text annotations, drawn over the series.
+    pub labels: Vec<Label>,
 }
 
 /// Smallest and largest y of some series (ignoring non-finite values).
@@ -191,6 +266,7 @@ impl Chart {
             x: axis(x, x_range(points())),
             y: axis(y, y_range(points())),
             series,
+            labels: Vec::new(),
         }
     }
 
@@ -220,15 +296,15 @@ impl Chart {
                     SeriesRole::Reference => (5, Emphasis::Normal),
                     SeriesRole::Fit => (3, Emphasis::Normal),
                     SeriesRole::Band => (2, Emphasis::Normal),
-                    SeriesRole::Markers => (BLACK, Emphasis::Normal),
+                    SeriesRole::Markers | SeriesRole::DecoupledMarkers => (BLACK, Emphasis::Normal),
                 };
                 FigureSeries {
                     name: s.name.clone(),
                     points: s.points.clone(),
-                    kind: if s.role.is_markers() {
-                        SeriesKind::Points
-                    } else {
-                        SeriesKind::Line
+                    kind: match s.role {
+                        SeriesRole::DecoupledMarkers => SeriesKind::HollowPoints,
+                        SeriesRole::Markers => SeriesKind::Points,
+                        _ => SeriesKind::Line,
                     },
                     emphasis,
                     colour,
@@ -242,6 +318,7 @@ impl Chart {
             y_label: self.y.label(),
             log_y: self.y.log,
             series,
+            labels: self.labels.clone(),
         }
     }
 }
@@ -280,6 +357,7 @@ mod tests {
                 ),
                 ChartSeries::new("resonance", SeriesRole::Markers, vec![(50.0, 3e-8)]),
             ],
+            labels: Vec::new(),
         };
         let figure = chart.to_figure();
         assert_eq!(figure.x_label, "frequency (Hz)");
@@ -292,6 +370,62 @@ mod tests {
         assert_eq!(figure.series[1].rgb, Some(sequence_rgb(0.5)));
         assert_eq!(figure.series[2].kind, SeriesKind::Points);
         assert!(!SeriesRole::Pin.in_legend() && SeriesRole::Variant(0).in_legend());
+    }
+
+    #[test]
+    fn decoupled_picks_are_open_circles_labelled_with_their_time_off() {
+        let picks = [((10.0, 60.0), None), ((90.0, 44.0), Some(2.65))];
+        let mut chart = Chart::over_data(
+            "t".into(),
+            ("drive level", "L", "%"),
+            ("resonance", "f", "Hz"),
+            Vec::new(),
+        );
+        PickMarkers::of(picks, LabelPlace::Below).add_to(&mut chart, "resonance");
+        let roles: Vec<(&str, SeriesRole, &[(f64, f64)])> = chart
+            .series
+            .iter()
+            .map(|s| (s.name.as_str(), s.role, s.points.as_slice()))
+            .collect();
+        assert_eq!(
+            roles,
+            [
+                ("resonance", SeriesRole::Markers, &[(10.0, 60.0)][..]),
+                (
+                    "resonance (lost contact)",
+                    SeriesRole::DecoupledMarkers,
+                    &[(90.0, 44.0)][..]
+                ),
+            ]
+        );
+        assert_eq!(
+            chart.labels,
+            [Label {
+                at: (90.0, 44.0),
+                text: "off 2.6 s".into(),
+                place: LabelPlace::Below
+            }]
+        );
+        let figure = chart.to_figure();
+        assert_eq!(figure.series[1].kind, SeriesKind::HollowPoints);
+        assert_eq!(figure.labels, chart.labels);
+        assert!(!SeriesRole::DecoupledMarkers.in_legend());
+        let mut kept = Chart {
+            labels: Vec::new(),
+            series: Vec::new(),
+            ..chart
+        };
+        PickMarkers::of([((10.0, 60.0), None)], LabelPlace::Below).add_to(&mut kept, "resonance");
+        assert!(kept.labels.is_empty());
+        assert!(kept.series.iter().all(|s| s.role == SeriesRole::Markers));
+    }
+
+    #[test]
+    fn times_off_the_ground_read_to_two_significant_digits() {
+        assert_eq!(decoupled_label(2.65), "off 2.6 s");
+        assert_eq!(decoupled_label(0.4249), "off 0.42 s");
+        assert_eq!(decoupled_label(12.3), "off 12 s");
+        assert_eq!(decoupled_label(0.0031), "off 0.0031 s");
     }
 
     #[test]

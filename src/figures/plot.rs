@@ -7,6 +7,7 @@ use std::path::Path;
 use plotters::coord::Shift;
 use plotters::coord::ranged1d::ValueFormatter;
 use plotters::prelude::*;
+use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use super::palette::{FADED, PALETTE};
 use super::writers::{Drawable, csv_field, csv_header};
@@ -20,7 +21,41 @@ pub enum SeriesKind {
     Line,
     /// Markers only.
     Points,
+    /// Open circles: points that stand apart from the filled ones (e.g. the resonance of a
+    /// drive level at which the plate lost contact).
+    HollowPoints,
 }
+
+/// Where a label sits relative to its point.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum LabelPlace {
+    /// Centred above the point.
+    Above,
+    /// Centred below the point.
+    Below,
+}
+
+/// A text annotation at a point of a chart, e.g. "off 2.6 s" beside a decoupled level's
+/// resonance; written to the CSV as a row whose series is `label: <text>`.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Label {
+    /// The point annotated, in the axes' units.
+    pub at: (f64, f64),
+    /// The text.
+    pub text: String,
+    /// Above or below the point.
+    pub place: LabelPlace,
+}
+
+impl Label {
+    /// The CSV series name of the label: `label: <text>`.
+    pub fn csv_name(&self) -> String {
+        format!("{LABEL_PREFIX}{}", self.text)
+    }
+}
+
+/// What the `series` column of a label's CSV row starts with.
+pub const LABEL_PREFIX: &str = "label: ";
 
 /// How prominent a series is.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -117,10 +152,19 @@ pub struct Figure {
     pub log_y: bool,
     /// The series, drawn in order (later on top).
     pub series: Vec<FigureSeries>,
+    /// Text annotations, drawn over the series.
+    pub labels: Vec<Label>,
 }
 
 /// Pixel size of chart images.
 const CHART_SIZE: (u32, u32) = (1000, 700);
+
+/// Radius of an open circle in pixels (a filled marker's is 5).
+const HOLLOW_RADIUS: i32 = 7;
+
+/// Size of label text in pixels, and the width of one of its characters.
+const LABEL_FONT_PX: u32 = 17;
+const LABEL_CHAR_PX: f64 = 9.0;
 
 /// Plot-space position of a value on a linear or logarithmic axis.
 fn axis_position(v: f64, log: bool) -> f64 {
@@ -178,6 +222,22 @@ impl Figure {
                     ));
                 }
                 any = true;
+            }
+        }
+        for label in &self.labels {
+            let (x, y) = label.at;
+            if !x.is_finite()
+                || !y.is_finite()
+                || (self.log_y && y <= 0.0)
+                || (layout.log_x && x <= 0.0)
+            {
+                return Err(Error::file(
+                    path,
+                    format!(
+                        "label '{}' is at an unplottable point ({x}, {y})",
+                        label.text
+                    ),
+                ));
             }
         }
         if any {
@@ -422,6 +482,13 @@ impl Figure {
                 SeriesKind::Points => chart
                     .draw_series(s.points.iter().map(|&p| Circle::new(p, 5, style.filled())))
                     .map_err(|e| e.to_string())?,
+                SeriesKind::HollowPoints => chart
+                    .draw_series(
+                        s.points
+                            .iter()
+                            .map(|&p| Circle::new(p, HOLLOW_RADIUS, style)),
+                    )
+                    .map_err(|e| e.to_string())?,
             };
             if !s.name.is_empty()
                 && s.emphasis != Emphasis::Faded
@@ -437,11 +504,15 @@ impl Figure {
                         SeriesKind::Points => {
                             Circle::new((x + 11, y), 5, style.filled()).into_dyn()
                         }
+                        SeriesKind::HollowPoints => {
+                            Circle::new((x + 11, y), HOLLOW_RADIUS, style).into_dyn()
+                        }
                     };
                     marker
                 });
             }
         }
+        self.draw_labels(chart)?;
         if !labelled.is_empty() {
             chart
                 .configure_series_labels()
@@ -450,6 +521,42 @@ impl Figure {
                 .border_style(BLACK)
                 .label_font(("sans-serif", 17))
                 .draw()
+                .map_err(|e| e.to_string())?;
+        }
+        Ok(())
+    }
+
+    /// The text labels, each centred above or below its point (clear of a hollow marker
+    /// there) and moved sideways to stay inside the plot.
+    fn draw_labels<'a, DB, X, Y>(
+        &self,
+        chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
+    ) -> std::result::Result<(), String>
+    where
+        DB: DrawingBackend + 'a,
+        X: Ranged<ValueType = f64>,
+        Y: Ranged<ValueType = f64>,
+    {
+        let (plot_x, _) = chart.plotting_area().get_pixel_range();
+        for label in &self.labels {
+            let (px, _) = chart.backend_coord(&label.at);
+            let half_width = (label.text.chars().count() as f64 * LABEL_CHAR_PX / 2.0) as i32;
+            let centre = px
+                .max(plot_x.start + half_width + 4)
+                .min(plot_x.end - half_width - 4);
+            let (dy, vertical) = match label.place {
+                LabelPlace::Above => (-(HOLLOW_RADIUS + 4), VPos::Bottom),
+                LabelPlace::Below => (HOLLOW_RADIUS + 4, VPos::Top),
+            };
+            let font = ("sans-serif", LABEL_FONT_PX)
+                .into_font()
+                .color(&BLACK)
+                .pos(Pos::new(HPos::Center, vertical));
+            chart
+                .draw_series(std::iter::once(
+                    EmptyElement::at(label.at)
+                        + Text::new(label.text.clone(), (centre - px, dy), font),
+                ))
                 .map_err(|e| e.to_string())?;
         }
         Ok(())
@@ -465,7 +572,8 @@ impl Figure {
         self.laid_out(&Layout::default()).write_svg(path, overwrite)
     }
 
-    /// Write the data as CSV: `series,<x label>,<y label>` with one row per point.
+    /// Write the data as CSV: `series,<x label>,<y label>` with one row per point, then one
+    /// row per label (series `label: <text>`, at its point).
     pub fn write_csv(&self, path: &Path, overwrite: Overwrite) -> Result<()> {
         self.laid_out(&Layout::default()).write_csv(path, overwrite)
     }
@@ -529,6 +637,10 @@ impl Drawable for LaidOut<'_> {
                 writeln!(w, "{},{x:e},{y:e}", csv_field(&s.name))?;
             }
         }
+        for label in &f.labels {
+            let (x, y) = label.at;
+            writeln!(w, "{},{x:e},{y:e}", csv_field(&label.csv_name()))?;
+        }
         Ok(())
     }
 }
@@ -548,7 +660,42 @@ mod tests {
                 FigureSeries::points("resonance", vec![(50.0, 3e-8)], 1)
                     .with_emphasis(Emphasis::Highlight),
             ],
+            labels: Vec::new(),
         }
+    }
+
+    #[test]
+    fn hollow_markers_and_labels_are_drawn_and_written_as_data() {
+        let dir = tempfile::tempdir().unwrap();
+        let mut labelled = figure();
+        labelled.series.push(FigureSeries {
+            kind: SeriesKind::HollowPoints,
+            ..FigureSeries::points("resonance (lost contact)", vec![(44.0, 2e-8)], 7)
+        });
+        labelled.labels.push(Label {
+            at: (44.0, 2e-8),
+            text: "off 2.6 s".into(),
+            place: LabelPlace::Above,
+        });
+        labelled
+            .write_all(dir.path(), "fig", Overwrite::Refuse)
+            .unwrap();
+        let svg = std::fs::read_to_string(dir.path().join("fig.svg")).unwrap();
+        assert!(svg.contains("off 2.6 s"), "the label is drawn");
+        assert!(
+            svg.contains(r#"fill="none""#),
+            "an open circle is drawn unfilled"
+        );
+        let csv = std::fs::read_to_string(dir.path().join("fig.csv")).unwrap();
+        assert!(
+            csv.ends_with("resonance (lost contact),4.4e1,2e-8\nlabel: off 2.6 s,4.4e1,2e-8\n"),
+            "{csv}"
+        );
+        labelled.labels[0].at.1 = -1.0;
+        let e = labelled
+            .write_csv(&dir.path().join("bad.csv"), Overwrite::Refuse)
+            .unwrap_err();
+        assert!(e.to_string().contains("label 'off 2.6 s'"), "{e}");
     }
 
     #[test]

@@ -256,6 +256,73 @@ mod tests {
         assert!(pieces.iter().all(|p| p.name == "90 %"));
     }
 
+    /// The transfer-amplitude and resonance figures of a run that lifts off at 90 % mark that
+    /// level's pick with an open circle labelled with its time off the ground, and only it.
+    #[test]
+    fn decoupled_levels_are_open_circles_labelled_in_the_dynamics_figures() {
+        use crate::figures::{LabelPlace, SeriesKind};
+        let mut s = Scenario::paper_reference();
+        s.surface.grid_spacing_m = 0.05;
+        s.drive_levels_pct = vec![10.0, 90.0];
+        let plan = Plan::new("lifting", &s).unwrap();
+        let mut cache = CurveCache::new();
+        let figures = compute(&plan, &mut cache, &Monitor::none(), &mut |_| {}).unwrap();
+        let request = DynamicsRequest::of(&s);
+        let dynamics = cache
+            .pipeline
+            .dynamics(&request, &SpectraOptions::default(), &Monitor::none())
+            .unwrap()
+            .into_run();
+        let off: Vec<Option<f64>> = dynamics
+            .runs
+            .iter()
+            .map(|r| {
+                r.decoupling
+                    .decoupled
+                    .then_some(r.decoupling.decoupled_time_s)
+            })
+            .collect();
+        assert!(off[0].is_none(), "10 % keeps contact");
+        let time_off = off[1].expect("90 % lifts off on the reference contact");
+        let top = &dynamics.spectra[1].resonance;
+        let expected = [
+            (
+                "lifting-transfer-amplitude",
+                (top.frequency_hz, top.peak_amplitude_m_per_n),
+                LabelPlace::Above,
+            ),
+            (
+                "lifting-resonance",
+                (90.0, top.frequency_hz),
+                LabelPlace::Below,
+            ),
+        ];
+        for (stem, pick, place) in expected {
+            let figure = figures
+                .iter()
+                .find(|f| f.stem == stem)
+                .and_then(|f| match &f.drawing {
+                    Drawing::Chart(figure, _) => Some(figure),
+                    Drawing::Maps(_) => None,
+                })
+                .expect(stem);
+            let kinds = |kind: SeriesKind| -> Vec<(f64, f64)> {
+                figure
+                    .series
+                    .iter()
+                    .filter(|s| s.kind == kind)
+                    .flat_map(|s| s.points.iter().copied())
+                    .collect()
+            };
+            assert_eq!(kinds(SeriesKind::HollowPoints), [pick], "{stem}");
+            assert_eq!(kinds(SeriesKind::Points).len(), 1, "{stem}: 10 % filled");
+            assert_eq!(figure.labels.len(), 1, "{stem}");
+            let label = &figure.labels[0];
+            assert_eq!((label.at, label.place), (pick, place), "{stem}");
+            assert_eq!(label.text, crate::figures::chart::decoupled_label(time_off));
+        }
+    }
+
     #[test]
     fn curves_are_solved_once_for_equal_contact_parameters() {
         let mut s = Scenario::paper_reference();

@@ -60,6 +60,8 @@ pub struct LevelSpectrum {
     pub harmonic_distortion: f64,
     /// Lift-off summary, e.g. "decoupled 0.8 s, min force −12 kN", or empty.
     pub decoupling: String,
+    /// Time without any contact in s, if the plate lost all contact in this run.
+    pub decoupled_time_s: Option<f64>,
 }
 
 /// Base-plate acceleration over drive level in a short window (Fig. 5).

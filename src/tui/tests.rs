@@ -59,10 +59,11 @@ fn synthetic_results(generation: u64) -> Results {
                 peak_amplitude_m_per_n: Some(amp(f0)),
                 harmonic_distortion: 0.01 * (k + 1) as f64,
                 decoupling: if k == 2 {
-                    "lifts off 3 % of the time".to_string()
+                    "off 0.42 s, 0.71 mm clear".to_string()
                 } else {
                     String::new()
                 },
+                decoupled_time_s: (k == 2).then_some(0.42),
             }
         })
         .collect();

@@ -68,6 +68,11 @@ impl Theme {
         }
     }
 
+    /// The open circle at a decoupled level's pick (a filled pick is a dot).
+    pub fn hollow_marker(&self) -> &'static str {
+        if self.ascii { "o" } else { "○" }
+    }
+
     /// Style of series `k` of `n` (drive levels), highlighted if selected.
     pub fn series(&self, k: usize, selected: bool) -> Style {
         let style = self.fg(SERIES[k % SERIES.len()]);
@@ -123,7 +128,9 @@ impl Theme {
     /// Style of a chart series by its role.
     pub fn role(&self, role: SeriesRole) -> Style {
         match role {
-            SeriesRole::Scenario | SeriesRole::Markers => self.primary(),
+            SeriesRole::Scenario | SeriesRole::Markers | SeriesRole::DecoupledMarkers => {
+                self.primary()
+            }
             SeriesRole::Level {
                 index, selected, ..
             } => self.series(index, selected),

@@ -37,6 +37,7 @@ pub(super) fn curves_chart(title: String, series: Vec<FigureSeries>) -> Figure {
         y_label: "force (kN)".into(),
         log_y: false,
         series,
+        labels: Vec::new(),
     }
 }
 
@@ -131,6 +132,7 @@ pub(super) fn power_law_figure(plan: &Plan, solved: &[(Surface, CurveRun)]) -> R
         y_label: "force (kN)".into(),
         log_y: true,
         series,
+        labels: Vec::new(),
     })
 }
 

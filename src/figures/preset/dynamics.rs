@@ -3,9 +3,10 @@
 //! the resonance against drive level.
 
 use crate::contact::CurveRun;
+use crate::dynamics::Decoupling;
 use crate::dynamics::winkler::static_force_n;
-use crate::figures::chart::{Chart, ChartSeries, SeriesRole};
-use crate::figures::{Emphasis, Figure, FigureSeries};
+use crate::figures::chart::{Chart, ChartSeries, PickMarkers, SeriesRole};
+use crate::figures::{Emphasis, Figure, FigureSeries, LabelPlace, SeriesKind};
 use crate::pipeline::{DynamicModel, DynamicsRun};
 use crate::scenario::registry::format_number;
 use crate::spectra::{SpectraOptions, wrapped_phase_deg};
@@ -68,22 +69,24 @@ pub(super) fn dynamics_figures(plan: &Plan, run: &CurveRun, dynamics: &DynamicsR
             .map(|(&a, &p)| if amplitude { a } else { wrapped_phase_deg(p) });
         t.frequency_hz.iter().copied().zip(y).collect()
     };
-    let picks: Vec<(f64, f64)> = spectra
+    let picks = spectra
         .iter()
-        .filter(|s| !s.resonance.at_band_edge)
-        .map(|s| (s.resonance.frequency_hz, s.resonance.peak_amplitude_m_per_n))
-        .collect();
-    let mut amplitude_series = per_level(&|k| transfer(k, true));
-    if !picks.is_empty() {
-        amplitude_series.push(ChartSeries::new("resonance", SeriesRole::Markers, picks));
-    }
+        .zip(&dynamics.runs)
+        .filter(|(s, _)| !s.resonance.at_band_edge)
+        .map(|(s, run)| {
+            (
+                (s.resonance.frequency_hz, s.resonance.peak_amplitude_m_per_n),
+                time_off(&run.decoupling),
+            )
+        });
     let mut amplitude = Chart::over_data(
         format!("Transfer force -> displacement, amplitude: {}", plan.name),
         ("frequency", "f", "Hz"),
         ("|H|", "|H|", "m/N"),
-        amplitude_series,
+        per_level(&|k| transfer(k, true)),
     );
     amplitude.y = amplitude.y.logarithmic();
+    PickMarkers::of(picks, LabelPlace::Above).add_to(&mut amplitude, "resonance");
     let phase = Chart::over_data(
         format!("Transfer force -> displacement, phase: {}", plan.name),
         ("frequency", "f", "Hz"),
@@ -158,22 +161,48 @@ fn model_curve_figure(plan: &Plan, run: &CurveRun, dynamics: &DynamicsRun) -> Fi
     )
 }
 
-/// Resonance frequency against drive level: the headline of Fig. 7.
+/// The time without any contact of a run that decoupled.
+fn time_off(decoupling: &Decoupling) -> Option<f64> {
+    decoupling.decoupled.then_some(decoupling.decoupled_time_s)
+}
+
+/// Resonance frequency against drive level: the headline of Fig. 7; levels at which the
+/// plate lost contact are open circles labelled with their time off the ground.
 fn resonance_figure(plan: &Plan, dynamics: &DynamicsRun) -> Figure {
     let [low, high] = SpectraOptions::default().resonance_band_hz;
     let (inside, edge): (Vec<_>, Vec<_>) = dynamics
         .spectra
         .iter()
-        .partition(|s| !s.resonance.at_band_edge);
-    let points = |v: &[&crate::spectra::LevelSpectra]| -> Vec<(f64, f64)> {
+        .zip(&dynamics.runs)
+        .partition(|(s, _)| !s.resonance.at_band_edge);
+    let points = |v: &[(&crate::spectra::LevelSpectra, &crate::dynamics::LevelRun)]| {
         v.iter()
-            .map(|s| (s.level_pct, s.resonance.frequency_hz))
-            .collect()
+            .map(|(s, _)| (s.level_pct, s.resonance.frequency_hz))
+            .collect::<Vec<_>>()
     };
     let mut series = Vec::new();
+    let mut labels = Vec::new();
     if !inside.is_empty() {
         series.push(FigureSeries::line("", points(&inside), 0));
-        series.push(FigureSeries::points("resonance", points(&inside), 0));
+        let picks = PickMarkers::of(
+            inside.iter().map(|(s, run)| {
+                (
+                    (s.level_pct, s.resonance.frequency_hz),
+                    time_off(&run.decoupling),
+                )
+            }),
+            LabelPlace::Below,
+        );
+        if !picks.kept.is_empty() {
+            series.push(FigureSeries::points("resonance", picks.kept, 0));
+        }
+        if !picks.decoupled.is_empty() {
+            series.push(FigureSeries {
+                kind: SeriesKind::HollowPoints,
+                ..FigureSeries::points(PickMarkers::decoupled_name("resonance"), picks.decoupled, 0)
+            });
+        }
+        labels = picks.labels;
     }
     if !edge.is_empty() {
         series.push(FigureSeries::points(
@@ -196,5 +225,6 @@ fn resonance_figure(plan: &Plan, dynamics: &DynamicsRun) -> Figure {
         y_label: "resonance (Hz)".into(),
         log_y: false,
         series,
+        labels,
     }
 }

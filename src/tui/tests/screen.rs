@@ -1,5 +1,5 @@
 //! What the screen shows and what leaves it: the layout the mouse hits and the list scroll
-//! use, and `e` exporting exactly the series drawn.
+//! use, `e` exporting exactly the series and labels drawn, and decoupled levels marked.
 
 use crossterm::event::{KeyCode, KeyModifiers};
 
@@ -26,7 +26,8 @@ fn csv_fields(line: &str) -> Vec<String> {
     fields
 }
 
-/// Series name → points, in drawing order (a name drawn in pieces gathers its pieces).
+/// Series name → points, in drawing order (a name drawn in pieces gathers its pieces); a
+/// label is the series `label: <text>` at its point, as the CSV writes it.
 type SeriesByName = std::collections::BTreeMap<String, Vec<(f64, f64)>>;
 
 fn drawn_series(chart: &vibrocontact::figures::chart::Chart) -> SeriesByName {
@@ -35,6 +36,9 @@ fn drawn_series(chart: &vibrocontact::figures::chart::Chart) -> SeriesByName {
         out.entry(s.name.clone())
             .or_default()
             .extend(s.points.iter().copied());
+    }
+    for label in &chart.labels {
+        out.entry(label.csv_name()).or_default().push(label.at);
     }
     out
 }
@@ -115,7 +119,109 @@ fn export_writes_exactly_the_series_drawn_pins_and_variants_included() {
         }
     }
     let transfer = exported_series(&dir.join("transfer.csv"));
-    assert_eq!(transfer["resonance"].len(), 3, "the resonance markers");
+    assert_eq!(
+        transfer["resonance"].len(),
+        2,
+        "the levels that kept contact"
+    );
+    let resonance = exported_series(&dir.join("resonance-vs-drive-level.csv"));
+    for (csv, name) in [(transfer, "resonance"), (resonance, "resonance picks")] {
+        let open = &csv[&format!("{name} (lost contact)")];
+        assert_eq!(open.len(), 1, "the 90 % level's open circle");
+        assert_eq!(csv["label: off 0.42 s"], *open, "its label, at its point");
+    }
+}
+
+/// The chart of `pane` as drawn at `width` x `height` (after `keys`), and the screen's text
+/// inside the chart's area, row by row.
+fn drawn_chart(
+    keys: &[KeyCode],
+    pane: crate::tui::view::ChartPane,
+    width: u16,
+    height: u16,
+) -> (vibrocontact::figures::chart::Chart, Vec<String>) {
+    let mut app = app_with_results();
+    for &k in keys {
+        press(&mut app, k);
+    }
+    let (screen, layout) = render_with_layout(&mut app, width, height);
+    let drawn = layout
+        .charts
+        .into_iter()
+        .find(|c| c.pane == pane)
+        .expect("the chart is drawn");
+    let a = drawn.area;
+    let rows = screen
+        .lines()
+        .skip(usize::from(a.y))
+        .take(usize::from(a.height))
+        .map(|l| {
+            l.chars()
+                .skip(usize::from(a.x))
+                .take(usize::from(a.width))
+                .collect()
+        })
+        .collect();
+    (drawn.chart, rows)
+}
+
+#[test]
+fn decoupled_levels_are_open_circles_labelled_with_their_time_off_in_both_charts() {
+    use crate::tui::view::ChartPane;
+    use vibrocontact::figures::chart::SeriesRole;
+    let results = synthetic_results(1);
+    let top = &results.spectra[2];
+    assert_eq!(
+        top.decoupled_time_s,
+        Some(0.42),
+        "the 90 % level lost contact"
+    );
+    let picks = [
+        (
+            ChartPane::Resonance,
+            &[][..],
+            (top.level_pct, top.resonance_hz.unwrap()),
+        ),
+        (
+            ChartPane::Transfer,
+            &[KeyCode::Char('4')][..],
+            (
+                top.resonance_hz.unwrap(),
+                top.peak_amplitude_m_per_n.unwrap(),
+            ),
+        ),
+    ];
+    for (pane, keys, pick) in picks {
+        for (width, height) in [(80, 24), (100, 30)] {
+            let (chart, rows) = drawn_chart(keys, pane, width, height);
+            let open: Vec<_> = chart
+                .series
+                .iter()
+                .filter(|s| s.role == SeriesRole::DecoupledMarkers)
+                .collect();
+            assert_eq!(open.len(), 1, "{pane:?}");
+            assert_eq!(open[0].points, [pick], "{pane:?}: exactly the 90 % pick");
+            let filled: Vec<(f64, f64)> = chart
+                .series
+                .iter()
+                .filter(|s| s.role == SeriesRole::Markers)
+                .flat_map(|s| s.points.iter().copied())
+                .collect();
+            assert_eq!(filled.len(), 2, "{pane:?}: the levels that kept contact");
+            assert!(!filled.contains(&pick));
+            let labels: Vec<(&str, (f64, f64))> = chart
+                .labels
+                .iter()
+                .map(|l| (l.text.as_str(), l.at))
+                .collect();
+            assert_eq!(labels, [("off 0.42 s", pick)], "{pane:?}");
+            let text = rows.join("\n");
+            assert!(
+                text.contains("off 0.42 s"),
+                "{pane:?} at {width}x{height}, the label in the chart (the table is beside it):\n{text}"
+            );
+        }
+    }
 }
 
 #[test]

@@ -1,12 +1,16 @@
 //! The shared chart helper: draws a [`Chart`] with ratatui's `Chart` widget (roles to styles
-//! through the theme, log axes as log10 of the values with decade labels), and the box that
-//! lists a preset's variants in their colours.
+//! through the theme, log axes as log10 of the values with decade labels), the open circles
+//! and text labels the widget cannot draw over it, and the box that lists a preset's variants
+//! in their colours.
 
 use ratatui::Frame;
+use ratatui::buffer::Buffer;
 use ratatui::layout::{Constraint, Rect};
+use ratatui::style::Style;
 use ratatui::text::{Line, Span};
 use ratatui::widgets::{Axis, Block, Chart as ChartWidget, Clear, Dataset, GraphType, Paragraph};
 use vibrocontact::figures::chart::{Chart, ChartAxis, SeriesRole};
+use vibrocontact::figures::{Label, LabelPlace};
 
 use crate::tui::charts::{exact_axis, linear_axis, log_axis};
 use crate::tui::results::Results;
@@ -75,7 +79,7 @@ pub fn draw_chart(
         .iter()
         .zip(&points)
         .zip(&names)
-        .filter(|((_, p), _)| !p.is_empty())
+        .filter(|((s, p), _)| !p.is_empty() && s.role != SeriesRole::DecoupledMarkers)
         .map(|((s, p), name)| {
             let markers = s.role.is_markers();
             let d = Dataset::default()
@@ -99,6 +103,8 @@ pub fn draw_chart(
         .collect();
     let (x_bounds, x_labels) = screen_axis(&chart.x);
     let (y_bounds, y_labels) = screen_axis(&chart.y);
+    let graph = graph_area(block.inner(area), &x_labels, &y_labels);
+    let legend = graph.and_then(|g| legend_area(g, &names));
     let widget = ChartWidget::new(datasets)
         .block(block)
         .x_axis(
@@ -115,6 +121,173 @@ pub fn draw_chart(
         )
         .hidden_legend_constraints((Constraint::Ratio(1, 2), Constraint::Ratio(1, 2)));
     frame.render_widget(widget, area);
+    let Some(graph) = graph else {
+        return;
+    };
+    let plot = Plot {
+        graph,
+        x_bounds,
+        y_bounds,
+        covers: legend
+            .into_iter()
+            .chain(axis_titles(graph, &chart.x, &chart.y))
+            .collect(),
+        x_log: chart.x.log,
+        y_log: chart.y.log,
+    };
+    let buffer = frame.buffer_mut();
+    for s in chart
+        .series
+        .iter()
+        .filter(|s| s.role == SeriesRole::DecoupledMarkers)
+    {
+        for &p in &s.points {
+            plot.put(buffer, p, theme.hollow_marker(), theme.role(s.role));
+        }
+    }
+    for label in &chart.labels {
+        plot.label(buffer, label, theme.primary());
+    }
+}
+
+/// The plot inside ratatui's Chart drawn in `inner` (its block's inner area), laid out as
+/// ratatui 0.30 does: the x labels on the bottom row and the x axis above them, the y labels
+/// (as wide as the widest, or as the first x label overhangs, at most a third of the width)
+/// and the y axis on the left. None when nothing is plotted.
+fn graph_area(inner: Rect, x_labels: &[Line], y_labels: &[Line]) -> Option<Rect> {
+    if inner.width == 0 || inner.height == 0 {
+        return None;
+    }
+    let mut bottom = inner.bottom() - 1;
+    for _ in 0..2 {
+        if !x_labels.is_empty() && bottom > inner.top() {
+            bottom -= 1;
+        }
+    }
+    let widest_y = y_labels.iter().map(Line::width).max().unwrap_or(0) as u16;
+    let first_x = x_labels.first().map_or(0, |l| {
+        (l.width() as u16).saturating_sub(u16::from(!y_labels.is_empty()))
+    });
+    let mut left = inner.left() + widest_y.max(first_x).min(inner.width / 3);
+    if !y_labels.is_empty() && left + 1 < inner.right() {
+        left += 1;
+    }
+    let width = inner.right().saturating_sub(left);
+    let height = bottom.saturating_sub(inner.top()) + 1;
+    (width > 0).then(|| Rect::new(left, inner.top(), width, height))
+}
+
+/// The legend box ratatui draws in the top right corner of `graph` for the named series (it
+/// is left out when wider or taller than half the plot); one more row below it is kept free
+/// (ratatui moves the box down a row when the y title is wide).
+fn legend_area(graph: Rect, names: &[Option<&str>]) -> Option<Rect> {
+    let named: Vec<u16> = names.iter().flatten().map(|n| n.len() as u16).collect();
+    let width = named.iter().max()? + 2;
+    let height = named.len() as u16 + 2;
+    (width <= graph.width / 2 && height <= graph.height / 2).then(|| {
+        Rect::new(
+            graph.right() - width,
+            graph.top(),
+            width,
+            (height + 1).min(graph.height),
+        )
+    })
+}
+
+/// Where ratatui writes the axis titles over `graph` (the x title at the right of its last
+/// row, the y title at the left of its first, each only when it fits).
+fn axis_titles(graph: Rect, x: &ChartAxis, y: &ChartAxis) -> Vec<Rect> {
+    let width = |a: &ChartAxis| Line::from(a.short_label()).width() as u16;
+    let (wx, wy) = (width(x), width(y));
+    let mut titles = Vec::new();
+    if graph.height > 2 && wx < graph.width {
+        titles.push(Rect::new(graph.right() - wx, graph.bottom() - 1, wx, 1));
+    }
+    if graph.height > 2 && wy + 1 < graph.width {
+        titles.push(Rect::new(graph.x, graph.y, wy, 1));
+    }
+    titles
+}
+
+/// The plot of a drawn chart, to put what ratatui's Chart cannot draw: open circles and text.
+struct Plot {
+    graph: Rect,
+    x_bounds: [f64; 2],
+    y_bounds: [f64; 2],
+    /// What ratatui draws over the plot: the legend and the axis titles.
+    covers: Vec<Rect>,
+    x_log: bool,
+    y_log: bool,
+}
+
+impl Plot {
+    /// The cell of a point, as ratatui's canvas places a dot (rounded to the nearest cell).
+    fn cell(&self, (x, y): (f64, f64)) -> Option<(u16, u16)> {
+        let (x, y) = (plotted(x, self.x_log), plotted(y, self.y_log));
+        let [left, right] = self.x_bounds;
+        let [bottom, top] = self.y_bounds;
+        if !(left..=right).contains(&x) || !(bottom..=top).contains(&y) {
+            return None;
+        }
+        let column = (x - left) * f64::from(self.graph.width - 1) / (right - left);
+        let row = (top - y) * f64::from(self.graph.height - 1) / (top - bottom);
+        Some((
+            self.graph.x + column.round() as u16,
+            self.graph.y + row.round() as u16,
+        ))
+    }
+
+    /// Whether a cell is free to draw on: in the plot and not under the legend or a title.
+    fn free(&self, x: u16, y: u16) -> bool {
+        let inside = |r: Rect| x >= r.x && x < r.right() && y >= r.y && y < r.bottom();
+        inside(self.graph) && !self.covers.iter().any(|&r| inside(r))
+    }
+
+    /// `symbol` at point `p`, unless it falls outside the plot or under the legend.
+    fn put(&self, buffer: &mut Buffer, p: (f64, f64), symbol: &str, style: Style) {
+        if let Some((x, y)) = self.cell(p).filter(|&(x, y)| self.free(x, y)) {
+            buffer[(x, y)].set_symbol(symbol).set_style(style);
+        }
+    }
+
+    /// A label near its point: centred on the row above or below it as asked, else on the
+    /// other of those rows, else beside the point on its row; of these the first over no
+    /// drawn cell, or the one over fewest. Never over the legend or the axis titles, never
+    /// outside the plot (left out if nowhere fits).
+    fn label(&self, buffer: &mut Buffer, label: &Label, style: Style) {
+        let Some((x, y)) = self.cell(label.at) else {
+            return;
+        };
+        let width = Line::from(label.text.as_str()).width() as u16;
+        if width + 2 > self.graph.width {
+            return;
+        }
+        let centred = x
+            .saturating_sub(width / 2)
+            .clamp(self.graph.x, self.graph.right() - width);
+        let above = y.checked_sub(1).map(|row| (centred, row));
+        let below = Some((centred, y + 1));
+        let right = Some((x + 2, y));
+        let left = x.checked_sub(width + 1).map(|start| (start, y));
+        let candidates = match label.place {
+            LabelPlace::Above => [above, below, right, left],
+            LabelPlace::Below => [below, above, right, left],
+        };
+        let covered = |&(start, row): &(u16, u16)| -> Option<usize> {
+            let span = start..start + width;
+            span.clone()
+                .all(|c| self.free(c, row))
+                .then(|| span.filter(|&c| buffer[(c, row)].symbol() != " ").count())
+        };
+        let best = candidates
+            .into_iter()
+            .flatten()
+            .filter_map(|c| Some((covered(&c)?, c)))
+            .min_by_key(|&(count, _)| count);
+        if let Some((_, (start, row))) = best {
+            buffer.set_string(start, row, &label.text, style);
+        }
+    }
 }
 
 /// Where a list box sits in a chart: where the curves leave room.
@@ -195,6 +368,7 @@ mod tests {
                 ChartSeries::new("short", SeriesRole::Scenario, dense.clone()),
                 ChartSeries::new("a much longer name", SeriesRole::Reference, dense),
             ],
+            labels: Vec::new(),
         };
         let mut terminal = Terminal::new(TestBackend::new(60, 12)).unwrap();
         terminal
@@ -215,6 +389,71 @@ mod tests {
         );
     }
 
+    /// The open circles and labels land where ratatui draws a dot for the same point, on
+    /// linear and log axes and with a legend, with the label on the row asked for.
+    #[test]
+    fn open_circles_sit_where_ratatui_draws_the_point_and_labels_beside_them() {
+        let theme = Theme {
+            colour: false,
+            ascii: true,
+        };
+        let point = (44.0, 3e-8);
+        for (log, legend) in [(false, false), (true, true)] {
+            let y = ChartAxis::linear("|H|", "|H|", "m/N", (1e-9, 1e-7));
+            let chart = |role: SeriesRole, labels: Vec<Label>| Chart {
+                title: String::new(),
+                x: ChartAxis::linear("frequency", "f", "Hz", (8.0, 80.0)).exactly(),
+                y: if log {
+                    y.clone().logarithmic()
+                } else {
+                    y.clone()
+                },
+                series: vec![
+                    ChartSeries::new("10 %", SeriesRole::Scenario, vec![(8.0, 1e-9)]),
+                    ChartSeries::new("peak", role, vec![point]),
+                ],
+                labels,
+            };
+            let draw = |chart: &Chart| {
+                let mut terminal = Terminal::new(TestBackend::new(70, 18)).unwrap();
+                terminal
+                    .draw(|frame| {
+                        draw_chart(
+                            frame,
+                            frame.area(),
+                            Block::bordered(),
+                            chart,
+                            &theme,
+                            legend,
+                        );
+                    })
+                    .unwrap();
+                terminal.backend().buffer().clone()
+            };
+            let dots = draw(&chart(SeriesRole::Markers, Vec::new()));
+            let label = Label {
+                at: point,
+                text: "off 0.42 s".into(),
+                place: LabelPlace::Below,
+            };
+            let open = draw(&chart(SeriesRole::DecoupledMarkers, vec![label]));
+            let cells = |b: &Buffer, symbol: &str| -> Vec<(u16, u16)> {
+                let area = b.area;
+                (area.top()..area.bottom())
+                    .flat_map(|y| (area.left()..area.right()).map(move |x| (x, y)))
+                    .filter(|&(x, y)| b[(x, y)].symbol() == symbol)
+                    .collect()
+            };
+            let dot = cells(&dots, "•");
+            assert_eq!(dot.len(), 2, "the line's point and the marker");
+            let (x, y) = *dot.iter().find(|&&(x, _)| x > 20).unwrap();
+            assert_eq!(open[(x, y)].symbol(), "o", "log {log}");
+            assert_eq!(cells(&open, "•").len(), 1, "only the line's point is a dot");
+            let below: String = (x - 5..x + 5).map(|c| open[(c, y + 1)].symbol()).collect();
+            assert_eq!(below, "off 0.42 s");
+        }
+    }
+
     #[test]
     fn pins_markers_and_repeated_names_have_no_legend_entry() {
         let one = vec![(0.0, 1.0)];
@@ -229,6 +468,7 @@ mod tests {
                 ChartSeries::new("band", SeriesRole::Band, one.clone()),
                 ChartSeries::new("peaks", SeriesRole::Markers, one),
             ],
+            labels: Vec::new(),
         };
         let names: Vec<Option<&str>> = (0..5).map(|k| legend_name(&chart, k)).collect();
         assert_eq!(names, [None, None, Some("band"), None, None]);

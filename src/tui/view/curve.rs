@@ -75,6 +75,7 @@ pub fn chart(app: &App, results: &Results) -> Chart {
         x: ChartAxis::linear("displacement", "d", "mm", (0.0, x_hi)),
         y: ChartAxis::linear("force", "F", "kN", (0.0, y_hi)),
         series,
+        labels: Vec::new(),
     }
 }
 

@@ -5,7 +5,10 @@ use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::text::Line;
 use ratatui::widgets::{Block, Paragraph, Wrap};
-use vibrocontact::figures::chart::{Chart, ChartAxis, ChartSeries, SeriesRole, y_range};
+use vibrocontact::figures::LabelPlace;
+use vibrocontact::figures::chart::{
+    Chart, ChartAxis, ChartSeries, PickMarkers, SeriesRole, y_range,
+};
 use vibrocontact::scenario::registry::format_number;
 
 use super::chart::{Corner, draw_chart, draw_variant_list};
@@ -22,8 +25,8 @@ fn resonances(spectra: &[LevelSpectrum]) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// The chart: pins, variants, then the scenario's line with its picks marked; the frequency
-/// axis 2 Hz beyond the picks.
+/// The chart: pins, variants, then the scenario's line with its picks marked (open circles
+/// labelled "off N s" where the plate lost contact); the frequency axis 2 Hz beyond the picks.
 pub fn chart(app: &App, results: &Results) -> Chart {
     let mut series: Vec<ChartSeries> = app
         .pins
@@ -44,24 +47,25 @@ pub fn chart(app: &App, results: &Results) -> Chart {
             resonances(&v.spectra),
         )
     }));
-    let points = resonances(&results.spectra);
     series.push(ChartSeries::new(
         "resonance",
         SeriesRole::Scenario,
-        points.clone(),
-    ));
-    series.push(ChartSeries::new(
-        "resonance picks",
-        SeriesRole::Markers,
-        points,
+        resonances(&results.spectra),
     ));
     let (y_lo, y_hi) = y_range(series.iter().map(|s| s.points.as_slice())).unwrap_or((0.0, 1.0));
-    Chart {
+    let mut chart = Chart {
         title: "Resonance frequency vs drive level".to_string(),
         x: ChartAxis::linear("drive level", "drive level", "%", (0.0, 100.0)).with_ticks(6),
         y: ChartAxis::linear("resonance", "f", "Hz", ((y_lo - 2.0).max(0.0), y_hi + 2.0)),
         series,
-    }
+        labels: Vec::new(),
+    };
+    let picks = results
+        .spectra
+        .iter()
+        .filter_map(|s| Some(((s.level_pct, s.resonance_hz?), s.decoupled_time_s)));
+    PickMarkers::of(picks, LabelPlace::Below).add_to(&mut chart, "resonance picks");
+    chart
 }
 
 pub(super) fn draw(

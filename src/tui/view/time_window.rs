@@ -43,6 +43,7 @@ pub fn chart(app: &App, results: &Results) -> Chart {
         x: ChartAxis::linear("time", "t", "s", x),
         y: ChartAxis::linear("acceleration / level", "a/L", "m/s2", y),
         series,
+        labels: Vec::new(),
     }
 }
 

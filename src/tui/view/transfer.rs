@@ -1,9 +1,13 @@
 //! The transfer pane: |H| or the phase of force → displacement per drive level, the selected
-//! level on top, with pinned runs, the preset's variants and the resonance peaks.
+//! level on top, with pinned runs, the preset's variants and the resonance peaks (open circles
+//! labelled "off N s" at levels where the plate lost contact).
 
 use ratatui::Frame;
 use ratatui::layout::Rect;
-use vibrocontact::figures::chart::{Chart, ChartAxis, ChartSeries, SeriesRole, x_range, y_range};
+use vibrocontact::figures::LabelPlace;
+use vibrocontact::figures::chart::{
+    Chart, ChartAxis, ChartSeries, PickMarkers, SeriesRole, x_range, y_range,
+};
 use vibrocontact::scenario::registry::format_number;
 
 use super::chart::draw_chart;
@@ -71,14 +75,6 @@ pub fn chart(app: &App, results: &Results) -> Chart {
             pick(s),
         ));
     }
-    if !app.show_phase {
-        let markers: Vec<(f64, f64)> = results
-            .spectra
-            .iter()
-            .filter_map(|s| Some((s.resonance_hz?, s.peak_amplitude_m_per_n?)))
-            .collect();
-        series.push(ChartSeries::new("resonance", SeriesRole::Markers, markers));
-    }
     let (x_lo, x_hi) = x_range(series.iter().map(|s| s.points.as_slice())).unwrap_or((0.0, 1.0));
     let x = ChartAxis::linear("frequency", "f", "Hz", (x_lo.floor(), x_hi.ceil())).exactly();
     let y_extent = y_range(series.iter().map(|s| s.points.as_slice()));
@@ -95,12 +91,23 @@ pub fn chart(app: &App, results: &Results) -> Chart {
             ChartAxis::linear("|H|", "|H|", "m/N", (lo, hi)).logarithmic(),
         )
     };
-    Chart {
+    let mut chart = Chart {
         title: format!("Transfer driving force -> plate displacement, {what}"),
         x,
         y,
         series,
+        labels: Vec::new(),
+    };
+    if !app.show_phase {
+        let picks = results.spectra.iter().filter_map(|s| {
+            Some((
+                (s.resonance_hz?, s.peak_amplitude_m_per_n?),
+                s.decoupled_time_s,
+            ))
+        });
+        PickMarkers::of(picks, LabelPlace::Above).add_to(&mut chart, "resonance");
     }
+    chart
 }
 
 pub(super) fn draw(
