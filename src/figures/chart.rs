@@ -381,20 +381,15 @@ mod tests {
             ("resonance", "f", "Hz"),
             Vec::new(),
         );
-        PickMarkers::of(picks, LabelPlace::Below).add_to(&mut chart, "resonance");
-        let roles: Vec<(&str, SeriesRole, &[(f64, f64)])> = chart
-            .series
-            .iter()
-            .map(|s| (s.name.as_str(), s.role, s.points.as_slice()))
-            .collect();
+        PickMarkers::of(picks, LabelPlace::BelowLeft).add_to(&mut chart, "resonance");
         assert_eq!(
-            roles,
+            chart.series,
             [
-                ("resonance", SeriesRole::Markers, &[(10.0, 60.0)][..]),
-                (
+                ChartSeries::new("resonance", SeriesRole::Markers, vec![(10.0, 60.0)]),
+                ChartSeries::new(
                     "resonance (lost contact)",
                     SeriesRole::DecoupledMarkers,
-                    &[(90.0, 44.0)][..]
+                    vec![(90.0, 44.0)]
                 ),
             ]
         );
@@ -403,7 +398,7 @@ mod tests {
             [Label {
                 at: (90.0, 44.0),
                 text: "off 2.6 s".into(),
-                place: LabelPlace::Below
+                place: LabelPlace::BelowLeft
             }]
         );
         let figure = chart.to_figure();
@@ -415,7 +410,8 @@ mod tests {
             series: Vec::new(),
             ..chart
         };
-        PickMarkers::of([((10.0, 60.0), None)], LabelPlace::Below).add_to(&mut kept, "resonance");
+        PickMarkers::of([((10.0, 60.0), None)], LabelPlace::BelowLeft)
+            .add_to(&mut kept, "resonance");
         assert!(kept.labels.is_empty());
         assert!(kept.series.iter().all(|s| s.role == SeriesRole::Markers));
     }

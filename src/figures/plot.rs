@@ -31,8 +31,8 @@ pub enum SeriesKind {
 pub enum LabelPlace {
     /// Centred above the point.
     Above,
-    /// Centred below the point.
-    Below,
+    /// Below the point, ending at it (clear of a line falling to the right).
+    BelowLeft,
 }
 
 /// A text annotation at a point of a chart, e.g. "off 2.6 s" beside a decoupled level's
@@ -162,9 +162,8 @@ const CHART_SIZE: (u32, u32) = (1000, 700);
 /// Radius of an open circle in pixels (a filled marker's is 5).
 const HOLLOW_RADIUS: i32 = 7;
 
-/// Size of label text in pixels, and the width of one of its characters.
+/// Size of label text in pixels.
 const LABEL_FONT_PX: u32 = 17;
-const LABEL_CHAR_PX: f64 = 9.0;
 
 /// Plot-space position of a value on a linear or logarithmic axis.
 fn axis_position(v: f64, log: bool) -> f64 {
@@ -526,8 +525,9 @@ impl Figure {
         Ok(())
     }
 
-    /// The text labels, each centred above or below its point (clear of a hollow marker
-    /// there) and moved sideways to stay inside the plot.
+    /// The text labels on a light box, clear of a hollow marker at their point: centred above
+    /// it, or below it ending at it (away from a falling line); kept inside the plot, and
+    /// stacked away from the point where they would overlap an earlier label.
     fn draw_labels<'a, DB, X, Y>(
         &self,
         chart: &mut ChartContext<'a, DB, Cartesian2d<X, Y>>,
@@ -537,25 +537,42 @@ impl Figure {
         X: Ranged<ValueType = f64>,
         Y: Ranged<ValueType = f64>,
     {
-        let (plot_x, _) = chart.plotting_area().get_pixel_range();
+        let font = ("sans-serif", LABEL_FONT_PX)
+            .into_font()
+            .color(&BLACK)
+            .pos(Pos::new(HPos::Left, VPos::Top));
+        let (plot_x, plot_y) = chart.plotting_area().get_pixel_range();
+        let mut placed: Vec<[i32; 4]> = Vec::new();
         for label in &self.labels {
-            let (px, _) = chart.backend_coord(&label.at);
-            let half_width = (label.text.chars().count() as f64 * LABEL_CHAR_PX / 2.0) as i32;
-            let centre = px
-                .max(plot_x.start + half_width + 4)
-                .min(plot_x.end - half_width - 4);
-            let (dy, vertical) = match label.place {
-                LabelPlace::Above => (-(HOLLOW_RADIUS + 4), VPos::Bottom),
-                LabelPlace::Below => (HOLLOW_RADIUS + 4, VPos::Top),
+            let (px, py) = chart.backend_coord(&label.at);
+            let (w, h) = chart
+                .plotting_area()
+                .estimate_text_size(&label.text, &font)
+                .map_err(|e| e.to_string())?;
+            let (w, h) = (w as i32, h as i32);
+            let (left, mut top, step) = match label.place {
+                LabelPlace::Above => (px - w / 2, py - HOLLOW_RADIUS - 4 - h, -(h + 3)),
+                LabelPlace::BelowLeft => (px - w, py + HOLLOW_RADIUS + 2, h + 3),
             };
-            let font = ("sans-serif", LABEL_FONT_PX)
-                .into_font()
-                .color(&BLACK)
-                .pos(Pos::new(HPos::Center, vertical));
+            let left = left.clamp(plot_x.start + 4, (plot_x.end - w - 4).max(plot_x.start));
+            let overlaps = |top: i32, r: &[i32; 4]| {
+                left < r[2] && r[0] < left + w && top < r[3] && r[1] < top + h
+            };
+            for _ in 0..self.labels.len() {
+                if !placed.iter().any(|r| overlaps(top, r)) {
+                    break;
+                }
+                top += step;
+            }
+            let top = top.clamp(plot_y.start + 2, (plot_y.end - h - 2).max(plot_y.start));
+            placed.push([left, top, left + w, top + h]);
+            let (dx, dy) = (left - px, top - py);
+            let backdrop = WHITE.mix(0.8).filled();
             chart
                 .draw_series(std::iter::once(
                     EmptyElement::at(label.at)
-                        + Text::new(label.text.clone(), (centre - px, dy), font),
+                        + Rectangle::new([(dx - 2, dy - 1), (dx + w + 2, dy + h + 1)], backdrop)
+                        + Text::new(label.text.clone(), (dx, dy), font.clone()),
                 ))
                 .map_err(|e| e.to_string())?;
         }

@@ -294,7 +294,7 @@ mod tests {
             (
                 "lifting-resonance",
                 (90.0, top.frequency_hz),
-                LabelPlace::Below,
+                LabelPlace::BelowLeft,
             ),
         ];
         for (stem, pick, place) in expected {

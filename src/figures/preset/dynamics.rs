@@ -191,7 +191,7 @@ fn resonance_figure(plan: &Plan, dynamics: &DynamicsRun) -> Figure {
                     time_off(&run.decoupling),
                 )
             }),
-            LabelPlace::Below,
+            LabelPlace::BelowLeft,
         );
         if !picks.kept.is_empty() {
             series.push(FigureSeries::points("resonance", picks.kept, 0));

@@ -250,8 +250,8 @@ impl Plot {
         }
     }
 
-    /// A label near its point: centred on the row above or below it as asked, else on the
-    /// other of those rows, else beside the point on its row; of these the first over no
+    /// A label near its point: on the row above it (centred) or below it (ending at it) as
+    /// asked, else on the other of those rows (centred), else beside the point on its row; of these the first over no
     /// drawn cell, or the one over fewest. Never over the legend or the axis titles, never
     /// outside the plot (left out if nowhere fits).
     fn label(&self, buffer: &mut Buffer, label: &Label, style: Style) {
@@ -267,11 +267,12 @@ impl Plot {
             .clamp(self.graph.x, self.graph.right() - width);
         let above = y.checked_sub(1).map(|row| (centred, row));
         let below = Some((centred, y + 1));
+        let below_left = Some((x.saturating_sub(width).max(self.graph.x), y + 1));
         let right = Some((x + 2, y));
         let left = x.checked_sub(width + 1).map(|start| (start, y));
         let candidates = match label.place {
             LabelPlace::Above => [above, below, right, left],
-            LabelPlace::Below => [below, above, right, left],
+            LabelPlace::BelowLeft => [below_left, above, right, left],
         };
         let covered = |&(start, row): &(u16, u16)| -> Option<usize> {
             let span = start..start + width;
@@ -434,7 +435,7 @@ mod tests {
             let label = Label {
                 at: point,
                 text: "off 0.42 s".into(),
-                place: LabelPlace::Below,
+                place: LabelPlace::BelowLeft,
             };
             let open = draw(&chart(SeriesRole::DecoupledMarkers, vec![label]));
             let cells = |b: &Buffer, symbol: &str| -> Vec<(u16, u16)> {
@@ -449,7 +450,7 @@ mod tests {
             let (x, y) = *dot.iter().find(|&&(x, _)| x > 20).unwrap();
             assert_eq!(open[(x, y)].symbol(), "o", "log {log}");
             assert_eq!(cells(&open, "•").len(), 1, "only the line's point is a dot");
-            let below: String = (x - 5..x + 5).map(|c| open[(c, y + 1)].symbol()).collect();
+            let below: String = (x - 10..x).map(|c| open[(c, y + 1)].symbol()).collect();
             assert_eq!(below, "off 0.42 s");
         }
     }

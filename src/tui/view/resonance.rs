@@ -64,7 +64,7 @@ pub fn chart(app: &App, results: &Results) -> Chart {
         .spectra
         .iter()
         .filter_map(|s| Some(((s.level_pct, s.resonance_hz?), s.decoupled_time_s)));
-    PickMarkers::of(picks, LabelPlace::Below).add_to(&mut chart, "resonance picks");
+    PickMarkers::of(picks, LabelPlace::BelowLeft).add_to(&mut chart, "resonance picks");
     chart
 }
 
