@@ -228,7 +228,7 @@ fn power_law_and_dynamics_presets_write_their_figures_and_force_replaces_them() 
     );
     let picks: Vec<f64> = resonance
         .lines()
-        .filter(|l| l.starts_with("resonance,"))
+        .filter(|l| l.starts_with("resonance,") || l.starts_with("resonance (lost contact),"))
         .map(|l| l.split(',').nth(2).unwrap().parse().unwrap())
         .collect();
     assert_eq!(picks.len(), 2);

@@ -3,13 +3,13 @@
 //! the resonance against drive level.
 
 use crate::contact::CurveRun;
-use crate::dynamics::Decoupling;
 use crate::dynamics::winkler::static_force_n;
+use crate::dynamics::{Decoupling, LevelRun};
 use crate::figures::chart::{Chart, ChartSeries, PickMarkers, SeriesRole};
 use crate::figures::{Emphasis, Figure, FigureSeries, LabelPlace, SeriesKind};
 use crate::pipeline::{DynamicModel, DynamicsRun};
 use crate::scenario::registry::format_number;
-use crate::spectra::{SpectraOptions, wrapped_phase_deg};
+use crate::spectra::{LevelSpectra, SpectraOptions, wrapped_phase_deg};
 
 use super::curves::{BLACK, curve_points, curves_chart};
 use super::plan::Plan;
@@ -175,7 +175,7 @@ fn resonance_figure(plan: &Plan, dynamics: &DynamicsRun) -> Figure {
         .iter()
         .zip(&dynamics.runs)
         .partition(|(s, _)| !s.resonance.at_band_edge);
-    let points = |v: &[(&crate::spectra::LevelSpectra, &crate::dynamics::LevelRun)]| {
+    let points = |v: &[(&LevelSpectra, &LevelRun)]| {
         v.iter()
             .map(|(s, _)| (s.level_pct, s.resonance.frequency_hz))
             .collect::<Vec<_>>()

@@ -181,7 +181,11 @@ fn graph_area(inner: Rect, x_labels: &[Line], y_labels: &[Line]) -> Option<Rect>
 /// is left out when wider or taller than half the plot); one more row below it is kept free
 /// (ratatui moves the box down a row when the y title is wide).
 fn legend_area(graph: Rect, names: &[Option<&str>]) -> Option<Rect> {
-    let named: Vec<u16> = names.iter().flatten().map(|n| n.len() as u16).collect();
+    let named: Vec<u16> = names
+        .iter()
+        .flatten()
+        .map(|n| Line::from(*n).width() as u16)
+        .collect();
     let width = named.iter().max()? + 2;
     let height = named.len() as u16 + 2;
     (width <= graph.width / 2 && height <= graph.height / 2).then(|| {
@@ -243,7 +247,7 @@ impl Plot {
         inside(self.graph) && !self.covers.iter().any(|&r| inside(r))
     }
 
-    /// `symbol` at point `p`, unless it falls outside the plot or under the legend.
+    /// `symbol` at point `p`, unless it falls outside the plot or under the legend or a title.
     fn put(&self, buffer: &mut Buffer, p: (f64, f64), symbol: &str, style: Style) {
         if let Some((x, y)) = self.cell(p).filter(|&(x, y)| self.free(x, y)) {
             buffer[(x, y)].set_symbol(symbol).set_style(style);
@@ -251,9 +255,9 @@ impl Plot {
     }
 
     /// A label near its point: on the row above it (centred) or below it (ending at it) as
-    /// asked, else on the other of those rows (centred), else beside the point on its row; of these the first over no
-    /// drawn cell, or the one over fewest. Never over the legend or the axis titles, never
-    /// outside the plot (left out if nowhere fits).
+    /// asked, else on the other of those rows (centred), else beside the point on its row;
+    /// of these the first over no drawn cell, or the one over fewest. Never over the legend
+    /// or the axis titles, never outside the plot (left out if nowhere fits).
     fn label(&self, buffer: &mut Buffer, label: &Label, style: Style) {
         let Some((x, y)) = self.cell(label.at) else {
             return;
