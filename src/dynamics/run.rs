@@ -159,6 +159,12 @@ pub struct Decoupling {
 }
 
 impl Decoupling {
+    /// The total time without any contact, in s, of a run that decoupled (None when it kept
+    /// contact throughout).
+    pub fn time_off_s(&self) -> Option<f64> {
+        self.decoupled.then_some(self.decoupled_time_s)
+    }
+
     /// A run that kept contact throughout, its contact force never below
     /// `min_contact_force_n`.
     pub fn kept_contact(min_contact_force_n: f64) -> Self {

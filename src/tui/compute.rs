@@ -498,10 +498,7 @@ impl Results {
                         .filter(|a| a.is_finite() && *a > 0.0),
                     harmonic_distortion: sp.distortion.overall,
                     decoupling: decoupling_text(&v.decoupling),
-                    decoupled_time_s: v
-                        .decoupling
-                        .decoupled
-                        .then_some(v.decoupling.decoupled_time_s),
+                    decoupled_time_s: v.decoupling.time_off_s(),
                 }
             })
             .collect();

@@ -4,7 +4,7 @@
 
 use crate::contact::CurveRun;
 use crate::dynamics::winkler::static_force_n;
-use crate::dynamics::{Decoupling, LevelRun};
+use crate::dynamics::LevelRun;
 use crate::figures::chart::{Chart, ChartSeries, PickMarkers, SeriesRole};
 use crate::figures::{Emphasis, Figure, FigureSeries, LabelPlace, SeriesKind};
 use crate::pipeline::{DynamicModel, DynamicsRun};
@@ -76,7 +76,7 @@ pub(super) fn dynamics_figures(plan: &Plan, run: &CurveRun, dynamics: &DynamicsR
         .map(|(s, run)| {
             (
                 (s.resonance.frequency_hz, s.resonance.peak_amplitude_m_per_n),
-                time_off(&run.decoupling),
+                run.decoupling.time_off_s(),
             )
         });
     let mut amplitude = Chart::over_data(
@@ -161,11 +161,6 @@ fn model_curve_figure(plan: &Plan, run: &CurveRun, dynamics: &DynamicsRun) -> Fi
     )
 }
 
-/// The time without any contact of a run that decoupled.
-fn time_off(decoupling: &Decoupling) -> Option<f64> {
-    decoupling.decoupled.then_some(decoupling.decoupled_time_s)
-}
-
 /// Resonance frequency against drive level: the headline of Fig. 7; levels at which the
 /// plate lost contact are open circles labelled with their time off the ground.
 fn resonance_figure(plan: &Plan, dynamics: &DynamicsRun) -> Figure {
@@ -188,7 +183,7 @@ fn resonance_figure(plan: &Plan, dynamics: &DynamicsRun) -> Figure {
             inside.iter().map(|(s, run)| {
                 (
                     (s.level_pct, s.resonance.frequency_hz),
-                    time_off(&run.decoupling),
+                    run.decoupling.time_off_s(),
                 )
             }),
             LabelPlace::BelowLeft,
