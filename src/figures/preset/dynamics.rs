@@ -3,8 +3,8 @@
 //! the resonance against drive level.
 
 use crate::contact::CurveRun;
-use crate::dynamics::winkler::static_force_n;
 use crate::dynamics::LevelRun;
+use crate::dynamics::winkler::static_force_n;
 use crate::figures::chart::{Chart, ChartSeries, PickMarkers, SeriesRole};
 use crate::figures::{Emphasis, Figure, FigureSeries, LabelPlace, SeriesKind};
 use crate::pipeline::{DynamicModel, DynamicsRun};

@@ -145,8 +145,9 @@ pub fn draw_chart(
             plot.put(buffer, p, theme.hollow_marker(), theme.role(s.role));
         }
     }
+    let mut placed = Vec::new();
     for label in &chart.labels {
-        plot.label(buffer, label, theme.primary());
+        plot.label(buffer, label, theme.primary(), &mut placed);
     }
 }
 
@@ -257,8 +258,9 @@ impl Plot {
     /// A label near its point: on the row above it (centred) or below it (ending at it) as
     /// asked, else on the other of those rows (centred), else beside the point on its row;
     /// of these the first over no drawn cell, or the one over fewest. Never over the legend
-    /// or the axis titles, never outside the plot (left out if nowhere fits).
-    fn label(&self, buffer: &mut Buffer, label: &Label, style: Style) {
+    /// or the axis titles, never on or next to a label in `placed` (to which it is added),
+    /// never outside the plot: left out if nowhere fits.
+    fn label(&self, buffer: &mut Buffer, label: &Label, style: Style, placed: &mut Vec<Rect>) {
         let Some((x, y)) = self.cell(label.at) else {
             return;
         };
@@ -278,10 +280,13 @@ impl Plot {
             LabelPlace::Above => [above, below, right, left],
             LabelPlace::BelowLeft => [below_left, above, right, left],
         };
+        // A label's cells with one blank cell either side, so two labels never run together.
+        let padded =
+            |(start, row): (u16, u16)| Rect::new(start.saturating_sub(1), row, width + 2, 1);
         let covered = |&(start, row): &(u16, u16)| -> Option<usize> {
             let span = start..start + width;
-            span.clone()
-                .all(|c| self.free(c, row))
+            let apart = placed.iter().all(|r| !r.intersects(padded((start, row))));
+            (apart && span.clone().all(|c| self.free(c, row)))
                 .then(|| span.filter(|&c| buffer[(c, row)].symbol() != " ").count())
         };
         let best = candidates
@@ -291,6 +296,7 @@ impl Plot {
             .min_by_key(|&(count, _)| count);
         if let Some((_, (start, row))) = best {
             buffer.set_string(start, row, &label.text, style);
+            placed.push(padded((start, row)));
         }
     }
 }
@@ -456,6 +462,41 @@ mod tests {
             assert_eq!(cells(&open, "•").len(), 1, "only the line's point is a dot");
             let below: String = (x - 10..x).map(|c| open[(c, y + 1)].symbol()).collect();
             assert_eq!(below, "off 0.42 s");
+        }
+    }
+
+    #[test]
+    fn labels_of_neighbouring_points_never_run_together() {
+        // One plot cell per unit in x and y: a label centred on a point 9 cells right of
+        // another's would start where the other ends.
+        let plot = Plot {
+            graph: Rect::new(0, 0, 60, 10),
+            x_bounds: [0.0, 59.0],
+            y_bounds: [0.0, 9.0],
+            covers: Vec::new(),
+            x_log: false,
+            y_log: false,
+        };
+        let mut buffer = Buffer::empty(Rect::new(0, 0, 60, 10));
+        let mut placed = Vec::new();
+        for (k, x) in [20.0, 29.0, 38.0].into_iter().enumerate() {
+            let label = Label {
+                at: (x, 5.0),
+                text: format!("off {k}.5 s"),
+                place: LabelPlace::Above,
+            };
+            plot.label(&mut buffer, &label, Style::default(), &mut placed);
+        }
+        let rows: Vec<String> = (0..10)
+            .map(|y| (0..60).map(|x| buffer[(x, y)].symbol()).collect())
+            .collect();
+        let text = rows.join("\n");
+        assert!(!text.contains("soff"), "labels ran together:\n{text}");
+        for k in 0..3 {
+            assert!(
+                text.contains(&format!("off {k}.5 s")),
+                "label {k} missing:\n{text}"
+            );
         }
     }
 
