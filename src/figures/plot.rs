@@ -205,16 +205,17 @@ fn log_tick_label(v: f64) -> String {
 }
 
 impl Figure {
+    /// Whether a point can be drawn: finite, and positive on a log axis.
+    fn plottable(&self, layout: &Layout, (x, y): (f64, f64)) -> bool {
+        x.is_finite() && y.is_finite() && (!self.log_y || y > 0.0) && (!layout.log_x || x > 0.0)
+    }
+
     /// Check that every point is finite (and positive on a log axis) and something is drawn.
     fn validate(&self, path: &Path, layout: &Layout) -> Result<()> {
         let mut any = false;
         for s in &self.series {
             for &(x, y) in &s.points {
-                if !x.is_finite()
-                    || !y.is_finite()
-                    || (self.log_y && y <= 0.0)
-                    || (layout.log_x && x <= 0.0)
-                {
+                if !self.plottable(layout, (x, y)) {
                     return Err(Error::file(
                         path,
                         format!("series '{}' has an unplottable point ({x}, {y})", s.name),
@@ -225,11 +226,7 @@ impl Figure {
         }
         for label in &self.labels {
             let (x, y) = label.at;
-            if !x.is_finite()
-                || !y.is_finite()
-                || (self.log_y && y <= 0.0)
-                || (layout.log_x && x <= 0.0)
-            {
+            if !self.plottable(layout, (x, y)) {
                 return Err(Error::file(
                     path,
                     format!(

@@ -311,7 +311,30 @@ pub enum Corner {
 }
 
 /// The variants' labels in their colours, in a box in a corner of a chart's plot.
-pub fn draw_variant_list(
+/// A chart that may have preset variants: without them it draws its own legend; with them
+/// the legend would not fit, and a list of the curves in `corner` replaces it.
+pub fn draw_chart_with_variants(
+    frame: &mut Frame,
+    area: Rect,
+    block: Block<'_>,
+    chart: &Chart,
+    results: &Results,
+    theme: &Theme,
+    corner: Corner,
+) {
+    let inner = block.inner(area);
+    draw_chart(
+        frame,
+        area,
+        block,
+        chart,
+        theme,
+        results.variants.is_empty(),
+    );
+    draw_variant_list(frame, inner, results, theme, corner);
+}
+
+fn draw_variant_list(
     frame: &mut Frame,
     chart: Rect,
     results: &Results,

@@ -6,7 +6,7 @@ use ratatui::layout::Rect;
 use vibrocontact::figures::chart::{Chart, ChartAxis, ChartSeries, SeriesRole, x_range, y_range};
 use vibrocontact::scenario::registry::format_number;
 
-use super::chart::{Corner, draw_chart, draw_variant_list};
+use super::chart::{Corner, draw_chart_with_variants};
 use super::{ChartPane, ScreenLayout, pane_block, waiting};
 use crate::tui::app::App;
 use crate::tui::results::Results;
@@ -92,16 +92,14 @@ pub(super) fn draw(
         return;
     };
     let chart = chart(app, results);
-    let inner = block.inner(area);
-    // With variants the chart's own legend would not fit; a list of the curves replaces it.
-    draw_chart(
+    draw_chart_with_variants(
         frame,
         area,
         block,
         &chart,
+        results,
         theme,
-        results.variants.is_empty(),
+        Corner::BottomRight,
     );
-    draw_variant_list(frame, inner, results, theme, Corner::BottomRight);
     layout.record(ChartPane::Curve, area, chart);
 }

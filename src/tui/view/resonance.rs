@@ -11,7 +11,7 @@ use vibrocontact::figures::chart::{
 };
 use vibrocontact::scenario::registry::format_number;
 
-use super::chart::{Corner, draw_chart, draw_variant_list};
+use super::chart::{Corner, draw_chart_with_variants};
 use super::{ChartPane, SWEEP_PENDING, ScreenLayout, pane_block, waiting};
 use crate::tui::app::App;
 use crate::tui::results::{LevelSpectrum, Results};
@@ -84,16 +84,15 @@ pub(super) fn draw(
     let [chart_area, table_area] =
         Layout::horizontal([Constraint::Min(30), Constraint::Length(table_width)]).areas(area);
     let chart = chart(app, results);
-    let plot = block.inner(chart_area);
-    draw_chart(
+    draw_chart_with_variants(
         frame,
         chart_area,
         block,
         &chart,
+        results,
         theme,
-        results.variants.is_empty(),
+        Corner::BottomLeft,
     );
-    draw_variant_list(frame, plot, results, theme, Corner::BottomLeft);
     layout.record(ChartPane::Resonance, chart_area, chart);
     draw_table(frame, table_area, app, results, theme, table_width < 34);
 }
