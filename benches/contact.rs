@@ -45,6 +45,9 @@ fn convolution(c: &mut Criterion) {
         let p: Vec<f64> = (0..rows * cols).map(|k| (k % 7) as f64).collect();
         let mut u = vec![0.0; rows * cols];
         group.bench_function(name, |b| b.iter(|| op.apply(&p, &mut u)));
+        group.bench_function(format!("{name} f32"), |b| {
+            b.iter(|| op.apply_single_precision(&p, &mut u))
+        });
     }
     group.finish();
 }

@@ -3,25 +3,22 @@
 //! wrapped offsets and the pressure is zero in the padding, so no periodic images take part.
 //!
 //! The kernel is even in both axes, so its transform is real; it is computed once per grid and
-//! shared (read-only) by every solver on that grid. Only the N physical rows carry pressure, so
-//! the forward row transforms skip the padding rows and the inverse ones skip the rows that
-//! are not needed. Rows and column groups are split across rayon's threads (on grids large
-//! enough to pay for it) with one scratch set per thread, allocated once.
+//! shared (read-only) by every solver on that grid. The transforms themselves, in f64 or f32,
+//! are in [`transforms`].
 
 use std::sync::Arc;
 
-use rayon::prelude::*;
-use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
 use rustfft::num_complex::Complex;
-use rustfft::{Fft, FftPlanner};
 
 use super::kernel::square_cell_influence_m;
+
+mod transforms;
+
+use transforms::{ConvolutionBuffers, Layout, Plans, Scratch};
 
 /// Grids with fewer cells than this are convolved on one thread: below it rayon's overhead
 /// costs more than the second core gives (measured: 100 × 180 runs no faster on two threads).
 const PARALLEL_MIN_CELLS: usize = 40_000;
-/// Rows or columns moved together in the transposes, to keep reads and writes in cache lines.
-const TILE: usize = 8;
 
 /// Kernels kept by [`HalfSpaceKernel::shared`].
 const CACHED_KERNELS: usize = 6;
@@ -53,31 +50,30 @@ pub fn fast_fft_length(n: usize) -> usize {
 
 /// The influence kernel of one grid and its transforms, shared by all solvers on that grid.
 pub struct HalfSpaceKernel {
-    rows: usize,
-    cols: usize,
-    padded_rows: usize,
-    spectrum_cols: usize,
+    layout: Layout,
     /// Real transform of the wrapped kernel, scaled by 1/(padded size), `[column][padded row]`.
     spectrum: Vec<f64>,
+    /// The same spectrum rounded to f32, for the single-precision pipeline.
+    spectrum_single: Vec<f32>,
     /// Deflection per unit scaled pressure at offset (|Δi|, |Δj|), `[|Δi|][|Δj|]`, covering
     /// every offset of the padded grid (so at least rows × cols).
     quarter: Vec<f64>,
     quarter_cols: usize,
     stencil: [f64; 9],
-    row_forward: Arc<dyn RealToComplex<f64>>,
-    row_inverse: Arc<dyn ComplexToReal<f64>>,
-    column_forward: Arc<dyn Fft<f64>>,
-    column_inverse: Arc<dyn Fft<f64>>,
+    plans: Plans<f64>,
+    plans_single: Plans<f32>,
 }
 
 impl HalfSpaceKernel {
     /// Kernel of a `rows × cols` grid of square cells of side `spacing_m`.
     pub fn new(rows: usize, cols: usize, spacing_m: f64) -> Arc<Self> {
-        let padded_rows = fast_fft_length(2 * rows);
-        let padded_cols = fast_fft_length(2 * cols);
-        let mut real_planner = RealFftPlanner::<f64>::new();
-        let mut planner = FftPlanner::<f64>::new();
-        let (quarter_rows, quarter_cols) = (padded_rows / 2 + 1, padded_cols / 2 + 1);
+        let layout = Layout {
+            rows,
+            cols,
+            padded_rows: fast_fft_length(2 * rows),
+            padded_cols: fast_fft_length(2 * cols),
+        };
+        let (quarter_rows, quarter_cols) = (layout.padded_rows / 2 + 1, layout.padded_cols / 2 + 1);
         let quarter = (0..quarter_rows * quarter_cols)
             .map(|k| {
                 let (a, b) = ((k / quarter_cols) as f64, (k % quarter_cols) as f64);
@@ -85,20 +81,17 @@ impl HalfSpaceKernel {
             })
             .collect();
         let mut kernel = HalfSpaceKernel {
-            rows,
-            cols,
-            padded_rows,
-            spectrum_cols: padded_cols / 2 + 1,
+            layout,
             spectrum: Vec::new(),
+            spectrum_single: Vec::new(),
             quarter,
             quarter_cols,
             stencil: [0.0; 9],
-            row_forward: real_planner.plan_fft_forward(padded_cols),
-            row_inverse: real_planner.plan_fft_inverse(padded_cols),
-            column_forward: planner.plan_fft_forward(padded_rows),
-            column_inverse: planner.plan_fft_inverse(padded_rows),
+            plans: Plans::new(layout),
+            plans_single: Plans::new(layout),
         };
         kernel.spectrum = kernel.wrapped_spectrum();
+        kernel.spectrum_single = kernel.spectrum.iter().map(|&v| v as f32).collect();
         kernel.stencil = kernel.inverse_stencil_3x3();
         Arc::new(kernel)
     }
@@ -134,18 +127,27 @@ impl HalfSpaceKernel {
     pub fn memory_estimate_bytes(rows: usize, cols: usize) -> u64 {
         let pr = fast_fft_length(2 * rows) as u64;
         let sc = (fast_fft_length(2 * cols) / 2 + 1) as u64;
-        // Spectrum (f64) + quarter table (f64) + column spectra (complex) + row spectra.
-        pr * sc * 8 + (pr / 2 + 1) * sc * 8 + pr * sc * 16 + rows as u64 * sc * 16
+        let layout = Layout {
+            rows,
+            cols,
+            padded_rows: pr as usize,
+            padded_cols: fast_fft_length(2 * cols),
+        };
+        // Spectra (f64 + f32) + quarter table (f64) + the f64 and f32 work arrays.
+        pr * sc * 12
+            + (pr / 2 + 1) * sc * 8
+            + ConvolutionBuffers::<f64>::memory_estimate_bytes(layout)
+            + ConvolutionBuffers::<f32>::memory_estimate_bytes(layout)
     }
 
     /// Grid rows.
     pub fn rows(&self) -> usize {
-        self.rows
+        self.layout.rows
     }
 
     /// Grid columns.
     pub fn cols(&self) -> usize {
-        self.cols
+        self.layout.cols
     }
 
     /// Influence coefficient (deflection per unit scaled pressure) at offset (di, dj) cells.
@@ -155,7 +157,7 @@ impl HalfSpaceKernel {
 
     /// The row of influence coefficients at row offset `di`, for column offsets 0..cols.
     pub fn influence_row(&self, di: usize) -> &[f64] {
-        &self.quarter[di * self.quarter_cols..di * self.quarter_cols + self.cols]
+        &self.quarter[di * self.quarter_cols..di * self.quarter_cols + self.layout.cols]
     }
 
     /// The 3 × 3 core of the approximate inverse K⁻¹, row-major (see [`Self::inverse_stencil_3x3`]).
@@ -164,16 +166,22 @@ impl HalfSpaceKernel {
     }
 
     fn wrapped_spectrum(&self) -> Vec<f64> {
-        let (pr, pc, sc) = (self.padded_rows, self.row_forward.len(), self.spectrum_cols);
+        let layout = self.layout;
+        let (pr, pc, sc) = (
+            layout.padded_rows,
+            layout.padded_cols,
+            layout.spectrum_cols(),
+        );
         let wrapped = |k: usize, n: usize| k.min(n - k);
-        let mut scratch = Scratch::new(self);
+        let mut scratch = Scratch::new(layout, &self.plans);
         let mut transposed = vec![Complex::default(); sc * pr];
         for i in 0..pr {
             let a = wrapped(i, pr);
             for (j, v) in scratch.real.iter_mut().enumerate() {
                 *v = self.quarter[a * self.quarter_cols + wrapped(j, pc)];
             }
-            self.row_forward
+            self.plans
+                .row_forward
                 .process_with_scratch(
                     &mut scratch.real,
                     &mut scratch.spectrum_rows[..sc],
@@ -184,7 +192,8 @@ impl HalfSpaceKernel {
                 transposed[c * pr + i] = *v;
             }
         }
-        self.column_forward
+        self.plans
+            .column_forward
             .process_with_scratch(&mut transposed, &mut scratch.fft);
         let scale = 1.0 / (pr * pc) as f64;
         transposed.iter().map(|z| z.re * scale).collect()
@@ -194,20 +203,22 @@ impl HalfSpaceKernel {
     /// response of the reciprocal kernel spectrum (Vollebregt's FFT-based approximate inverse)
     /// to a unit value at the centre cell. Offsets outside a tiny grid are zero.
     fn inverse_stencil_3x3(&self) -> [f64; 9] {
-        let size2 = ((self.padded_rows * self.row_forward.len()) as f64).powi(2);
+        let layout = self.layout;
+        let size2 = ((layout.padded_rows * layout.padded_cols) as f64).powi(2);
         let floor = self.spectrum.iter().copied().fold(0.0, f64::max) * 1e-9;
         let reciprocal: Vec<f64> = self
             .spectrum
             .iter()
             .map(|k| 1.0 / (k.max(floor) * size2))
             .collect();
-        let (rows, cols) = (self.rows, self.cols);
+        let (rows, cols) = (layout.rows, layout.cols);
         let (ci, cj) = (rows / 2, cols / 2);
         let mut delta = vec![0.0; rows * cols];
         delta[ci * cols + cj] = 1.0;
         let mut response = vec![0.0; rows * cols];
-        ConvolutionBuffers::new(self, Threads::Auto).convolve(
-            self,
+        ConvolutionBuffers::new(layout, &self.plans, self.threads(Threads::Auto)).convolve(
+            layout,
+            &self.plans,
             &reciprocal,
             &delta,
             &mut response,
@@ -224,30 +235,14 @@ impl HalfSpaceKernel {
         }
         stencil
     }
-}
 
-/// Per-thread scratch: a padded real row, a tile of spectrum rows and the FFT scratch.
-struct Scratch {
-    real: Vec<f64>,
-    spectrum_rows: Vec<Complex<f64>>,
-    fft: Vec<Complex<f64>>,
-}
-
-impl Scratch {
-    fn new(kernel: &HalfSpaceKernel) -> Self {
-        let fft_len = [
-            kernel.row_forward.get_scratch_len(),
-            kernel.row_inverse.get_scratch_len(),
-            kernel.column_forward.get_inplace_scratch_len(),
-            kernel.column_inverse.get_inplace_scratch_len(),
-        ]
-        .into_iter()
-        .max()
-        .unwrap_or(0);
-        Scratch {
-            real: vec![0.0; kernel.row_forward.len()],
-            spectrum_rows: vec![Complex::default(); TILE * kernel.spectrum_cols],
-            fft: vec![Complex::default(); fft_len],
+    /// Threads one operator on this grid uses.
+    fn threads(&self, threads: Threads) -> usize {
+        match threads {
+            Threads::Auto if self.layout.rows * self.layout.cols >= PARALLEL_MIN_CELLS => {
+                rayon::current_num_threads().max(1)
+            }
+            _ => 1,
         }
     }
 }
@@ -261,146 +256,27 @@ pub enum Threads {
     One,
 }
 
-/// The work arrays of one convolution pipeline.
-struct ConvolutionBuffers {
-    row_spectra: Vec<Complex<f64>>,
-    column_spectra: Vec<Complex<f64>>,
-    scratch: Vec<Scratch>,
-}
-
-impl ConvolutionBuffers {
-    fn new(kernel: &HalfSpaceKernel, threads: Threads) -> Self {
-        let threads = match threads {
-            Threads::Auto if kernel.rows * kernel.cols >= PARALLEL_MIN_CELLS => {
-                rayon::current_num_threads().max(1)
-            }
-            _ => 1,
-        };
-        ConvolutionBuffers {
-            row_spectra: vec![Complex::default(); kernel.rows * kernel.spectrum_cols],
-            column_spectra: vec![Complex::default(); kernel.spectrum_cols * kernel.padded_rows],
-            scratch: (0..threads).map(|_| Scratch::new(kernel)).collect(),
-        }
-    }
-
-    /// out = IFFT(FFT(input) · spectrum) on the padded grid, first rows × cols kept.
-    fn convolve(
-        &mut self,
-        kernel: &HalfSpaceKernel,
-        spectrum: &[f64],
-        input: &[f64],
-        out: &mut [f64],
-    ) {
-        assert_eq!(input.len(), kernel.rows * kernel.cols);
-        assert_eq!(out.len(), kernel.rows * kernel.cols);
-        self.forward_rows(kernel, input);
-        self.columns_multiply(kernel, spectrum);
-        self.inverse_rows(kernel, out);
-    }
-
-    fn rows_per_chunk(&self, kernel: &HalfSpaceKernel) -> usize {
-        kernel.rows.div_ceil(self.scratch.len()).div_ceil(TILE) * TILE
-    }
-
-    fn forward_rows(&mut self, kernel: &HalfSpaceKernel, input: &[f64]) {
-        let (cols, sc, rpc) = (
-            kernel.cols,
-            kernel.spectrum_cols,
-            self.rows_per_chunk(kernel),
-        );
-        let fwd = &kernel.row_forward;
-        self.row_spectra
-            .par_chunks_mut(sc * rpc)
-            .zip(input.par_chunks(cols * rpc))
-            .zip(self.scratch.par_iter_mut())
-            .for_each(|((spectra, rows_in), s)| {
-                for (spectrum, row) in spectra.chunks_mut(sc).zip(rows_in.chunks(cols)) {
-                    s.real[..cols].copy_from_slice(row);
-                    s.real[cols..].fill(0.0);
-                    fwd.process_with_scratch(&mut s.real, spectrum, &mut s.fft)
-                        .expect("buffer lengths are fixed at construction");
-                }
-            });
-    }
-
-    fn columns_multiply(&mut self, kernel: &HalfSpaceKernel, spectrum: &[f64]) {
-        let (rows, pr, sc) = (kernel.rows, kernel.padded_rows, kernel.spectrum_cols);
-        let cols_per_chunk = sc.div_ceil(self.scratch.len());
-        let row_spectra = &self.row_spectra;
-        let (fwd, inv) = (&kernel.column_forward, &kernel.column_inverse);
-        self.column_spectra
-            .par_chunks_mut(pr * cols_per_chunk)
-            .enumerate()
-            .zip(self.scratch.par_iter_mut())
-            .for_each(|((chunk_index, columns), s)| {
-                let c0 = chunk_index * cols_per_chunk;
-                let width = columns.len() / pr;
-                for r0 in (0..rows).step_by(TILE) {
-                    for k in 0..width {
-                        let column = &mut columns[k * pr..];
-                        for r in r0..(r0 + TILE).min(rows) {
-                            column[r] = row_spectra[r * sc + c0 + k];
-                        }
-                    }
-                }
-                for column in columns.chunks_mut(pr) {
-                    column[rows..].fill(Complex::default());
-                }
-                fwd.process_with_scratch(columns, &mut s.fft);
-                for (v, k) in columns.iter_mut().zip(&spectrum[c0 * pr..]) {
-                    *v *= *k;
-                }
-                inv.process_with_scratch(columns, &mut s.fft);
-            });
-    }
-
-    fn inverse_rows(&mut self, kernel: &HalfSpaceKernel, out: &mut [f64]) {
-        let (cols, pr, sc) = (kernel.cols, kernel.padded_rows, kernel.spectrum_cols);
-        let rpc = self.rows_per_chunk(kernel);
-        let nyquist_is_real = kernel.row_inverse.len() % 2 == 0;
-        let inv = &kernel.row_inverse;
-        let columns = &self.column_spectra;
-        out.par_chunks_mut(cols * rpc)
-            .enumerate()
-            .zip(self.scratch.par_iter_mut())
-            .for_each(|((chunk_index, out_rows), s)| {
-                for (tile_index, out_tile) in out_rows.chunks_mut(cols * TILE).enumerate() {
-                    let r0 = chunk_index * rpc + tile_index * TILE;
-                    let tile_rows = out_tile.len() / cols;
-                    for c in 0..sc {
-                        let column = &columns[c * pr + r0..c * pr + r0 + tile_rows];
-                        for (t, v) in column.iter().enumerate() {
-                            s.spectrum_rows[t * sc + c] = *v;
-                        }
-                    }
-                    for (t, out_row) in out_tile.chunks_mut(cols).enumerate() {
-                        let spectrum = &mut s.spectrum_rows[t * sc..(t + 1) * sc];
-                        // The kernel and input are real: these bins are real up to rounding.
-                        spectrum[0].im = 0.0;
-                        if nyquist_is_real {
-                            spectrum[sc - 1].im = 0.0;
-                        }
-                        inv.process_with_scratch(spectrum, &mut s.real, &mut s.fft)
-                            .expect("buffer lengths are fixed at construction");
-                        out_row.copy_from_slice(&s.real[..cols]);
-                    }
-                }
-            });
-    }
-}
-
 /// The influence operator of the half-space on one grid, for a unit contact modulus: apply it
 /// to a pressure p (Pa) and divide by E* to get the deflection in m.
 pub struct HalfSpaceOperator {
     kernel: Arc<HalfSpaceKernel>,
-    buffers: ConvolutionBuffers,
+    threads: usize,
+    buffers: ConvolutionBuffers<f64>,
+    /// Work arrays of the single-precision pipeline, allocated on first use.
+    buffers_single: Option<ConvolutionBuffers<f32>>,
 }
 
 impl HalfSpaceOperator {
     /// An operator with its own work arrays on a shared kernel.
     pub fn new(kernel: Arc<HalfSpaceKernel>, threads: Threads) -> Self {
-        let buffers = ConvolutionBuffers::new(&kernel, threads);
-        HalfSpaceOperator { kernel, buffers }
+        let threads = kernel.threads(threads);
+        let buffers = ConvolutionBuffers::new(kernel.layout, &kernel.plans, threads);
+        HalfSpaceOperator {
+            kernel,
+            threads,
+            buffers,
+            buffers_single: None,
+        }
     }
 
     /// The shared kernel.
@@ -412,8 +288,31 @@ impl HalfSpaceOperator {
     /// `rows × cols`; `deflection` is overwritten.
     pub fn apply(&mut self, pressure: &[f64], deflection: &mut [f64]) {
         let kernel = &self.kernel;
-        self.buffers
-            .convolve(kernel, &kernel.spectrum, pressure, deflection);
+        self.buffers.convolve(
+            kernel.layout,
+            &kernel.plans,
+            &kernel.spectrum,
+            pressure,
+            deflection,
+        );
+    }
+
+    /// u ≈ K * p with the transforms in single precision (relative error about 1e-7 of the
+    /// largest |u|): for search directions, never for a deflection convergence is judged on.
+    pub fn apply_single_precision(&mut self, pressure: &[f64], deflection: &mut [f64]) {
+        let kernel = &self.kernel;
+        let threads = self.threads;
+        self.buffers_single
+            .get_or_insert_with(|| {
+                ConvolutionBuffers::new(kernel.layout, &kernel.plans_single, threads)
+            })
+            .convolve(
+                kernel.layout,
+                &kernel.plans_single,
+                &kernel.spectrum_single,
+                pressure,
+                deflection,
+            );
     }
 }
 
@@ -492,6 +391,27 @@ mod tests {
                 u[i * cols + j]
             );
         }
+    }
+
+    #[test]
+    fn single_precision_path_is_within_1e_6_of_the_direct_sum() {
+        let (rows, cols, spacing) = (33, 40, 0.003);
+        let pressure = pseudo_random_pressure(rows, cols);
+        let mut op =
+            HalfSpaceOperator::new(HalfSpaceKernel::new(rows, cols, spacing), Threads::Auto);
+        let mut u = vec![0.0; rows * cols];
+        op.apply_single_precision(&pressure, &mut u);
+        let reference = direct(&pressure, rows, cols, spacing);
+        let scale = reference.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let worst = u
+            .iter()
+            .zip(&reference)
+            .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+        assert!(worst < 1e-6 * scale, "{worst:e} of {scale:e}");
+        assert!(
+            worst > 0.0,
+            "the single-precision path must not be the f64 one"
+        );
     }
 
     #[test]

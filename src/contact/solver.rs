@@ -49,6 +49,13 @@ pub struct Tolerance {
     pub max_iterations: usize,
     /// Preconditioner.
     pub preconditioner: Preconditioner,
+    /// Compute the response K t of each search direction with single-precision transforms
+    /// (the curves' default, off for single solves). Every deflection that convergence is
+    /// judged on is still an f64 convolution, so this changes the path, not the criterion:
+    /// forces agree with the all-f64 solve to about 1e-7 (`tests/contact_speed.rs`), but the
+    /// f32 rounding is not translation invariant, so two solves of shifted copies of a
+    /// problem no longer agree to rounding.
+    pub single_precision_search: bool,
 }
 
 impl Default for Tolerance {
@@ -60,6 +67,7 @@ impl Default for Tolerance {
             gap: 1e-6,
             max_iterations: 5000,
             preconditioner: Preconditioner::InverseStencil,
+            single_precision_search: false,
         }
     }
 }
@@ -244,7 +252,12 @@ impl ContactSolver {
             }
             self.precondition(tolerance.preconditioner);
             let rz = self.search_direction(p, &mut rz_old);
-            self.operator.apply(&self.direction, &mut self.response);
+            if tolerance.single_precision_search {
+                self.operator
+                    .apply_single_precision(&self.direction, &mut self.response);
+            } else {
+                self.operator.apply(&self.direction, &mut self.response);
+            }
             convolutions += 1;
             let qt: f64 = self
                 .free

@@ -4,7 +4,7 @@
 
 use rayon::prelude::*;
 
-use crate::contact::{ContactSolver, CurveOptions, ForceDisplacement, Tolerance};
+use crate::contact::{ContactSolver, CurveOptions, ForceDisplacement};
 use crate::dynamics::sweep::DAMPING_SEARCH_LEVEL_RANGE_PCT;
 use crate::dynamics::winkler::fit_units;
 use crate::dynamics::{
@@ -90,8 +90,8 @@ pub fn curve_options(scenario: &Scenario) -> CurveOptions {
     CurveOptions {
         max_force_n: scenario.curve.max_force_n,
         steps: scenario.curve.steps,
-        tolerance: Tolerance::default(),
         max_coarse_factor: 4,
+        ..CurveOptions::default()
     }
 }
 

@@ -31,7 +31,10 @@ impl Default for CurveOptions {
         CurveOptions {
             max_force_n: 600e3,
             steps: 40,
-            tolerance: Tolerance::default(),
+            tolerance: Tolerance {
+                single_precision_search: true,
+                ..Tolerance::default()
+            },
             max_coarse_factor: MAX_COARSE_FACTOR,
         }
     }

@@ -1,0 +1,244 @@
+//! The padded FFT convolution pipeline, generic over the sample type: f64 for every exact
+//! deflection, f32 for the search directions of the contact iteration (half the memory traffic
+//! and twice the SIMD width; see `ContactSolver::solve` for why that keeps the f64 accuracy).
+//!
+//! Rows are transformed (real to complex) skipping the padding rows, columns (complex) in
+//! tiles, multiplied by the kernel's real spectrum and transformed back; the inverse row
+//! transforms skip the rows that are not needed. Rows and column groups are split across
+//! rayon's threads, one scratch set per thread, allocated once.
+
+use std::sync::Arc;
+
+use rayon::prelude::*;
+use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
+use rustfft::num_complex::Complex;
+use rustfft::{Fft, FftNum, FftPlanner};
+
+/// Rows or columns moved together in the transposes, to keep reads and writes in cache lines.
+const TILE: usize = 8;
+
+/// A floating-point sample the pipeline runs in, converted from and to f64 at its ends.
+pub(crate) trait Sample: FftNum + Default {
+    /// The nearest value of this type.
+    fn from_double(v: f64) -> Self;
+    /// The exact f64 value.
+    fn to_double(self) -> f64;
+}
+
+impl Sample for f64 {
+    fn from_double(v: f64) -> Self {
+        v
+    }
+    fn to_double(self) -> f64 {
+        self
+    }
+}
+
+impl Sample for f32 {
+    fn from_double(v: f64) -> Self {
+        v as f32
+    }
+    fn to_double(self) -> f64 {
+        f64::from(self)
+    }
+}
+
+/// Grid sizes of one padded convolution.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Layout {
+    pub rows: usize,
+    pub cols: usize,
+    pub padded_rows: usize,
+    pub padded_cols: usize,
+}
+
+impl Layout {
+    /// Bins of a real row transform.
+    pub fn spectrum_cols(&self) -> usize {
+        self.padded_cols / 2 + 1
+    }
+}
+
+/// The FFT plans of one layout in one sample type.
+pub(crate) struct Plans<T: Sample> {
+    pub row_forward: Arc<dyn RealToComplex<T>>,
+    pub row_inverse: Arc<dyn ComplexToReal<T>>,
+    pub column_forward: Arc<dyn Fft<T>>,
+    pub column_inverse: Arc<dyn Fft<T>>,
+}
+
+impl<T: Sample> Plans<T> {
+    pub fn new(layout: Layout) -> Self {
+        let mut real_planner = RealFftPlanner::<T>::new();
+        let mut planner = FftPlanner::<T>::new();
+        Plans {
+            row_forward: real_planner.plan_fft_forward(layout.padded_cols),
+            row_inverse: real_planner.plan_fft_inverse(layout.padded_cols),
+            column_forward: planner.plan_fft_forward(layout.padded_rows),
+            column_inverse: planner.plan_fft_inverse(layout.padded_rows),
+        }
+    }
+}
+
+/// Per-thread scratch: a padded real row, a tile of spectrum rows and the FFT scratch.
+pub(crate) struct Scratch<T: Sample> {
+    pub real: Vec<T>,
+    pub spectrum_rows: Vec<Complex<T>>,
+    pub fft: Vec<Complex<T>>,
+}
+
+impl<T: Sample> Scratch<T> {
+    pub fn new(layout: Layout, plans: &Plans<T>) -> Self {
+        let fft_len = [
+            plans.row_forward.get_scratch_len(),
+            plans.row_inverse.get_scratch_len(),
+            plans.column_forward.get_inplace_scratch_len(),
+            plans.column_inverse.get_inplace_scratch_len(),
+        ]
+        .into_iter()
+        .max()
+        .unwrap_or(0);
+        Scratch {
+            real: vec![T::default(); layout.padded_cols],
+            spectrum_rows: vec![Complex::default(); TILE * layout.spectrum_cols()],
+            fft: vec![Complex::default(); fft_len],
+        }
+    }
+}
+
+/// The work arrays of one convolution pipeline.
+pub(crate) struct ConvolutionBuffers<T: Sample> {
+    row_spectra: Vec<Complex<T>>,
+    column_spectra: Vec<Complex<T>>,
+    scratch: Vec<Scratch<T>>,
+}
+
+impl<T: Sample> ConvolutionBuffers<T> {
+    pub fn new(layout: Layout, plans: &Plans<T>, threads: usize) -> Self {
+        let sc = layout.spectrum_cols();
+        ConvolutionBuffers {
+            row_spectra: vec![Complex::default(); layout.rows * sc],
+            column_spectra: vec![Complex::default(); sc * layout.padded_rows],
+            scratch: (0..threads.max(1))
+                .map(|_| Scratch::new(layout, plans))
+                .collect(),
+        }
+    }
+
+    /// Bytes held for a layout, per thread count.
+    pub fn memory_estimate_bytes(layout: Layout) -> u64 {
+        let sample = std::mem::size_of::<T>() as u64;
+        let sc = layout.spectrum_cols() as u64;
+        2 * sample * (layout.padded_rows as u64 * sc + layout.rows as u64 * sc)
+    }
+
+    /// out = IFFT(FFT(input) · spectrum) on the padded grid, first rows × cols kept.
+    pub fn convolve(
+        &mut self,
+        layout: Layout,
+        plans: &Plans<T>,
+        spectrum: &[T],
+        input: &[f64],
+        out: &mut [f64],
+    ) {
+        assert_eq!(input.len(), layout.rows * layout.cols);
+        assert_eq!(out.len(), layout.rows * layout.cols);
+        self.forward_rows(layout, plans, input);
+        self.columns_multiply(layout, plans, spectrum);
+        self.inverse_rows(layout, plans, out);
+    }
+
+    fn rows_per_chunk(&self, layout: Layout) -> usize {
+        layout.rows.div_ceil(self.scratch.len()).div_ceil(TILE) * TILE
+    }
+
+    fn forward_rows(&mut self, layout: Layout, plans: &Plans<T>, input: &[f64]) {
+        let (cols, sc, rpc) = (
+            layout.cols,
+            layout.spectrum_cols(),
+            self.rows_per_chunk(layout),
+        );
+        let fwd = &plans.row_forward;
+        self.row_spectra
+            .par_chunks_mut(sc * rpc)
+            .zip(input.par_chunks(cols * rpc))
+            .zip(self.scratch.par_iter_mut())
+            .for_each(|((spectra, rows_in), s)| {
+                for (spectrum, row) in spectra.chunks_mut(sc).zip(rows_in.chunks(cols)) {
+                    for (r, &v) in s.real.iter_mut().zip(row) {
+                        *r = T::from_double(v);
+                    }
+                    s.real[cols..].fill(T::default());
+                    fwd.process_with_scratch(&mut s.real, spectrum, &mut s.fft)
+                        .expect("buffer lengths are fixed at construction");
+                }
+            });
+    }
+
+    fn columns_multiply(&mut self, layout: Layout, plans: &Plans<T>, spectrum: &[T]) {
+        let (rows, pr, sc) = (layout.rows, layout.padded_rows, layout.spectrum_cols());
+        let cols_per_chunk = sc.div_ceil(self.scratch.len());
+        let row_spectra = &self.row_spectra;
+        let (fwd, inv) = (&plans.column_forward, &plans.column_inverse);
+        self.column_spectra
+            .par_chunks_mut(pr * cols_per_chunk)
+            .enumerate()
+            .zip(self.scratch.par_iter_mut())
+            .for_each(|((chunk_index, columns), s)| {
+                let c0 = chunk_index * cols_per_chunk;
+                let width = columns.len() / pr;
+                for r0 in (0..rows).step_by(TILE) {
+                    for k in 0..width {
+                        let column = &mut columns[k * pr..];
+                        for r in r0..(r0 + TILE).min(rows) {
+                            column[r] = row_spectra[r * sc + c0 + k];
+                        }
+                    }
+                }
+                for column in columns.chunks_mut(pr) {
+                    column[rows..].fill(Complex::default());
+                }
+                fwd.process_with_scratch(columns, &mut s.fft);
+                for (v, k) in columns.iter_mut().zip(&spectrum[c0 * pr..]) {
+                    *v = *v * *k;
+                }
+                inv.process_with_scratch(columns, &mut s.fft);
+            });
+    }
+
+    fn inverse_rows(&mut self, layout: Layout, plans: &Plans<T>, out: &mut [f64]) {
+        let (cols, pr, sc) = (layout.cols, layout.padded_rows, layout.spectrum_cols());
+        let rpc = self.rows_per_chunk(layout);
+        let nyquist_is_real = layout.padded_cols % 2 == 0;
+        let inv = &plans.row_inverse;
+        let columns = &self.column_spectra;
+        out.par_chunks_mut(cols * rpc)
+            .enumerate()
+            .zip(self.scratch.par_iter_mut())
+            .for_each(|((chunk_index, out_rows), s)| {
+                for (tile_index, out_tile) in out_rows.chunks_mut(cols * TILE).enumerate() {
+                    let r0 = chunk_index * rpc + tile_index * TILE;
+                    let tile_rows = out_tile.len() / cols;
+                    for c in 0..sc {
+                        let column = &columns[c * pr + r0..c * pr + r0 + tile_rows];
+                        for (t, v) in column.iter().enumerate() {
+                            s.spectrum_rows[t * sc + c] = *v;
+                        }
+                    }
+                    for (t, out_row) in out_tile.chunks_mut(cols).enumerate() {
+                        let spectrum = &mut s.spectrum_rows[t * sc..(t + 1) * sc];
+                        // The kernel and input are real: these bins are real up to rounding.
+                        spectrum[0].im = T::default();
+                        if nyquist_is_real {
+                            spectrum[sc - 1].im = T::default();
+                        }
+                        inv.process_with_scratch(spectrum, &mut s.real, &mut s.fft)
+                            .expect("buffer lengths are fixed at construction");
+                        for (o, v) in out_row.iter_mut().zip(&s.real[..cols]) {
+                            *o = v.to_double();
+                        }
+                    }
+                }
+            });
+    }
+}
