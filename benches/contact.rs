@@ -1,5 +1,6 @@
-//! Contact-core performance targets (contact-core issue): the paper-reference curve, ≥ 40
-//! points from 0 to 600 kN, on the 10 mm, 5 mm and 2.2 mm grids; and one FFT convolution.
+//! Contact-core performance targets (the contact-core issue and issue 12): the paper-reference
+//! curve, ≥ 40 points from 0 to 600 kN, on the 10 mm, 5 mm and 2.2 mm grids; and one FFT
+//! convolution in f64 and in f32 (the curves' search directions).
 //!
 //! Run with `cargo bench --bench contact`; the 2.2 mm case takes a few minutes.
 
