@@ -4,7 +4,7 @@
 //!
 //! The kernel is even in both axes, so its transform is real; it is computed once per grid and
 //! shared (read-only) by every solver on that grid. The transforms themselves, in f64 or f32,
-//! are in [`transforms`].
+//! are in `convolution/transforms.rs`.
 
 use std::sync::Arc;
 
