@@ -1,7 +1,9 @@
 //! `vibrocontact analyze`: the field-record processing of docs/model.md#field-records applied
 //! to a user's own record (or a synthetic one written by `sweep --record-out`): per sweep the
 //! transfer force → displacement, its resonance, the correlation of the ground force with the
-//! pilot, the derived time series and the figures.
+//! pilot, the derived time series and the figures. A record is CSV or SEG-Y (`segy.rs`).
+
+mod segy;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -13,8 +15,7 @@ use vibrocontact::atomic_file::Overwrite;
 use vibrocontact::dynamics::REACTION_MASS_RANGE_KG;
 use vibrocontact::figures::{Figure, FigureSeries};
 use vibrocontact::records::{
-    AnalysisOptions, DEFAULT_PILOT_COLUMN, PilotColumn, Record, RecordAnalysis, SplitBy,
-    SweepAnalysis, analyze_record, read_record,
+    AnalysisOptions, Record, RecordAnalysis, SplitBy, SweepAnalysis, analyze_record,
 };
 use vibrocontact::spectra::wrapped_phase_deg;
 
@@ -25,9 +26,13 @@ use super::common::{number_in, registry_value, write_output};
 #[command(allow_negative_numbers = true)]
 pub struct AnalyzeArgs {
     /// The record: CSV with time_s,reaction_mass_accel_m_s2,base_plate_accel_m_s2, optionally a
-    /// pilot column and a sweep or drive_level_pct column splitting several sweeps
-    #[arg(value_name = "RECORD.csv")]
+    /// pilot column and a sweep or drive_level_pct column splitting several sweeps; or SEG-Y
+    /// (.sgy, .segy) with the channels given by --channel or --channel-map, one sweep per
+    /// field record number
+    #[arg(value_name = "RECORD.csv|RECORD.sgy")]
     record: PathBuf,
+    #[command(flatten)]
+    segy: segy::SegyArgs,
     /// Reaction mass of the vibrator, in kg
     #[arg(long, allow_hyphen_values = true, value_name = "M",
           value_parser = number_in(REACTION_MASS_RANGE_KG[0], REACTION_MASS_RANGE_KG[1], "kg"))]
@@ -35,7 +40,7 @@ pub struct AnalyzeArgs {
     /// Base-plate mass, in kg
     #[arg(long, allow_hyphen_values = true, value_name = "M", value_parser = registry_value("vibrator.plate_mass_kg", "kg", 1.0))]
     plate_mass_kg: f64,
-    /// Column holding the pilot sweep [default: `pilot`, when the record has it]
+    /// CSV: column holding the pilot sweep [default: `pilot`, when the record has it]
     #[arg(long, value_name = "NAME")]
     pilot_column: Option<String>,
     /// Sweep start frequency, in Hz (the transfer starts here, the low-cut ramp ends here)
@@ -123,11 +128,7 @@ fn options(args: &AnalyzeArgs) -> Result<AnalysisOptions> {
 /// Run `vibrocontact analyze`.
 pub fn run(args: &AnalyzeArgs, force: bool) -> Result<()> {
     let options = options(args)?;
-    let pilot = match &args.pilot_column {
-        Some(name) => PilotColumn::Required(name.clone()),
-        None => PilotColumn::IfPresent(DEFAULT_PILOT_COLUMN.to_string()),
-    };
-    let record = read_record(&args.record, &pilot)?;
+    let record = segy::read(&args.record, &args.segy, args.pilot_column.as_deref())?;
     let analysis = analyze_record(&record, &options)
         .map_err(|e| anyhow::anyhow!(command_line_names(&e.to_string())))?;
     let figures = figures(&record, &analysis);
@@ -156,8 +157,13 @@ pub fn run(args: &AnalyzeArgs, force: bool) -> Result<()> {
     }
     print_table(&record, &analysis);
     if !record.ignored_columns.is_empty() {
+        let what = if record.split_by == SplitBy::FieldRecord {
+            "traces"
+        } else {
+            "columns"
+        };
         eprintln!(
-            "note: columns not read: {}",
+            "note: {what} not read: {}",
             record.ignored_columns.join(", ")
         );
     }
@@ -191,6 +197,7 @@ fn series_name(split_by: SplitBy, label: f64) -> String {
     match split_by {
         SplitBy::DriveLevel => format!("{label} %"),
         SplitBy::Sweep => format!("sweep {label}"),
+        SplitBy::FieldRecord => format!("field record {label}"),
         SplitBy::Nothing => "record".to_string(),
     }
 }
@@ -306,7 +313,11 @@ fn print_table(record: &Record, analysis: &RecordAnalysis) {
     println!(
         "{:>10}  {:>13}  {:>8}  {:>8}  {:>12}  {:>12}  {:>10}  {:>7}",
         analysis.split_by.label_column(),
-        "lines",
+        if record.split_by == SplitBy::FieldRecord {
+            "traces"
+        } else {
+            "lines"
+        },
         "rate_hz",
         "length_s",
         "resonance_hz",

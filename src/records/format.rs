@@ -53,6 +53,8 @@ pub enum SplitBy {
     Sweep,
     /// The `drive_level_pct` column.
     DriveLevel,
+    /// A SEG-Y record's field record number (trace header bytes 9-12); segments span traces.
+    FieldRecord,
 }
 
 impl SplitBy {
@@ -60,6 +62,7 @@ impl SplitBy {
     pub fn label_column(self) -> &'static str {
         match self {
             SplitBy::DriveLevel => "level_pct",
+            SplitBy::FieldRecord => "field_record",
             SplitBy::Sweep | SplitBy::Nothing => "sweep",
         }
     }
@@ -70,11 +73,13 @@ impl SplitBy {
             SplitBy::Nothing => None,
             SplitBy::Sweep => Some(SWEEP_COLUMN),
             SplitBy::DriveLevel => Some(LEVEL_COLUMN),
+            SplitBy::FieldRecord => Some("field_record"),
         }
     }
 }
 
-/// One sweep of a record: uniform samples between two file lines.
+/// One sweep of a record: uniform samples between two file lines (of a CSV record) or two
+/// traces (1-based, of a SEG-Y record).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Segment {
     /// Value of the split column (drive level in % or sweep number); 1 for an unsplit file.
@@ -112,7 +117,7 @@ impl Segment {
     }
 }
 
-/// A field record read from CSV.
+/// A field record read from CSV or SEG-Y.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Record {
     /// The file.
@@ -127,9 +132,16 @@ pub struct Record {
     pub segments: Vec<Segment>,
 }
 
-/// "drive_level_pct = 50 (lines 8-6508)" or "the record (lines 3-26003)".
+/// "drive_level_pct = 50 (lines 8-6508)", "the record (lines 3-26003)" or "the field record 3
+/// (traces 4-6)".
 pub(super) fn describe(split_by: SplitBy, segment: &Segment) -> String {
     let lines = format!("lines {}-{}", segment.first_line, segment.last_line);
+    if split_by == SplitBy::FieldRecord {
+        return format!(
+            "the field record {} (traces {}-{})",
+            segment.label, segment.first_line, segment.last_line
+        );
+    }
     match split_by.record_column() {
         Some(column) => format!("the sweep {column} = {} ({lines})", segment.label),
         None => format!("the record ({lines})"),

@@ -6,8 +6,9 @@
 //! written as a synthetic record in the same format, so the two paths can be checked against
 //! each other.
 //!
-//! The record format and its types are in `format.rs`; `read.rs` reads a file and splits it into sweeps
-//! ([`read_record`]), `analysis.rs` derives the results of each sweep ([`analyze_record`]), and
+//! The record format and its types are in `format.rs`; `read.rs` reads a CSV file and splits it into sweeps
+//! ([`read_record`]), `segy/` reads a SEG-Y file with the traces a [`ChannelMap`]
+//! (`channel_map.rs`) names ([`read_segy_record`]), `analysis.rs` derives the results of each sweep ([`analyze_record`]), and
 //! `synthetic.rs` writes model runs as records ([`synthetic_record`]). The signal helpers they
 //! share (FFT, double integration, low-cut ramp, correlation) are in [`crate::spectra`].
 //!
@@ -15,14 +16,17 @@
 //! the soil; forces on the plate and on the ground are positive downward.
 
 mod analysis;
+mod channel_map;
 mod format;
 mod read;
+mod segy;
 mod synthetic;
 
 pub use crate::spectra::PilotCorrelation;
 pub use analysis::{
     AnalysisOptions, RecordAnalysis, SweepAnalysis, analyze_record, weighted_sum_force_n,
 };
+pub use channel_map::{Channel, ChannelMap, TraceSelector};
 pub use format::{
     BASE_PLATE_COLUMN, CORRELATION_WINDOW_S, DEFAULT_PILOT_COLUMN, LEVEL_COLUMN,
     LOW_CUT_START_FRACTION, MAX_CHANNEL_MAGNITUDE, MAX_TIME_S, MIN_SAMPLES_PER_END_PERIOD,
@@ -30,6 +34,7 @@ pub use format::{
     TIME_COLUMN, TIME_STEP_TOLERANCE,
 };
 pub use read::{parse_record, read_record, record_memory_estimate_bytes};
+pub use segy::{ByteOrder, SampleFormat, ibm_to_f64, parse_segy_record, read_segy_record};
 pub use synthetic::{
     SyntheticRecord, SyntheticRecordSpec, SyntheticSweep, check_decimation, synthetic_record,
 };
