@@ -66,7 +66,7 @@ fn f64_to_ibm(value: f64) -> u32 {
 }
 
 impl Writer {
-    fn put(&self, out: &mut Vec<u8>, at: usize, bytes: &[u8]) {
+    fn put(&self, out: &mut [u8], at: usize, bytes: &[u8]) {
         let mut b = bytes.to_vec();
         if self.little_endian {
             b.reverse();

@@ -4,14 +4,15 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Duration;
 
-use anyhow::{Context, Result};
+use anyhow::{Context, Result, bail};
 use clap::{Args, ValueEnum};
 use vibrocontact::atomic_file::{Overwrite, write_atomically};
 use vibrocontact::contact::LevelStats;
 use vibrocontact::error::number_text;
 use vibrocontact::presets;
 use vibrocontact::scenario::registry::{self, ParamKind, format_number};
-use vibrocontact::scenario::{Damping, Scenario, SurfaceKind};
+use vibrocontact::scenario::{Damping, Scenario, SurfaceKind, SurfaceSpec};
+use vibrocontact::surface::import::MeasuredFormat;
 
 /// The paper's profiles and the flat reference, as the command line names them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -80,17 +81,24 @@ pub struct ScenarioArgs {
     /// Soil Poisson ratio, in [0, 0.5]
     #[arg(long, allow_hyphen_values = true, value_name = "NU", value_parser = registry_value("soil.poisson_ratio", "", 1.0))]
     pub soil_poisson: Option<f64>,
-    /// Import a measured height map (.npy float64/float32, or .csv; heights in m)
-    #[arg(long, value_name = "FILE", requires = "spacing_mm", conflicts_with_all = ["profile", "seed", "max_height_mm", "grid_mm", "lowpass_mm"])]
+    /// Import a measured surface (heights in m): a .npy (float64/float32) or .csv grid, a
+    /// GeoTIFF height map (.tif) or an XYZ point cloud (.xyz)
+    #[arg(long, value_name = "FILE", conflicts_with_all = ["profile", "seed", "max_height_mm", "grid_mm", "lowpass_mm"])]
     pub surface: Option<PathBuf>,
-    /// Grid spacing of the imported height map, in mm
-    #[arg(long, allow_hyphen_values = true, value_name = "D", requires = "surface", value_parser = grid_spacing_mm)]
+    /// Grid spacing of the imported surface, in mm: a .npy/.csv grid's pixel size (required),
+    /// a GeoTIFF's (overriding its pixel-scale tag), the gridding step of an XYZ cloud
+    #[arg(long, allow_hyphen_values = true, value_name = "D", value_parser = grid_spacing_mm)]
     pub spacing_mm: Option<f64>,
 }
 
 impl ScenarioArgs {
     /// The preset (or the default) with every given option applied, validated.
     pub fn scenario(&self) -> Result<Scenario> {
+        self.scenario_importing(self.surface.as_deref())
+    }
+
+    /// [`Self::scenario`] with the surface imported from `import` (with `--spacing-mm`).
+    pub fn scenario_importing(&self, import: Option<&Path>) -> Result<Scenario> {
         let mut scenario = self.preset.scenario()?;
         let s = &mut scenario.surface;
         if let Some(p) = self.profile {
@@ -108,12 +116,12 @@ impl ScenarioArgs {
         if let Some(l) = self.lowpass_mm {
             s.lowpass_cutoff_m = l * 1e-3;
         }
-        if let Some(path) = &self.surface {
-            s.kind = SurfaceKind::Imported;
-            s.imported_path = Some(path.clone());
-        }
-        if let Some(d) = self.spacing_mm {
-            s.grid_spacing_m = d * 1e-3;
+        match (import, self.spacing_mm) {
+            (Some(path), spacing_mm) => import_spacing(s, path, spacing_mm)?,
+            (None, Some(_)) => {
+                bail!("--spacing-mm applies to an imported surface (--surface FILE)")
+            }
+            (None, None) => {}
         }
         if let Some(g) = self.soil_shear_mpa {
             scenario.soil.shear_modulus_pa = g * 1e6;
@@ -126,6 +134,29 @@ impl ScenarioArgs {
             .map_err(|e| anyhow::anyhow!(command_line_names(&e.to_string())))?;
         Ok(scenario)
     }
+}
+
+/// Import `path` with `--spacing-mm`: the pixel size a .npy/.csv grid needs, a GeoTIFF's
+/// pixel size, an XYZ cloud's gridding step (the preset's grid spacing when not given).
+fn import_spacing(s: &mut SurfaceSpec, path: &Path, spacing_mm: Option<f64>) -> Result<()> {
+    let format = MeasuredFormat::of(path)?;
+    s.kind = SurfaceKind::Imported;
+    s.imported_path = Some(path.to_path_buf());
+    match spacing_mm {
+        Some(d) => {
+            s.grid_spacing_m = d * 1e-3;
+            if format == MeasuredFormat::GeoTiff {
+                s.imported_pixel_m = Some(d * 1e-3);
+            }
+        }
+        None if format.needs_spacing() => bail!(
+            "--spacing-mm is required for the {} {}: its pixel size",
+            format.name(),
+            path.display()
+        ),
+        None => {}
+    }
+    Ok(())
 }
 
 /// Translate the scenario's parameter names in an error into the options that set them.

@@ -29,8 +29,8 @@ pub use cache::Recent;
 pub use keys::{Basis, BasisKey, CurveKey, DampKey, FitKey, LevelKey, SpectraKey, SurfaceKey};
 pub use stages::{
     DampedModel, DampingReport, DampingRule, DriveSettings, DynamicModel, DynamicsRun, FittedModel,
-    build_surface, curve_options, damp_model, fit_model, model_from_units, run_level, run_levels,
-    scenario_contact_modulus_pa, spectra_of_runs,
+    build_surface, curve_options, damp_model, fit_model, import_options, model_from_units,
+    run_level, run_levels, scenario_contact_modulus_pa, spectra_of_runs,
 };
 
 /// The stage names timings are recorded under.

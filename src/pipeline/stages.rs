@@ -17,7 +17,8 @@ use crate::monitor::Monitor;
 use crate::resources::ensure_fits;
 use crate::scenario::{Damping, ModelKind, Scenario, SurfaceKind, SurfaceSpec, validate_levels};
 use crate::spectra::{LevelSpectra, SpectraOptions, level_spectra};
-use crate::surface::{Surface, io::read_surface, paper_profile};
+use crate::surface::import::{ImportOptions, import_surface};
+use crate::surface::{Surface, paper_profile};
 
 /// Refuse a grid whose surface and solver would not fit in memory, before building it.
 fn ensure_grid_fits(rows: usize, cols: usize) -> Result<()> {
@@ -68,13 +69,25 @@ pub fn build_surface(spec: &SurfaceSpec) -> Result<Surface> {
             )
         }
         SurfaceKind::Imported => {
-            let path = spec.imported_path.as_deref().ok_or_else(|| {
-                Error::invalid("surface.imported_path", "none", "a .npy or .csv height map")
-            })?;
-            let surface = read_surface(path, spec.grid_spacing_m)?;
+            let path = spec
+                .imported_path
+                .as_deref()
+                .ok_or_else(|| Error::invalid("surface.imported_path", "none", "a surface file"))?;
+            let surface = import_surface(path, &import_options(spec))?.surface;
             ensure_grid_fits(surface.rows(), surface.cols())?;
             Ok(surface)
         }
+    }
+}
+
+/// How a scenario's imported surface is prepared (docs/model.md#measured-surfaces).
+pub fn import_options(spec: &SurfaceSpec) -> ImportOptions {
+    ImportOptions {
+        grid_spacing_m: spec.grid_spacing_m,
+        pixel_m: spec.imported_pixel_m,
+        footprint_m: [spec.length_x_m, spec.length_y_m],
+        crop_m: spec.imported_crop_m,
+        remove_tilt: spec.imported_remove_tilt,
     }
 }
 

@@ -68,10 +68,20 @@ pub struct SurfaceSpec {
     pub power_law_exponent: f64,
     /// α of the power-law body (its radius, and its height at that radius), in m.
     pub power_law_alpha_m: f64,
-    /// Height map file (.npy or .csv, metres) for `Imported`; relative paths are taken from
-    /// the preset's folder.
+    /// Surface file for `Imported` (.npy or .csv grid, GeoTIFF, XYZ points; metres); relative
+    /// paths are taken from the preset's folder.
     #[serde(default)]
     pub imported_path: Option<PathBuf>,
+    /// Pixel size of an imported GeoTIFF in m, overriding its model-pixel-scale tag.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub imported_pixel_m: Option<f64>,
+    /// Lower corner (x0, y0) of the plate footprint on an imported surface, in m in the file's
+    /// coordinates; centred when absent (docs/model.md#measured-surfaces).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub imported_crop_m: Option<[f64; 2]>,
+    /// Remove an imported surface's least-squares plane (by default for GeoTIFF and XYZ only).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub imported_remove_tilt: Option<bool>,
 }
 
 impl SurfaceSpec {

@@ -102,7 +102,7 @@ impl SurfaceSpec {
             SurfaceKind::Flat => validate_footprint(self),
             SurfaceKind::PowerLaw => validate_power_law(self),
             SurfaceKind::Imported => match &self.imported_path {
-                Some(_) => Ok(()),
+                Some(_) => validate_import(self),
                 None => Err(Error::invalid(
                     "surface.imported_path",
                     "none",
@@ -111,6 +111,23 @@ impl SurfaceSpec {
             },
         }
     }
+}
+
+/// The preparation of an imported surface: a positive pixel size and a finite crop corner.
+fn validate_import(spec: &SurfaceSpec) -> Result<()> {
+    if let Some(p) = spec.imported_pixel_m {
+        require_positive("surface.imported_pixel_m", p)?;
+    }
+    if let Some(corner) = spec.imported_crop_m
+        && corner.iter().any(|v| !v.is_finite())
+    {
+        return Err(Error::invalid(
+            "surface.imported_crop_m",
+            format!("{corner:?}"),
+            "two finite numbers (x0, y0) in m",
+        ));
+    }
+    Ok(())
 }
 
 fn validate_power_law(spec: &SurfaceSpec) -> Result<()> {

@@ -320,7 +320,7 @@ fn field_records<'a>(traces: &'a [Trace], origin: &Path) -> Result<Vec<&'a [Trac
 }
 
 /// The trace of `selector` in a sweep.
-fn find<'a>(sweep: &'a [Trace], selector: TraceSelector) -> Option<&'a Trace> {
+fn find(sweep: &[Trace], selector: TraceSelector) -> Option<&Trace> {
     match selector {
         TraceSelector::Position(n) => sweep.get(n as usize - 1),
         TraceSelector::TraceId(code) => sweep.iter().find(|t| t.trace_id == code),
