@@ -488,3 +488,33 @@ fn analyze_reads_a_segy_record_with_a_channel_map_file_and_options_over_it() {
         &["apply to SEG-Y records"],
     );
 }
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(200))]
+
+    /// Any damage to a record (bytes overwritten, the file cut anywhere) gives a record of
+    /// finite samples at a positive rate, or an error naming the file: never a panic.
+    #[test]
+    fn a_damaged_record_is_read_or_refused_by_name(
+        cut in 0usize..5000,
+        hits in proptest::collection::vec((0usize..5000, proptest::prelude::any::<u8>()), 0..8),
+    ) {
+        let (traces, _) = hand_made(1.0);
+        let writer = Writer { format: Format::Ibm, little_endian: false, revision: 2, interval_us: 500 };
+        let mut bytes = writer.write(&traces);
+        for (at, value) in hits {
+            let n = bytes.len();
+            bytes[at % n] = value;
+        }
+        bytes.truncate(bytes.len() - cut.min(bytes.len()));
+        match parse_segy_record(&bytes, Path::new("bad.sgy"), &positional_map()) {
+            Ok(record) => {
+                for s in &record.segments {
+                    proptest::prop_assert!(s.sample_rate_hz.is_finite() && s.sample_rate_hz > 0.0);
+                    proptest::prop_assert!(s.base_plate_accel_m_s2.iter().all(|v| v.is_finite()));
+                }
+            }
+            Err(e) => proptest::prop_assert!(e.to_string().starts_with("bad.sgy"), "{}", e),
+        }
+    }
+}

@@ -490,3 +490,55 @@ fn a_scenario_s_imported_scan_is_the_prepared_one_and_describe_reports_it() {
         &["--spacing-mm is required for the .npy height map"],
     );
 }
+
+#[test]
+fn a_preset_carries_the_preparation_of_its_imported_surface() {
+    let text = Scenario::paper_reference()
+        .to_ron()
+        .replace("kind: ProfileC", "kind: Imported")
+        .replace(
+            "imported_path: None,",
+            "imported_path: Some(\"scan.xyz\"), imported_crop_m: Some((512300.2, 6170800.1)), \
+             imported_remove_tilt: Some(false), imported_pixel_m: Some(0.002),",
+        );
+    let s = Scenario::from_ron(&text, Path::new("p.ron")).unwrap();
+    assert_eq!(s.surface.imported_crop_m, Some([512300.2, 6170800.1]));
+    assert_eq!(s.surface.imported_remove_tilt, Some(false));
+    assert_eq!(s.surface.imported_pixel_m, Some(0.002));
+    assert_eq!(
+        Scenario::from_ron(&s.to_ron(), Path::new("p.ron")).unwrap(),
+        s
+    );
+    let bad = text.replace("Some(0.002)", "Some(-1.0)");
+    let e = Scenario::from_ron(&bad, Path::new("p.ron"))
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("surface.imported_pixel_m"), "{e}");
+}
+
+proptest::proptest! {
+    #![proptest_config(proptest::prelude::ProptestConfig::with_cases(100))]
+
+    /// Any text as a point cloud: a surface of finite heights on the footprint's grid, or an
+    /// error naming the file; never a panic.
+    #[test]
+    fn any_point_cloud_text_is_prepared_or_refused_by_name(
+        points in proptest::collection::vec((-1.0f64..3.0, -1.0f64..2.0, -1e-2f64..1e-2), 0..60),
+        junk in proptest::option::of("[ -~]{0,12}"),
+    ) {
+        let mut text: String = points.iter().map(|(x, y, z)| format!("{x} {y} {z}\n")).collect();
+        if let Some(j) = junk {
+            text.push_str(&j);
+            text.push('\n');
+        }
+        let mut options = plate_options();
+        options.grid_spacing_m = 0.1;
+        match prepare_bytes(text.as_bytes(), MeasuredFormat::Xyz, Path::new("p.xyz"), &options) {
+            Ok(p) => {
+                proptest::prop_assert_eq!((p.surface.rows(), p.surface.cols()), (10, 18));
+                proptest::prop_assert!(p.surface.heights_m().iter().all(|h| h.is_finite()));
+            }
+            Err(e) => proptest::prop_assert!(e.to_string().starts_with("p.xyz"), "{}", e),
+        }
+    }
+}

@@ -322,7 +322,7 @@ fn field_records<'a>(traces: &'a [Trace], origin: &Path) -> Result<Vec<&'a [Trac
 /// The trace of `selector` in a sweep.
 fn find(sweep: &[Trace], selector: TraceSelector) -> Option<&Trace> {
     match selector {
-        TraceSelector::Position(n) => sweep.get(n as usize - 1),
+        TraceSelector::Position(n) => sweep.get(n.checked_sub(1)? as usize),
         TraceSelector::TraceId(code) => sweep.iter().find(|t| t.trace_id == code),
         TraceSelector::RecorderChannel(c) => sweep.iter().find(|t| t.recorder_channel == c),
     }

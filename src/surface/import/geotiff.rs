@@ -9,7 +9,7 @@ use tiff::ColorType;
 use tiff::decoder::{Decoder, DecodingResult, Limits};
 use tiff::tags::Tag;
 
-use super::HeightGrid;
+use super::format::HeightGrid;
 use crate::error::{Error, Result};
 use crate::surface::io::MAX_IMPORT_CELLS;
 

@@ -8,10 +8,42 @@ use std::path::Path;
 
 use spade::{DelaunayTriangulation, HasPosition, Point2, Triangulation};
 
+use super::format::{HeightGrid, MeasuredFormat};
 use super::xyz::Point;
-use super::{HeightGrid, MeasuredFormat, PreparationReport, PreparedSurface};
 use crate::error::{Error, Result};
 use crate::surface::Surface;
+
+/// What the preparation did.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PreparationReport {
+    /// The file's format.
+    pub format: MeasuredFormat,
+    /// What the file held, in words ("GeoTIFF height map, 1200 x 800 pixels of 2 mm").
+    pub source: String,
+    /// The footprint's lower corner in the file's coordinates, in m (a grid's from its corner).
+    pub origin_m: [f64; 2],
+    /// Whether the footprint is the whole grid (a .npy or CSV map without a crop).
+    pub whole_grid: bool,
+    /// The least-squares plane of the heights over the footprint.
+    pub tilt: Tilt,
+    /// Whether that plane was removed.
+    pub tilt_removed: bool,
+    /// Share of the footprint's cells with data before gaps were filled.
+    pub covered_fraction: f64,
+    /// Cells filled from their neighbours.
+    pub filled_cells: usize,
+    /// Gaps (connected sets of missing cells) filled.
+    pub filled_gaps: usize,
+}
+
+/// A surface ready for the contact solver, and how it was made.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PreparedSurface {
+    /// The heights on the contact grid.
+    pub surface: Surface,
+    /// What was done to them.
+    pub report: PreparationReport,
+}
 
 /// Widest gap filled, in m, along x and along y: a laser profiler's dropout or the shadow
 /// behind a stone in photogrammetry, small beside the plate. Wider holes are refused rather
@@ -56,7 +88,7 @@ fn cells(length_m: f64, spacing_m: f64) -> usize {
 /// The footprint on a grid, at whole pixels: the whole grid (`whole`), the pixel nearest to
 /// the corner `crop_m`, or centred.
 pub(super) fn from_grid(
-    grid: &HeightGrid,
+    grid: HeightGrid,
     footprint_m: [f64; 2],
     crop_m: Option<[f64; 2]>,
     whole: bool,
@@ -69,7 +101,7 @@ pub(super) fn from_grid(
             spacing_m: p,
             origin_m: [0.0, 0.0],
             whole_grid: true,
-            heights_m: grid.heights_m.clone(),
+            heights_m: grid.heights_m,
         };
     }
     let (rows, cols) = (cells(footprint_m[1], p), cells(footprint_m[0], p));
@@ -301,6 +333,9 @@ fn check_coverage(s: &Sampled, gaps: &[Gap], origin: &Path) -> Result<()> {
 /// Fill missing cells from their neighbours: each pass gives every missing cell with known
 /// 4-neighbours their mean, until none is missing (a discrete harmonic fill, front by front).
 fn fill(s: &mut Sampled) {
+    if !s.heights_m.iter().any(|h| h.is_nan()) {
+        return;
+    }
     loop {
         let previous = s.heights_m.clone();
         let mut missing = false;
