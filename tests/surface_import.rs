@@ -388,6 +388,29 @@ fn a_geotiff_keeps_its_pixels_and_is_centred_levelled_and_filled() {
         ..plate_options()
     };
     prepare_bytes(&oblong, MeasuredFormat::GeoTiff, Path::new("o.tif"), &given).unwrap();
+    // Through the command line: the tag gives the spacing, --crop places the footprint.
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("site.tif");
+    std::fs::write(&path, &bytes).unwrap();
+    let text = stdout(&ok(&["surface", "--surface", path.to_str().unwrap()]));
+    assert!(
+        text.contains("grid        100 rows x 180 columns") && text.contains("spacing     10 mm"),
+        "{text}"
+    );
+    let text = stdout(&ok(&[
+        "surface",
+        "--describe",
+        path.to_str().unwrap(),
+        "--crop",
+        "0.2,0",
+    ]));
+    assert!(text.contains("origin      (0.2000, 0.0000) m"), "{text}");
+    let oblong_path = dir.path().join("oblong.tif");
+    std::fs::write(&oblong_path, &oblong).unwrap();
+    fails_with(
+        &["curve", "--surface", oblong_path.to_str().unwrap()],
+        &["non-square pixels"],
+    );
 }
 
 #[test]
