@@ -16,7 +16,7 @@ use crate::resources::ensure_fits;
 /// Memory per record row while reading and analysing: three stored channels (24 B), three
 /// derived series (24 B), and FFT buffers padded up to twice (transfer) and four times
 /// (correlation) the segment length (about 270 B).
-const MEMORY_PER_ROW_BYTES: u64 = 320;
+pub(super) const MEMORY_PER_ROW_BYTES: u64 = 320;
 /// Bytes read from the start of a file to estimate its row count.
 const ROW_SAMPLE_BYTES: u64 = 64 * 1024;
 

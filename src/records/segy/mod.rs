@@ -13,6 +13,7 @@
 
 mod layout;
 
+use std::io::Read;
 use std::path::Path;
 
 use layout::{
@@ -24,12 +25,9 @@ pub use layout::{ByteOrder, SampleFormat, ibm_to_f64};
 
 use super::channel_map::{Channel, ChannelMap, TraceSelector};
 use super::format::{MAX_CHANNEL_MAGNITUDE, Record, Segment, SplitBy};
+use super::read::MEMORY_PER_ROW_BYTES;
 use crate::error::{Error, Result};
 use crate::resources::ensure_fits;
-
-/// Memory per sample of a mapped channel while reading and analysing (as for a CSV row, per
-/// channel pair): the stored f64s and the analysis' buffers.
-const MEMORY_PER_SAMPLE_BYTES: u64 = 160;
 
 /// What the binary file header says about the traces.
 #[derive(Debug, Clone, Copy)]
@@ -56,12 +54,23 @@ struct Trace {
 }
 
 /// Read a SEG-Y record from `path` with the channels of `map`. A file that would not fit in
-/// memory is refused before it is read.
+/// memory is refused before it is read: the file, its samples decoded to f64, and the analysis
+/// of its sweeps (as many rows as the file has samples of one trace per sweep at most).
 pub fn read_segy_record(path: &Path, map: &ChannelMap) -> Result<Record> {
     map.check()?;
     let file_bytes = std::fs::metadata(path)
         .map_err(|e| Error::io(path, e))?
         .len();
+    let mut headers = Vec::new();
+    std::fs::File::open(path)
+        .and_then(|f| {
+            f.take((TEXT_HEADER_BYTES + BINARY_HEADER_BYTES) as u64)
+                .read_to_end(&mut headers)
+        })
+        .map_err(|e| Error::io(path, e))?;
+    // A damaged header is reported when the whole file is parsed.
+    let sample_bytes = file_layout(&headers, path).map_or(1, |l| l.format.bytes()) as u64;
+    let samples = file_bytes / sample_bytes;
     ensure_fits(
         || {
             format!(
@@ -70,7 +79,9 @@ pub fn read_segy_record(path: &Path, map: &ChannelMap) -> Result<Record> {
                 file_bytes >> 20
             )
         },
-        file_bytes.saturating_mul(1 + MEMORY_PER_SAMPLE_BYTES / 2),
+        file_bytes
+            .saturating_add(samples.saturating_mul(8))
+            .saturating_add((samples / 2).saturating_mul(MEMORY_PER_ROW_BYTES)),
     )?;
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     parse_segy_record(&bytes, path, map)
