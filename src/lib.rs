@@ -18,6 +18,7 @@ pub mod pipeline;
 pub mod presets;
 pub mod records;
 pub mod resources;
+pub mod scan;
 pub mod scenario;
 pub mod spectra;
 pub mod surface;

@@ -8,6 +8,7 @@ mod curve;
 mod figures;
 mod power_law;
 mod preset;
+mod scan;
 mod surface;
 mod sweep;
 mod winkler;
@@ -52,6 +53,9 @@ enum Command {
     /// resonance at each drive level: how the presets were calibrated
     /// (docs/model.md#the-paper-reference-scenario)
     Calibrate(calibrate::CalibrateArgs),
+    /// Run a scan plan (registry parameters as lists, ranges or random draws) or one shard of
+    /// it: one CSV row per scenario, resumable; `scan merge` joins the shards (docs/scans.md)
+    Scan(scan::ScanArgs),
     /// Write the paper's figures (2, 3, 4a-d, 5, 7) or any preset's as PNG, SVG and CSV.
     Figures(figures::FiguresArgs),
 }
@@ -102,6 +106,7 @@ pub fn main() -> ExitCode {
         Some(Command::Preset(args)) => preset::run(&args),
         Some(Command::Figures(args)) => figures::run(&args, cli.force),
         Some(Command::Calibrate(args)) => calibrate::run(&args),
+        Some(Command::Scan(args)) => scan::run(&args, cli.force),
     };
     match outcome {
         Ok(()) => ExitCode::SUCCESS,
