@@ -111,7 +111,7 @@ fn plan(args: &CalibrateArgs, preset: &Scenario) -> ScanPlan {
             .preset
             .clone()
             .unwrap_or_else(|| "paper-reference".into()),
-        description: "vibrocontact calibrate: resonance per level for every combination of the Winkler model's free choices".into(),
+        description: "vibrocontact calibrate: the resonance per level for every combination of the free choices of the Winkler model".into(),
         set: BTreeMap::from([
             ("model.kind".to_string(), VariantValue::Text("Winkler".into())),
             (
