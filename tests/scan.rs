@@ -8,7 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::cli::{fails_with, ok, stderr, vibrocontact};
+use common::cli::{fails_with, ok, stderr};
 
 /// Seven scenarios of quasistatic curve points on a 50 mm grid: milliseconds each.
 const CURVE_PLAN: &str = r#"(

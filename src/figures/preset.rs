@@ -5,7 +5,8 @@
 //!   on log–log axes;
 //! - other variants: their quasistatic curves on one chart (Fig. 4a–d), one colour for a seed
 //!   study (variants that set only `surface.seed`), and the height maps (Fig. 3) when the
-//!   variants are different paper profiles;
+//!   variants are different paper profiles, and for a seed study the band of the Winkler
+//!   resonance against drive level over the seeds;
 //! - no variants: the dynamics of the scenario (Figs 5 and 7): the curve with the model's static
 //!   curve, the acceleration window, the transfer amplitude and phase per drive level and the
 //!   resonance against drive level.
@@ -14,6 +15,7 @@
 //! The plan is in `plan.rs`, the quasistatic figures in `curves.rs`, the dynamics figures in
 //! `dynamics.rs`; this file computes a plan through the pipeline and names the figures.
 
+mod band;
 mod curves;
 mod dynamics;
 mod plan;
@@ -31,6 +33,7 @@ use crate::spectra::SpectraOptions;
 use crate::surface::Surface;
 
 use super::{Drawable, Figure, Layout, LegendPosition, MapStack};
+use band::resonance_band_figure;
 pub use curves::MIN_RESOLVED_CELLS;
 use curves::{curves_figure, height_maps_figure, power_law_figure, seed_figure};
 use dynamics::dynamics_figures;
@@ -141,6 +144,14 @@ pub fn compute(
                 out.push(named(
                     stems[1].clone(),
                     Drawing::Maps(height_maps_figure(plan, &solved)),
+                ));
+            }
+            if seeds {
+                on_step(&format!("{}: Winkler resonance of every seed", plan.name));
+                let band = resonance_band_figure(plan, &solved, monitor)?;
+                out.push(named(
+                    stems[out.len()].clone(),
+                    Drawing::Chart(band, auto_legend(false)),
                 ));
             }
             Ok(out)

@@ -19,8 +19,9 @@ pub(super) const DYNAMICS_FIGURES: [&str; 5] = [
 pub enum Study {
     /// Power-law bodies: Fig. 2.
     PowerLaw,
-    /// Quasistatic curves of the variants: Fig. 4; `seeds` when they differ only in the seed,
-    /// `height_maps` when they are different paper profiles (Fig. 3).
+    /// Quasistatic curves of the variants: Fig. 4; `seeds` when they differ only in the seed
+    /// (with the band of the Winkler resonance over the seeds), `height_maps` when they are
+    /// different paper profiles (Fig. 3).
     Curves {
         /// The variants set only `surface.seed`.
         seeds: bool,
@@ -104,10 +105,13 @@ impl Plan {
         let n = &self.name;
         match self.study {
             Study::PowerLaw => vec![n.clone()],
-            Study::Curves { height_maps, .. } => {
+            Study::Curves { seeds, height_maps } => {
                 let mut stems = vec![n.clone()];
                 if height_maps {
                     stems.push(format!("{n}-height-maps"));
+                }
+                if seeds {
+                    stems.push(format!("{n}-resonance-band"));
                 }
                 stems
             }
@@ -118,8 +122,13 @@ impl Plan {
         }
     }
 
-    /// Number of computing steps (one per curve, one for the dynamics), for progress bars.
+    /// Number of computing steps (one per curve, one for the dynamics or the seed band), for
+    /// progress bars.
     pub fn steps(&self) -> usize {
-        self.members.len() + usize::from(self.study == Study::Dynamics)
+        let dynamics = matches!(
+            self.study,
+            Study::Dynamics | Study::Curves { seeds: true, .. }
+        );
+        self.members.len() + usize::from(dynamics)
     }
 }
