@@ -51,27 +51,38 @@ fn winkler_picks(
         .collect()
 }
 
-/// Per drive level of `levels_pct`: (level, lowest, median, highest) over the seeds' picks,
-/// and how many seeds had a pick there.
-pub(super) fn band_of(levels_pct: &[f64], picks: &[Picks]) -> Vec<(f64, f64, f64, f64, usize)> {
+/// The spread of the seeds' picks at one drive level.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub(super) struct LevelBand {
+    /// Drive level in %.
+    pub level_pct: f64,
+    /// Lowest pick, in Hz.
+    pub lowest_hz: f64,
+    /// Median pick, in Hz.
+    pub median_hz: f64,
+    /// Highest pick, in Hz.
+    pub highest_hz: f64,
+    /// Seeds with a pick at this level.
+    pub seeds: usize,
+}
+
+/// The band at every drive level of `levels_pct` where at least one seed has a pick.
+pub(super) fn band_of(levels_pct: &[f64], picks: &[Picks]) -> Vec<LevelBand> {
     levels_pct
         .iter()
-        .filter_map(|&level| {
+        .filter_map(|&level_pct| {
             let mut at: Vec<f64> = picks
                 .iter()
-                .flat_map(|p| p.iter().filter(|(l, _)| *l == level).map(|&(_, f)| f))
+                .flat_map(|p| p.iter().filter(|(l, _)| *l == level_pct).map(|&(_, f)| f))
                 .collect();
-            if at.is_empty() {
-                return None;
-            }
             at.sort_by(f64::total_cmp);
-            Some((
-                level,
-                at[0],
-                median_of_sorted(&at),
-                at[at.len() - 1],
-                at.len(),
-            ))
+            Some(LevelBand {
+                level_pct,
+                lowest_hz: *at.first()?,
+                median_hz: median_of_sorted(&at),
+                highest_hz: *at.last()?,
+                seeds: at.len(),
+            })
         })
         .collect()
 }
@@ -85,29 +96,41 @@ pub(super) fn resonance_band_figure(
     let seeds = plan.members.len();
     let levels = &plan.members[0].scenario.drive_levels_pct;
     let band = band_of(levels, &winkler_picks(plan, solved, monitor)?);
-    let column = |pick: fn(&(f64, f64, f64, f64, usize)) -> f64| -> Vec<(f64, f64)> {
-        band.iter().map(|b| (b.0, pick(b))).collect()
+    let column = |pick: fn(&LevelBand) -> f64| -> Vec<(f64, f64)> {
+        band.iter().map(|b| (b.level_pct, pick(b))).collect()
     };
-    let missing: usize = band.iter().map(|b| seeds - b.4).sum();
+    let missing = seeds * levels.len() - band.iter().map(|b| b.seeds).sum::<usize>();
     let note = if missing > 0 {
         format!(" ({missing} picks at the band edge left out)")
     } else {
         String::new()
     };
     let series = vec![
-        FigureSeries::line(format!("highest of {seeds} seeds"), column(|b| b.3), 0),
-        FigureSeries::line(format!("median of {seeds} seeds{note}"), column(|b| b.2), 1)
-            .with_emphasis(Emphasis::Highlight),
-        FigureSeries::line(format!("lowest of {seeds} seeds"), column(|b| b.1), 2),
+        FigureSeries::line(
+            format!("highest of {seeds} seeds"),
+            column(|b| b.highest_hz),
+            0,
+        ),
+        FigureSeries::line(
+            format!("median of {seeds} seeds{note}"),
+            column(|b| b.median_hz),
+            1,
+        )
+        .with_emphasis(Emphasis::Highlight),
+        FigureSeries::line(
+            format!("lowest of {seeds} seeds"),
+            column(|b| b.lowest_hz),
+            2,
+        ),
     ];
     let spread = band
         .last()
         .map(|b| {
             format!(
                 ", {} to {} Hz at {} %",
-                format_number(b.1),
-                format_number(b.3),
-                format_number(b.0)
+                format_number(b.lowest_hz),
+                format_number(b.highest_hz),
+                format_number(b.level_pct)
             )
         })
         .unwrap_or_default();
@@ -122,4 +145,38 @@ pub(super) fn resonance_band_figure(
         series,
         labels: Vec::new(),
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_band_is_the_lowest_median_and_highest_pick_of_the_seeds_at_each_level() {
+        let picks = vec![
+            vec![(10.0, 60.0), (90.0, 44.0)],
+            vec![(10.0, 61.0)],
+            vec![(10.0, 59.0), (90.0, 45.0)],
+        ];
+        let band = band_of(&[10.0, 50.0, 90.0], &picks);
+        assert_eq!(
+            band,
+            [
+                LevelBand {
+                    level_pct: 10.0,
+                    lowest_hz: 59.0,
+                    median_hz: 60.0,
+                    highest_hz: 61.0,
+                    seeds: 3
+                },
+                LevelBand {
+                    level_pct: 90.0,
+                    lowest_hz: 44.0,
+                    median_hz: 44.5,
+                    highest_hz: 45.0,
+                    seeds: 2
+                },
+            ]
+        );
+    }
 }
