@@ -228,7 +228,9 @@ mod tests {
         }
         let seeds = plan("fig4-seeds");
         assert!(matches!(seeds.study, Study::Curves { seeds: true, .. }));
-        assert!(seeds.members.len() >= 5);
+        assert_eq!(seeds.members.len(), 20, "the paper's 20 seeds");
+        assert_eq!(seeds.stems(), ["fig4-seeds", "fig4-seeds-resonance-band"]);
+        assert_eq!(seeds.steps(), 21);
         let fig7 = plan("fig7-winkler");
         assert_eq!(fig7.study, Study::Dynamics);
         assert_eq!(fig7.steps(), 2);
