@@ -375,3 +375,68 @@ fn calibrate_is_the_scan_of_its_printed_plan() {
         assert_eq!(t[0], c[2], "mass");
     }
 }
+
+#[test]
+fn a_failed_scenario_is_a_row_with_its_error_and_a_rerun_computes_it_again() {
+    let dir = tempfile::tempdir().unwrap();
+    let shipped = vibrocontact::scenario::PAPER_REFERENCE_RON;
+    let imported = shipped.replacen(
+        "kind: ProfileC,",
+        "kind: Imported, imported_path: Some(\"site.csv\"),",
+        1,
+    );
+    assert_ne!(imported, shipped);
+    write(dir.path(), "site.ron", &imported);
+    let plan = write(
+        dir.path(),
+        "site-plan.ron",
+        r#"(
+            base: "site.ron",
+            set: { "surface.grid_spacing_m": 0.05 },
+            axes: [List(key: "soil.poisson_ratio", values: [0.4, 0.45])],
+            outputs: (displacements_at_forces_n: [320e3]),
+        )"#,
+    );
+    let rows = dir.path().join("site-plan.csv");
+    fails_with(
+        &["scan", s(&plan), "--out", s(&rows)],
+        &["2 scenario(s) failed", "site.csv"],
+    );
+    let text = read(&rows);
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines.len(), 3, "{text}");
+    assert!(
+        lines[1].starts_with("0,") && lines[1].contains(",0.4,,") && lines[1].contains("site.csv")
+    );
+    let summary = read(&rows.with_extension("json"));
+    assert!(
+        summary.contains("\"failures\": [") && summary.contains("site.csv"),
+        "{summary}"
+    );
+    // The measured surface arrives: a gently tilted plane under the 1.8 m x 1.0 m plate.
+    let grid: String = (0..21)
+        .map(|r| {
+            let row: Vec<String> = (0..37)
+                .map(|c| format!("{}", 1e-5 * f64::from(r + c)))
+                .collect();
+            row.join(",") + "\n"
+        })
+        .collect();
+    write(dir.path(), "site.csv", &grid);
+    let out = ok(&["scan", s(&plan), "--out", s(&rows)]);
+    assert!(
+        stderr(&out).contains("(0 resumed, 2 computed, 0 failed)"),
+        "{}",
+        stderr(&out)
+    );
+    let text = read(&rows);
+    assert_eq!(
+        text.lines().count(),
+        3,
+        "the error rows are replaced: {text}"
+    );
+    assert!(
+        text.lines().skip(1).all(|l| l.ends_with(',')),
+        "no error left: {text}"
+    );
+}

@@ -61,7 +61,8 @@ impl Row {
 }
 
 /// Run shard `shard` of `expanded` into the row file `path`: rows already there are kept and
-/// skipped (`restart` replaces the file instead), the others computed and appended as each
+/// skipped, except rows that hold an error (`restart` replaces the file instead), the others
+/// computed and appended as each
 /// finishes; `on_row` is told of each (for a progress bar). When the shard is complete the file
 /// is rewritten in plan order. Returns the summary of the file's rows.
 pub fn run_shard(
@@ -77,7 +78,9 @@ pub fn run_shard(
     let (file, existing) = RowFile::open(path, expanded, restart)?;
     let mut rows: Vec<Row> = Vec::with_capacity(range.len());
     let mut have = vec![false; range.len()];
-    for row in existing.rows {
+    // A row that holds an error is computed again (its cause may be gone: a file since
+    // written, a node's disk back); the final rewrite keeps only the new row.
+    for row in existing.rows.into_iter().filter(|r| r.error().is_none()) {
         let seen = range.contains(&row.index) && have[row.index - range.start];
         if !range.contains(&row.index) || seen {
             return Err(crate::error::Error::file(

@@ -113,7 +113,7 @@ pub fn read_rows(path: &Path, expanded: &Expanded) -> Result<ReadRows> {
             }
             continue;
         }
-        rows.push(check_row(path, line, cells, expanded)?);
+        rows.push(check_row(path, line, cells, expanded, header.len())?);
     }
     Ok(ReadRows {
         rows,
@@ -123,8 +123,13 @@ pub fn read_rows(path: &Path, expanded: &Expanded) -> Result<ReadRows> {
 
 /// A row of the file checked against the plan: as many cells as columns, an id of the plan
 /// at its index.
-fn check_row(path: &Path, line: usize, cells: Vec<String>, expanded: &Expanded) -> Result<Row> {
-    let columns = expanded.header().len();
+fn check_row(
+    path: &Path,
+    line: usize,
+    cells: Vec<String>,
+    expanded: &Expanded,
+    columns: usize,
+) -> Result<Row> {
     if cells.len() != columns {
         return Err(Error::file_at(
             path,
