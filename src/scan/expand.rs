@@ -262,3 +262,88 @@ pub fn scenario_id(scenario: &Scenario) -> String {
         .fold(OFFSET, |h, b| (h ^ u64::from(b)).wrapping_mul(PRIME));
     format!("{hash:016x}")
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scan::plan::Axis;
+
+    fn plan(axes: Vec<Axis>, combine: Combine) -> ScanPlan {
+        ScanPlan {
+            base: "paper-reference".into(),
+            description: String::new(),
+            set: BTreeMap::new(),
+            axes,
+            combine,
+            outputs: Outputs {
+                resonance: true,
+                ..Outputs::default()
+            },
+        }
+    }
+
+    fn list(key: &str, values: &[f64]) -> Axis {
+        Axis::List {
+            key: key.into(),
+            values: values.iter().copied().map(VariantValue::Number).collect(),
+        }
+    }
+
+    #[test]
+    fn a_grid_varies_the_last_axis_fastest_and_a_zip_pairs_the_axes() {
+        let base = Scenario::paper_reference();
+        let axes = vec![
+            list("surface.seed", &[1.0, 2.0, 3.0]),
+            list("vibrator.plate_mass_kg", &[2000.0, 2400.0]),
+        ];
+        let grid = expand(&plan(axes.clone(), Combine::Grid), &base, "p").unwrap();
+        let cells: Vec<String> = grid
+            .scenarios
+            .iter()
+            .map(|p| p.axis_cells.join(" "))
+            .collect();
+        assert_eq!(
+            cells,
+            ["1 2000", "1 2400", "2 2000", "2 2400", "3 2000", "3 2400"]
+        );
+        assert_eq!(grid.scenarios[3].scenario.surface.seed, 2);
+        assert_eq!(grid.scenarios[3].scenario.vibrator.plate_mass_kg, 2400.0);
+        let again = expand(&plan(axes.clone(), Combine::Grid), &base, "p").unwrap();
+        assert_eq!(again, grid, "the same plan expands to the same ids");
+        let e = expand(&plan(axes, Combine::Zip), &base, "p")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("vibrator.plate_mass_kg") && e.contains("3 values"),
+            "{e}"
+        );
+        let zip = vec![
+            list("surface.seed", &[1.0, 2.0]),
+            list("vibrator.plate_mass_kg", &[2000.0, 2400.0]),
+        ];
+        let zipped = expand(&plan(zip, Combine::Zip), &base, "p").unwrap();
+        let cells: Vec<String> = zipped
+            .scenarios
+            .iter()
+            .map(|p| p.axis_cells.join(" "))
+            .collect();
+        assert_eq!(cells, ["1 2000", "2 2400"]);
+    }
+
+    #[test]
+    fn two_axes_on_one_key_and_an_empty_output_set_are_refused() {
+        let base = Scenario::paper_reference();
+        let twice = vec![list("surface.seed", &[1.0]), list("surface.seed", &[2.0])];
+        let e = expand(&plan(twice, Combine::Grid), &base, "p")
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("'surface.seed'") && e.contains("no other axis"),
+            "{e}"
+        );
+        let mut nothing = plan(vec![list("surface.seed", &[1.0])], Combine::Grid);
+        nothing.outputs = Outputs::default();
+        let e = expand(&nothing, &base, "p").unwrap_err().to_string();
+        assert!(e.contains("at least one output"), "{e}");
+    }
+}

@@ -87,6 +87,25 @@ mod tests {
         }
     }
 
+    proptest::proptest! {
+        /// Any plan size and shard count: the shards are contiguous, in order, cover every
+        /// scenario once, and differ in size by at most one.
+        #[test]
+        fn shards_tile_any_plan(total in 0usize..100_000, count in 1usize..200) {
+            let ranges: Vec<_> = (1..=count)
+                .map(|k| Shard::new(k, count).unwrap().range(total))
+                .collect();
+            proptest::prop_assert_eq!(ranges[0].start, 0);
+            proptest::prop_assert_eq!(ranges[count - 1].end, total);
+            for pair in ranges.windows(2) {
+                proptest::prop_assert_eq!(pair[0].end, pair[1].start);
+            }
+            let sizes: Vec<usize> = ranges.iter().map(|r| r.len()).collect();
+            let (low, high) = (sizes.iter().min().unwrap(), sizes.iter().max().unwrap());
+            proptest::prop_assert!(high - low <= 1);
+        }
+    }
+
     #[test]
     fn shard_text_is_parsed_or_refused() {
         assert_eq!("3/8".parse::<Shard>().unwrap(), Shard::new(3, 8).unwrap());
