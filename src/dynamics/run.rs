@@ -2,6 +2,7 @@
 //! ([`ContactModel`]), the run's numerical settings and their limits, the integration from the
 //! static equilibrium with decoupling tracking, and the bisection of the automatic dampings.
 
+use super::force_series::{ForceSample, ForceSeries};
 use super::integrator::{Rk4, System};
 use super::sweep::{Drive, Sweep};
 use crate::error::{Error, Result};
@@ -58,6 +59,9 @@ pub trait ContactModel: Sync {
     /// closed, max |λ| in 1/s (stiffness and damping, by rows: damping / mass + √(stiffness /
     /// mass)): the integrator shortens its step to follow it.
     fn fastest_rate_per_s(&self) -> f64;
+    /// The recorded forces and body motions of a state whose derivative under the driving
+    /// force F_d (N) is `rate` (docs/model.md#forces).
+    fn force_sample(&self, drive_force_n: f64, state: &[f64], rate: &[f64]) -> ForceSample;
 }
 
 /// A model under a drive: the ODE system ẏ = f(t, y) the integrator steps.
@@ -242,6 +246,9 @@ pub struct LevelRun {
     pub contact_force_n: Vec<f64>,
     /// Loss of contact during the run.
     pub decoupling: Decoupling,
+    /// The force into the ground, the weighted sum and the body motions
+    /// (docs/model.md#forces).
+    pub forces: ForceSeries,
 }
 
 impl LevelRun {
@@ -304,10 +311,9 @@ struct Stepper<'a, M: ContactModel> {
 
 impl<M: ContactModel> Stepper<'_, M> {
     /// Advance `state` from sample time `t_s` to the next sample, tracking the contact at every
-    /// step; returns ẍ at `t_s` (the first stage of the first step).
-    fn advance(&mut self, t_s: f64, state: &mut [f64], contact: Contact) -> f64 {
+    /// step; writes the rate at `t_s` (the first stage of the first step) into `sample_rate`.
+    fn advance(&mut self, t_s: f64, state: &mut [f64], contact: Contact, sample_rate: &mut [f64]) {
         let sweep = self.system.drive.sweep();
-        let mut acceleration = 0.0;
         for s in 0..self.steps_per_sample {
             let t = t_s + s as f64 * self.step_s;
             let c = if s == 0 {
@@ -318,19 +324,16 @@ impl<M: ContactModel> Stepper<'_, M> {
             self.tracker.observe(t, self.step_s, c, sweep);
             self.rk.step(&self.system, t, state, self.step_s);
             if s == 0 {
-                acceleration = self.rk.start_rate()[1];
+                sample_rate.copy_from_slice(self.rk.start_rate());
             }
         }
-        acceleration
     }
 
-    /// The last sample: no step follows; returns ẍ there.
-    fn finish(&mut self, t_s: f64, state: &[f64], contact: Contact) -> f64 {
+    /// The last sample: no step follows; writes the rate there into `sample_rate`.
+    fn finish(&mut self, t_s: f64, state: &[f64], contact: Contact, sample_rate: &mut [f64]) {
         self.tracker
             .observe(t_s, 0.0, contact, self.system.drive.sweep());
-        let mut rate = vec![0.0; state.len()];
-        self.system.rate(t_s, state, &mut rate);
-        rate[1]
+        self.system.rate(t_s, state, sample_rate);
     }
 }
 
@@ -354,6 +357,9 @@ fn integrate<M: ContactModel>(
     let mut state = model.static_state();
     let capacity = if mode == Mode::Record { samples } else { 0 };
     let mut series: [Vec<f64>; 5] = std::array::from_fn(|_| Vec::with_capacity(capacity));
+    let mut forces = ForceSeries::with_capacity(capacity);
+    let mut sample_rate = vec![0.0; model.dimension()];
+    let mut at_sample = vec![0.0; model.dimension()];
     for k in 0..samples {
         if k % CHECK_EVERY_SAMPLES == 0 {
             monitor.check()?;
@@ -372,19 +378,24 @@ fn integrate<M: ContactModel>(
         let t = sweep.time_s(k);
         let contact = model.contact(&state);
         let (x, v) = (state[0], state[1]);
-        let acceleration = if k + 1 < samples {
-            stepper.advance(t, &mut state, contact)
-        } else {
-            stepper.finish(t, &state, contact)
-        };
         if mode == Mode::Record {
+            at_sample.copy_from_slice(&state);
+        }
+        if k + 1 < samples {
+            stepper.advance(t, &mut state, contact, &mut sample_rate);
+        } else {
+            stepper.finish(t, &state, contact, &mut sample_rate);
+        }
+        if mode == Mode::Record {
+            let drive_force_n = drive.force_n(t);
             for (series, value) in
                 series
                     .iter_mut()
-                    .zip([drive.force_n(t), x, v, acceleration, contact.force_n])
+                    .zip([drive_force_n, x, v, sample_rate[1], contact.force_n])
             {
                 series.push(value);
             }
+            forces.push(model.force_sample(drive_force_n, &at_sample, &sample_rate));
         } else if stepper.tracker.report.decoupled {
             break;
         }
@@ -413,6 +424,7 @@ fn integrate<M: ContactModel>(
         acceleration_m_per_s2,
         contact_force_n,
         decoupling,
+        forces,
     })
 }
 

@@ -8,6 +8,9 @@
 //! last point). The damping c is given or found by bisection as the smallest for which the
 //! plate never fully lifts off at 100 % drive.
 
+use super::energy::CurveEnergy;
+use super::force_series::ForceSample;
+use super::support::{PlatePush, Support};
 use super::{
     AutoDamping, Contact, ContactModel, Drive, RunOptions, decouples, smallest_keeping_contact,
 };
@@ -30,6 +33,7 @@ pub struct SingleSpring {
     static_force_n: f64,
     damping_ns_per_m: f64,
     static_displacement_m: f64,
+    energy: CurveEnergy,
 }
 
 impl SingleSpring {
@@ -54,12 +58,14 @@ impl SingleSpring {
                 ),
             ));
         }
+        let energy = CurveEnergy::new(&curve);
         Ok(SingleSpring {
             curve,
             plate_mass_kg,
             static_force_n,
             damping_ns_per_m,
             static_displacement_m,
+            energy,
         })
     }
 
@@ -75,6 +81,11 @@ impl SingleSpring {
     /// The contact curve.
     pub fn curve(&self) -> &ForceDisplacement {
         &self.curve
+    }
+
+    /// Plate mass M in kg.
+    pub fn plate_mass_kg(&self) -> f64 {
+        self.plate_mass_kg
     }
 
     /// Damping c in N s/m.
@@ -106,13 +117,34 @@ impl SingleSpring {
         options: &RunOptions,
         monitor: &Monitor,
     ) -> Result<AutoDamping> {
+        self.auto_damping_under(|spring| spring, full_drive, options, monitor)
+    }
+
+    /// The same search with the spring mounted in a larger model by `mount` (the full
+    /// vibrator, docs/model.md#the-full-vibrator): the smallest damping c for which that model
+    /// never fully lifts off under `drive`.
+    pub fn auto_damping_under<M: ContactModel>(
+        &self,
+        mount: impl Fn(SingleSpring) -> M,
+        drive: &Drive,
+        options: &RunOptions,
+        monitor: &Monitor,
+    ) -> Result<AutoDamping> {
         let critical = self.critical_damping_ns_per_m();
         smallest_keeping_contact(
             AUTO_START_CRITICAL * critical,
             AUTO_LIMIT_CRITICAL * critical,
             DAMPING_RELATIVE_TOLERANCE,
-            |c| decouples(&self.with_damping(c)?, full_drive, options, monitor),
+            |c| decouples(&mount(self.with_damping(c)?), drive, options, monitor),
         )
+    }
+
+    /// The largest secant stiffness between two points of the curve, in N/m.
+    fn stiffest_n_per_m(&self) -> f64 {
+        let (d, f) = (self.curve.displacement_m(), self.curve.force_n());
+        (1..d.len())
+            .map(|k| (f[k] - f[k - 1]) / (d[k] - d[k - 1]))
+            .fold(0.0, f64::max)
     }
 }
 
@@ -146,11 +178,73 @@ impl ContactModel for SingleSpring {
     }
 
     fn fastest_rate_per_s(&self) -> f64 {
-        let (d, f) = (self.curve.displacement_m(), self.curve.force_n());
-        let stiffest = (1..d.len())
-            .map(|k| (f[k] - f[k - 1]) / (d[k] - d[k - 1]))
-            .fold(0.0, f64::max);
+        let stiffest = self.stiffest_n_per_m();
         (self.damping_ns_per_m + (stiffest * self.plate_mass_kg).sqrt()) / self.plate_mass_kg
+    }
+
+    fn force_sample(&self, _drive_force_n: f64, state: &[f64], rate: &[f64]) -> ForceSample {
+        ForceSample {
+            ground_force_n: self.curve.force_at(state[0]),
+            weighted_sum_force_n: -self.plate_mass_kg * rate[1],
+            ..ForceSample::default()
+        }
+    }
+}
+
+/// The spring as the full vibrator's support: no states of its own; the contact curve and the
+/// paper's dashpot c ẋ push on the plate; the force into the ground is the contact force.
+impl Support for SingleSpring {
+    fn support_dimension(&self) -> usize {
+        0
+    }
+
+    fn support_static_force_n(&self) -> f64 {
+        self.static_force_n
+    }
+
+    fn plate_static_displacement_m(&self) -> f64 {
+        self.static_displacement_m
+    }
+
+    fn support_static_state(&self) -> Vec<f64> {
+        Vec::new()
+    }
+
+    fn push_on_plate(
+        &self,
+        x_m: f64,
+        v_m_per_s: f64,
+        _own: &[f64],
+        _rate: &mut [f64],
+    ) -> PlatePush {
+        PlatePush {
+            contact_n: self.curve.force_at(x_m),
+            dashpot_n: self.damping_ns_per_m * v_m_per_s,
+        }
+    }
+
+    fn support_contact(&self, x_m: f64, _own: &[f64]) -> Contact {
+        Contact {
+            force_n: self.curve.force_at(x_m),
+            separation_m: -x_m,
+        }
+    }
+
+    fn ground_force_n(&self, x_m: f64, _v_m_per_s: f64, _own: &[f64]) -> f64 {
+        self.curve.force_at(x_m)
+    }
+
+    fn support_fastest_rate_per_s(&self, mass_kg: f64, stiffness: f64, damping: f64) -> f64 {
+        let k = self.stiffest_n_per_m() + stiffness;
+        (self.damping_ns_per_m + damping + (k * mass_kg).sqrt()) / mass_kg
+    }
+
+    fn support_stored_energy_j(&self, x_m: f64, _own: &[f64]) -> f64 {
+        self.energy.energy_at_j(&self.curve, x_m)
+    }
+
+    fn support_dissipated_power_w(&self, _x_m: f64, v_m_per_s: f64, _own: &[f64]) -> f64 {
+        self.damping_ns_per_m * v_m_per_s * v_m_per_s
     }
 }
 

@@ -13,6 +13,8 @@
 //! found automatically as just enough to keep at least one unit in contact at the highest drive
 //! level.
 
+use super::force_series::ForceSample;
+use super::support::{PlatePush, Support};
 use super::{
     AutoDamping, Contact, ContactModel, Drive, RunOptions, decouples, smallest_keeping_contact,
 };
@@ -366,6 +368,11 @@ impl Winkler {
         state
     }
 
+    /// Plate mass M in kg.
+    pub fn plate_mass_kg(&self) -> f64 {
+        self.plate_mass_kg
+    }
+
     /// Number of units N.
     pub fn unit_count(&self) -> usize {
         self.gap_m.len()
@@ -410,12 +417,109 @@ impl Winkler {
         options: &RunOptions,
         monitor: &Monitor,
     ) -> Result<AutoDamping> {
+        self.auto_damping_ratio_under(|units| units, drive, options, monitor)
+    }
+
+    /// The same search with the units mounted in a larger model by `mount` (the full
+    /// vibrator, docs/model.md#the-full-vibrator).
+    pub fn auto_damping_ratio_under<M: ContactModel>(
+        &self,
+        mount: impl Fn(Winkler) -> M,
+        drive: &Drive,
+        options: &RunOptions,
+        monitor: &Monitor,
+    ) -> Result<AutoDamping> {
         smallest_keeping_contact(
             AUTO_START_RATIO,
             AUTO_LIMIT_RATIO,
             AUTO_RELATIVE_TOLERANCE,
-            |ratio| decouples(&self.with_damping_ratio(ratio)?, drive, options, monitor),
+            |ratio| {
+                decouples(
+                    &mount(self.with_damping_ratio(ratio)?),
+                    drive,
+                    options,
+                    monitor,
+                )
+            },
         )
+    }
+
+    /// The same model with radiation damping (docs/model.md#winkler-and-radiation): each
+    /// unit's ground damper its share C/N of the dashpot, each ground mass its share ΔM/N of
+    /// the trapped mass added; the ground springs stay those of the fit.
+    pub fn with_radiation(&self, dashpot_ns_per_m: f64, trapped_mass_kg: f64) -> Result<Self> {
+        require_non_negative("radiation dashpot (N s/m)", dashpot_ns_per_m)?;
+        require_non_negative("trapped mass (kg)", trapped_mass_kg)?;
+        let n = self.unit_count() as f64;
+        let mass_kg: Vec<f64> = self
+            .mass_kg
+            .iter()
+            .map(|m| m + trapped_mass_kg / n)
+            .collect();
+        Ok(Winkler {
+            c_ground_ns_per_m: vec![dashpot_ns_per_m / n; self.unit_count()],
+            inverse_mass_per_kg: mass_kg.iter().map(|m| 1.0 / m).collect(),
+            mass_kg,
+            ..self.clone()
+        })
+    }
+
+    /// Total ground dashpot Σ c_g, in N s/m.
+    pub fn total_dashpot_ns_per_m(&self) -> f64 {
+        self.c_ground_ns_per_m.iter().sum()
+    }
+
+    /// Total ground mass Σ m_i, in kg.
+    pub fn total_ground_mass_kg(&self) -> f64 {
+        self.mass_kg.iter().sum()
+    }
+
+    /// Tangent stiffness of the fitted units at the static point, Σ k_e over the units in
+    /// contact there, in N/m.
+    pub fn static_stiffness_n_per_m(&self) -> f64 {
+        let x = self.static_displacement_m();
+        (0..self.unit_count())
+            .filter(|&i| x > self.gap_m[i])
+            .map(|i| {
+                let (kc, kg) = (self.k_contact_n_per_m[i], self.k_ground_n_per_m[i]);
+                kc * kg / (kc + kg)
+            })
+            .sum()
+    }
+
+    /// The unit forces at plate displacement `x` with ground states `y`, `w`; their rates go
+    /// into `dy`, `dw`; returns Σ f_i.
+    fn unit_forces(&self, x: f64, y: &[f64], w: &[f64], dy: &mut [f64], dw: &mut [f64]) -> f64 {
+        let mut total = 0.0;
+        for i in 0..self.unit_count() {
+            let f = self.k_contact_n_per_m[i] * (x - y[i] - self.gap_m[i]).max(0.0);
+            total += f;
+            dy[i] = w[i];
+            dw[i] = (f - self.k_ground_n_per_m[i] * y[i] - self.c_ground_ns_per_m[i] * w[i])
+                * self.inverse_mass_per_kg[i];
+        }
+        total
+    }
+
+    /// Σ (k_g y_i + c_g ẏ_i), the force into the deeper ground, in N.
+    fn ground_force(&self, y: &[f64], w: &[f64]) -> f64 {
+        (0..self.unit_count())
+            .map(|i| self.k_ground_n_per_m[i] * y[i] + self.c_ground_ns_per_m[i] * w[i])
+            .sum()
+    }
+
+    /// The fastest unit rate and the plate's under the units' contact springs plus
+    /// `stiffness` and `damping` on a plate of `mass_kg`.
+    fn fastest_rate(&self, mass_kg: f64, stiffness: f64, damping: f64) -> f64 {
+        let contact: f64 = self.k_contact_n_per_m.iter().sum();
+        let plate = damping / mass_kg + ((2.0 * contact + stiffness) / mass_kg).sqrt();
+        (0..self.unit_count())
+            .map(|i| {
+                let m = self.inverse_mass_per_kg[i];
+                let stiffness = 2.0 * self.k_contact_n_per_m[i] + self.k_ground_n_per_m[i];
+                self.c_ground_ns_per_m[i] * m + (stiffness * m).sqrt()
+            })
+            .fold(plate, f64::max)
     }
 }
 
@@ -433,14 +537,7 @@ impl ContactModel for Winkler {
         let x = state[0];
         let (y, w) = state[2..].split_at(n);
         let (dy, dw) = rate[2..].split_at_mut(n);
-        let mut total = 0.0;
-        for i in 0..n {
-            let f = self.k_contact_n_per_m[i] * (x - y[i] - self.gap_m[i]).max(0.0);
-            total += f;
-            dy[i] = w[i];
-            dw[i] = (f - self.k_ground_n_per_m[i] * y[i] - self.c_ground_ns_per_m[i] * w[i])
-                * self.inverse_mass_per_kg[i];
-        }
+        let total = self.unit_forces(x, y, w, dy, dw);
         rate[0] = state[1];
         rate[1] = (self.static_force_n + drive_force_n - total) / self.plate_mass_kg;
     }
@@ -467,69 +564,84 @@ impl ContactModel for Winkler {
     }
 
     fn fastest_rate_per_s(&self) -> f64 {
-        let contact: f64 = self.k_contact_n_per_m.iter().sum();
-        let plate = (2.0 * contact / self.plate_mass_kg).sqrt();
+        self.fastest_rate(self.plate_mass_kg, 0.0, 0.0)
+    }
+
+    fn force_sample(&self, _drive_force_n: f64, state: &[f64], rate: &[f64]) -> ForceSample {
+        let n = self.unit_count();
+        let (y, w) = state[2..].split_at(n);
+        ForceSample {
+            ground_force_n: self.ground_force(y, w),
+            weighted_sum_force_n: -self.plate_mass_kg * rate[1],
+            ..ForceSample::default()
+        }
+    }
+}
+
+/// The units as the full vibrator's support: own states y_i then ẏ_i; the force into the
+/// ground goes through the ground springs and dampers (docs/model.md#forces).
+impl Support for Winkler {
+    fn support_dimension(&self) -> usize {
+        2 * self.unit_count()
+    }
+
+    fn support_static_force_n(&self) -> f64 {
+        self.static_force_n
+    }
+
+    fn plate_static_displacement_m(&self) -> f64 {
+        self.static_state[0]
+    }
+
+    fn support_static_state(&self) -> Vec<f64> {
+        self.static_state[2..].to_vec()
+    }
+
+    fn push_on_plate(&self, x_m: f64, _v: f64, own: &[f64], own_rate: &mut [f64]) -> PlatePush {
+        let n = self.unit_count();
+        let (y, w) = own.split_at(n);
+        let (dy, dw) = own_rate.split_at_mut(n);
+        PlatePush {
+            contact_n: self.unit_forces(x_m, y, w, dy, dw),
+            dashpot_n: 0.0,
+        }
+    }
+
+    fn support_contact(&self, x_m: f64, own: &[f64]) -> Contact {
+        let mut state = Vec::with_capacity(own.len() + 2);
+        state.extend([x_m, 0.0]);
+        state.extend_from_slice(own);
+        self.contact(&state)
+    }
+
+    fn ground_force_n(&self, _x_m: f64, _v: f64, own: &[f64]) -> f64 {
+        let (y, w) = own.split_at(self.unit_count());
+        self.ground_force(y, w)
+    }
+
+    fn support_fastest_rate_per_s(&self, mass_kg: f64, stiffness: f64, damping: f64) -> f64 {
+        self.fastest_rate(mass_kg, stiffness, damping)
+    }
+
+    fn support_stored_energy_j(&self, x_m: f64, own: &[f64]) -> f64 {
+        let (y, w) = own.split_at(self.unit_count());
         (0..self.unit_count())
             .map(|i| {
-                let m = self.inverse_mass_per_kg[i];
-                let stiffness = 2.0 * self.k_contact_n_per_m[i] + self.k_ground_n_per_m[i];
-                self.c_ground_ns_per_m[i] * m + (stiffness * m).sqrt()
+                let overlap = (x_m - y[i] - self.gap_m[i]).max(0.0);
+                0.5 * (self.k_contact_n_per_m[i] * overlap * overlap
+                    + self.k_ground_n_per_m[i] * y[i] * y[i]
+                    + self.mass_kg[i] * w[i] * w[i])
             })
-            .fold(plate, f64::max)
+            .sum()
+    }
+
+    fn support_dissipated_power_w(&self, _x_m: f64, _v: f64, own: &[f64]) -> f64 {
+        let w = &own[self.unit_count()..];
+        (0..self.unit_count())
+            .map(|i| self.c_ground_ns_per_m[i] * w[i] * w[i])
+            .sum()
     }
 }
 
 #[cfg(test)]
-mod tests {
-    use super::*;
-
-    fn unit(gap_m: f64) -> Unit {
-        Unit {
-            gap_m,
-            k_contact_n_per_m: 3e7,
-            k_ground_n_per_m: 1e7,
-            c_ground_ns_per_m: 0.0,
-            mass_kg: 40.0,
-        }
-    }
-
-    #[test]
-    fn static_equilibrium_is_exact_and_at_rest() {
-        let units: Vec<Unit> = (0..20).map(|i| unit(i as f64 * 5e-5)).collect();
-        let m = Winkler::new(2000.0, 1e5, &units).unwrap();
-        let s = m.static_state();
-        assert!((m.contact(&s).force_n / 1e5 - 1.0).abs() < 1e-12);
-        let mut rate = vec![0.0; m.dimension()];
-        m.rate(0.0, &s, &mut rate);
-        assert!(rate.iter().all(|r| r.abs() < 1e-6), "{rate:?}");
-        assert!((static_force_n(&units, m.static_displacement_m()) / 1e5 - 1.0).abs() < 1e-12);
-    }
-
-    #[test]
-    fn unit_split_keeps_the_static_stiffness() {
-        let curve = ForceDisplacement::new(
-            vec![0.0, 1e-3, 2e-3, 3e-3],
-            vec![0.0, 1e5, 3e5, 6e5],
-            vec![],
-        )
-        .unwrap();
-        let fit = fit_units(&curve, &WinklerFitOptions::new(0.05, 4.0, 2000.0, 3e5, 2e5)).unwrap();
-        let u = fit.units[0];
-        assert!(
-            (u.static_stiffness_n_per_m() / fit.unit_static_stiffness_n_per_m - 1.0).abs() < 1e-12
-        );
-        assert!((u.k_contact_n_per_m / u.k_ground_n_per_m - 4.0).abs() < 1e-12);
-        assert!(fit.max_relative_error < 0.02, "{fit:?}");
-    }
-
-    #[test]
-    fn bad_units_name_the_unit_and_field() {
-        let mut bad = unit(0.0);
-        bad.mass_kg = -1.0;
-        let err = Winkler::new(2000.0, 1e5, &[unit(0.0), bad])
-            .unwrap_err()
-            .to_string();
-        assert!(err.contains("unit 2 mass_kg"), "{err}");
-        assert!(Winkler::new(2000.0, 1e5, &[]).is_err());
-    }
-}
+mod tests;

@@ -9,10 +9,11 @@ use std::sync::Arc;
 use crate::contact::ForceDisplacement;
 use crate::dynamics::Unit;
 use crate::material::Material;
-use crate::scenario::{CurveSpec, ModelKind, Scenario, SurfaceSpec};
+use crate::scenario::{CurveSpec, GroundSpec, ModelKind, Scenario, SurfaceSpec, Vibrator};
 use crate::spectra::SpectraOptions;
 
-use super::stages::{DampingRule, DriveSettings};
+use super::damping::DampingRule;
+use super::stages::DriveSettings;
 
 /// What a surface depends on: its spec alone.
 pub type SurfaceKey = SurfaceSpec;
@@ -92,6 +93,14 @@ pub struct FitKey {
     pub static_force_n: f64,
     /// Peak driving force in N (the Winkler fit spans F_s ± F_max).
     pub max_drive_force_n: f64,
+    /// The bodies (plate only or full vibrator) and their supports.
+    pub vibrator: Vibrator,
+    /// The ground's density and damping choice (a radiating ground is mounted at the fit).
+    pub ground: GroundSpec,
+    /// The soil (the ground impedance depends on it).
+    pub soil: Material,
+    /// The footprint, length_x × length_y in m (the ground impedance and K_h depend on it).
+    pub footprint_m: [f64; 2],
 }
 
 impl FitKey {
@@ -105,6 +114,10 @@ impl FitKey {
             plate_mass_kg: s.vibrator.plate_mass_kg,
             static_force_n: s.loads.static_force_n,
             max_drive_force_n: s.loads.max_drive_force_n,
+            vibrator: s.vibrator.clone(),
+            ground: s.ground,
+            soil: s.soil,
+            footprint_m: [s.surface.length_x_m, s.surface.length_y_m],
         }
     }
 }

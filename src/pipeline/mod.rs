@@ -10,6 +10,8 @@
 //!   ([`Monitor::timed`], stage names in [`stage`]).
 
 pub mod cache;
+pub mod damping;
+pub mod ground;
 pub mod keys;
 pub mod stages;
 
@@ -26,11 +28,13 @@ use crate::spectra::{LevelSpectra, SpectraOptions, level_spectra as level_spectr
 use crate::surface::Surface;
 
 pub use cache::Recent;
+pub use damping::{DampedModel, DampingReport, DampingRule, DynamicsRun, damp_model};
+pub use ground::{FlatPunchKey, GroundFacts, flat_punch_stiffness_n_per_m};
 pub use keys::{Basis, BasisKey, CurveKey, DampKey, FitKey, LevelKey, SpectraKey, SurfaceKey};
 pub use stages::{
-    DampedModel, DampingReport, DampingRule, DriveSettings, DynamicModel, DynamicsRun, FittedModel,
-    build_surface, curve_options, damp_model, fit_model, model_from_units, run_level, run_levels,
-    scenario_contact_modulus_pa, spectra_of_runs,
+    DriveSettings, DynamicModel, FittedModel, build_surface, curve_options, fit_model,
+    fit_model_with, model_from_units, run_level, run_levels, scenario_contact_modulus_pa,
+    spectra_of_runs,
 };
 
 /// The stage names timings are recorded under.
@@ -41,6 +45,8 @@ pub mod stage {
     pub const CURVE: &str = "curve";
     /// Fitting the model to the curve (or mounting a given unit set).
     pub const FIT: &str = "fit";
+    /// Solving the flat punch K_h of the footprint (single spring on a radiating ground).
+    pub const FLAT_PUNCH: &str = "flat punch";
     /// Resolving the damping.
     pub const DAMPING: &str = "damping";
     /// Running the drive levels.
@@ -199,6 +205,7 @@ pub struct Pipeline {
     surfaces: Recent<SurfaceKey, Arc<Surface>>,
     curves: Recent<CurveKey, Arc<CurveRun>>,
     fits: Recent<FitKey, Arc<FittedModel>>,
+    flat_punches: Recent<FlatPunchKey, f64>,
     damped: Recent<DampKey, Arc<DampedModel>>,
     runs: Recent<LevelKey, Arc<LevelRun>>,
     spectra: Recent<SpectraKey, Arc<LevelSpectra>>,
@@ -223,6 +230,7 @@ impl Pipeline {
             surfaces: Recent::with_capacity(capacity.models),
             curves: Recent::with_capacity(capacity.models),
             fits: Recent::with_capacity(capacity.models),
+            flat_punches: Recent::with_capacity(capacity.models),
             damped: Recent::with_capacity(capacity.models),
             runs: Recent::with_capacity(capacity.runs),
             spectra: Recent::with_capacity(capacity.runs),
@@ -267,17 +275,36 @@ impl Pipeline {
         if let Some(fitted) = self.fits.get(&key) {
             return Ok(fitted);
         }
+        let flat_punch = match (&request.basis, ground::needs_flat_punch(s)) {
+            (Basis::Units(_), _) | (_, false) => None,
+            _ => Some(self.flat_punch(s, monitor)?),
+        };
         let fitted = match &request.basis {
             Basis::Solved => {
                 let curve = self.curve(s, monitor)?;
-                monitor.timed(stage::FIT, || fit_model(s, &curve.run.curve))
+                monitor.timed(stage::FIT, || {
+                    fit_model_with(s, &curve.run.curve, flat_punch)
+                })
             }
-            Basis::Curve(curve) => monitor.timed(stage::FIT, || fit_model(s, curve)),
+            Basis::Curve(curve) => {
+                monitor.timed(stage::FIT, || fit_model_with(s, curve, flat_punch))
+            }
             Basis::Units(units) => monitor.timed(stage::FIT, || model_from_units(s, units)),
         }
         .map(Arc::new)?;
         self.fits.insert(key, fitted.clone());
         Ok(fitted)
+    }
+
+    /// K_h of scenario `s`: the flat punch of its footprint on its grid
+    /// (docs/model.md#single-spring-and-radiation), solved once per grid and contact modulus.
+    pub fn flat_punch(&mut self, s: &Scenario, monitor: &Monitor) -> Result<f64> {
+        let key = FlatPunchKey::of(s);
+        self.flat_punches.get_or_try(key, || {
+            monitor.timed(stage::FLAT_PUNCH, || {
+                flat_punch_stiffness_n_per_m(&key, monitor)
+            })
+        })
     }
 
     /// The fitted and the damped model of the request.

@@ -5,17 +5,23 @@
 use rayon::prelude::*;
 
 use crate::contact::{ContactSolver, CurveOptions, ForceDisplacement, Tolerance};
-use crate::dynamics::sweep::DAMPING_SEARCH_LEVEL_RANGE_PCT;
 use crate::dynamics::winkler::fit_units;
 use crate::dynamics::{
-    self, AutoDamping, Drive, LevelRun, RunOptions, SingleSpring, Sweep, Unit, Winkler, WinklerFit,
-    WinklerFitOptions,
+    self, Bodies, Drive, LevelRun, RunOptions, SeriesGround, SingleSpring, Sweep, Unit, Vibrator,
+    VibratorModel, Winkler, WinklerFit, WinklerFitOptions,
 };
-use crate::error::{Error, Result, require_in_range, require_positive};
+use crate::error::{Error, Result, require_positive};
 use crate::material::contact_modulus_pa;
 use crate::monitor::Monitor;
 use crate::resources::ensure_fits;
-use crate::scenario::{Damping, ModelKind, Scenario, SurfaceKind, SurfaceSpec, validate_levels};
+use crate::scenario::{
+    ModelKind, Scenario, SurfaceKind, SurfaceSpec, VibratorKind, validate_levels,
+};
+
+use super::ground::{
+    FlatPunchKey, GroundFacts, flat_punch_stiffness_n_per_m, ground_impedance, needs_flat_punch,
+    radiation_of, tangent_at_load,
+};
 use crate::spectra::{LevelSpectra, SpectraOptions, level_spectra};
 use crate::surface::{Surface, io::read_surface, paper_profile};
 
@@ -110,6 +116,9 @@ pub enum DynamicModel {
     SingleSpring(SingleSpring),
     /// The plate on a Winkler unit set (docs/model.md#winkler-multispring).
     Winkler(Winkler),
+    /// The full vibrator on either contact model, or the plate on the single spring in series
+    /// with the ground impedance (docs/model.md#the-full-vibrator).
+    Vibrator(VibratorModel),
 }
 
 impl DynamicModel {
@@ -118,6 +127,15 @@ impl DynamicModel {
         match self {
             DynamicModel::SingleSpring(m) => m.static_displacement_m(),
             DynamicModel::Winkler(m) => m.static_displacement_m(),
+            DynamicModel::Vibrator(m) => m.static_displacement_m(),
+        }
+    }
+
+    /// The bodies above the contact (the plate alone for the paper's models).
+    pub fn bodies(&self) -> Option<&Bodies> {
+        match self {
+            DynamicModel::Vibrator(m) => Some(m.bodies()),
+            _ => None,
         }
     }
 
@@ -126,6 +144,7 @@ impl DynamicModel {
         match self {
             DynamicModel::SingleSpring(_) => 1,
             DynamicModel::Winkler(m) => m.unit_count(),
+            DynamicModel::Vibrator(m) => m.unit_count(),
         }
     }
 
@@ -134,6 +153,8 @@ impl DynamicModel {
         match self {
             DynamicModel::SingleSpring(_) => "spring",
             DynamicModel::Winkler(_) => "winkler",
+            DynamicModel::Vibrator(VibratorModel::Units(_)) => "winkler",
+            DynamicModel::Vibrator(_) => "spring",
         }
     }
 }
@@ -141,28 +162,54 @@ impl DynamicModel {
 /// A model with its masses, loads and contact springs set, before its damping is resolved.
 #[derive(Debug, Clone, PartialEq)]
 pub struct FittedModel {
-    /// The model (damping as given; zero for an automatic damping still to be found).
+    /// The model (damping as given; zero for an automatic damping still to be found; the
+    /// radiation dashpot for a radiating ground).
     pub model: DynamicModel,
     /// The Winkler fit, when the units were fitted to a curve.
     pub fit: Option<WinklerFit>,
+    /// The ground's numbers for the damping report.
+    pub ground: GroundFacts,
 }
 
 /// Fit the scenario's model to a curve: the single spring stands on the curve itself; the
 /// Winkler units are fitted to it (docs/model.md#winkler-multispring) over the loads
-/// F_s ± F_max.
+/// F_s ± F_max; a radiating ground and the full vibrator are mounted on that
+/// (docs/model.md#the-full-vibrator). K_h, where needed, is solved here (the pipeline passes
+/// its cached value to [`fit_model_with`]).
 pub fn fit_model(scenario: &Scenario, curve: &ForceDisplacement) -> Result<FittedModel> {
+    let flat_punch = if needs_flat_punch(scenario) {
+        let key = FlatPunchKey::of(scenario);
+        Some(flat_punch_stiffness_n_per_m(&key, &Monitor::none())?)
+    } else {
+        None
+    };
+    fit_model_with(scenario, curve, flat_punch)
+}
+
+/// [`fit_model`] with K_h given (required for the single spring on a radiating ground).
+pub fn fit_model_with(
+    scenario: &Scenario,
+    curve: &ForceDisplacement,
+    flat_punch_stiffness_n_per_m: Option<f64>,
+) -> Result<FittedModel> {
     let loads = &scenario.loads;
     let plate_mass_kg = scenario.vibrator.plate_mass_kg;
+    let ground = GroundFacts {
+        impedance: ground_impedance(scenario)?,
+        flat_punch_stiffness_n_per_m,
+        tangent_stiffness_n_per_m: tangent_at_load(curve, loads.static_force_n),
+    };
     match scenario.model.kind {
-        ModelKind::SingleSpring => Ok(FittedModel {
-            model: DynamicModel::SingleSpring(SingleSpring::new(
-                curve.clone(),
-                plate_mass_kg,
-                loads.static_force_n,
-                0.0,
-            )?),
-            fit: None,
-        }),
+        ModelKind::SingleSpring => {
+            let spring =
+                SingleSpring::new(curve.clone(), plate_mass_kg, loads.static_force_n, 0.0)?;
+            let model = mount_spring(scenario, spring, &ground)?;
+            Ok(FittedModel {
+                model,
+                fit: None,
+                ground,
+            })
+        }
         ModelKind::Winkler => {
             let options = WinklerFitOptions::new(
                 scenario.model.unit_stiffness_fraction,
@@ -174,92 +221,101 @@ pub fn fit_model(scenario: &Scenario, curve: &ForceDisplacement) -> Result<Fitte
             let fit = fit_units(curve, &options)?;
             let model = Winkler::new(plate_mass_kg, loads.static_force_n, &fit.units)?;
             Ok(FittedModel {
-                model: DynamicModel::Winkler(model),
+                model: mount_units(scenario, model, &ground)?,
                 fit: Some(fit),
+                ground,
             })
         }
     }
 }
 
-/// A Winkler model on a given unit set (e.g. read with `--springs`), keeping its dampers.
+/// A Winkler model on a given unit set (e.g. read with `--springs`), keeping its dampers
+/// (unless the scenario's ground radiates).
 pub fn model_from_units(scenario: &Scenario, units: &[Unit]) -> Result<FittedModel> {
+    let model = Winkler::new(
+        scenario.vibrator.plate_mass_kg,
+        scenario.loads.static_force_n,
+        units,
+    )?;
+    let ground = GroundFacts {
+        impedance: ground_impedance(scenario)?,
+        flat_punch_stiffness_n_per_m: None,
+        tangent_stiffness_n_per_m: model.static_stiffness_n_per_m(),
+    };
     Ok(FittedModel {
-        model: DynamicModel::Winkler(Winkler::new(
-            scenario.vibrator.plate_mass_kg,
-            scenario.loads.static_force_n,
-            units,
-        )?),
+        model: mount_units(scenario, model, &ground)?,
         fit: None,
+        ground,
     })
 }
 
-/// How the damping of a model is set.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum DampingRule {
-    /// Found automatically at one declared drive level, whatever levels are run: the single
-    /// spring's smallest damping that never lifts off, the Winkler model's that keeps a unit in
-    /// contact (docs/model.md#single-nonlinear-spring, docs/model.md#winkler-multispring).
-    Auto {
-        /// The drive level of the search, in % (`model.damping_search_level_pct`).
-        search_level_pct: f64,
-    },
-    /// This value: N s/m for the single spring, a ground damping ratio for Winkler.
-    Value(f64),
-    /// Keep the dampers the model already has (a given unit set).
-    Keep,
-}
-
-impl DampingRule {
-    /// The rule a scenario states for its model kind.
-    pub fn of(scenario: &Scenario) -> Self {
-        let damping = match scenario.model.kind {
-            ModelKind::SingleSpring => scenario.model.spring_damping_ns_per_m,
-            ModelKind::Winkler => scenario.model.ground_damping_ratio,
-        };
-        match damping {
-            Damping::Auto => DampingRule::Auto {
-                search_level_pct: scenario.model.damping_search_level_pct(),
-            },
-            Damping::Value(v) => DampingRule::Value(v),
-        }
+/// The bodies the scenario puts on the contact: `None` for the paper's plate only.
+fn full_bodies(scenario: &Scenario) -> Result<Option<Bodies>> {
+    match scenario.vibrator.kind {
+        VibratorKind::PlateOnly => Ok(None),
+        VibratorKind::Full => Bodies::full(
+            scenario.vibrator.plate_mass_kg,
+            scenario.loads.static_force_n,
+            &scenario.vibrator.full_spec(),
+        )
+        .map(Some),
     }
 }
 
-/// The damping a model ended up with.
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct DampingReport {
-    /// What the value is: `spring_damping_ns_per_m` or `ground_damping_ratio`.
-    pub quantity: &'static str,
-    /// The value (for a given unit set, the mean of its units' ratios).
-    pub value: f64,
-    /// Whether it was found automatically.
-    pub automatic: bool,
-    /// The drive level the automatic search used, in %.
-    pub search_level_pct: Option<f64>,
-    /// The automatic search (contact kept or not, runs).
-    pub search: Option<AutoDamping>,
+/// The single spring as the scenario mounts it: alone (the paper's), in series with a
+/// radiating ground, under the full vibrator.
+fn mount_spring(
+    scenario: &Scenario,
+    spring: SingleSpring,
+    ground: &GroundFacts,
+) -> Result<DynamicModel> {
+    let bodies = full_bodies(scenario)?;
+    let Some(radiation) = radiation_of(scenario) else {
+        return Ok(match bodies {
+            None => DynamicModel::SingleSpring(spring),
+            Some(b) => DynamicModel::Vibrator(VibratorModel::Spring(Vibrator::new(b, spring)?)),
+        });
+    };
+    let k_h = ground.flat_punch_stiffness_n_per_m.ok_or_else(|| {
+        Error::invalid(
+            "flat-punch stiffness K_h",
+            "none",
+            "a solved flat punch for the single spring on a radiating ground",
+        )
+    })?;
+    let series = SeriesGround::new(
+        spring.curve(),
+        k_h,
+        ground.impedance.dashpot_ns_per_m(radiation),
+        ground.impedance.trapped_mass_kg(radiation),
+        scenario.loads.static_force_n,
+    )?;
+    let bodies = match bodies {
+        Some(b) => b,
+        None => Bodies::plate_only(
+            scenario.vibrator.plate_mass_kg,
+            scenario.loads.static_force_n,
+        )?,
+    };
+    Ok(DynamicModel::Vibrator(VibratorModel::Series(
+        Vibrator::new(bodies, series)?,
+    )))
 }
 
-impl DampingReport {
-    /// The report of `value` of `quantity`, found by `search` at its level in % (`None`: given).
-    fn new(quantity: &'static str, value: f64, search: Option<(f64, AutoDamping)>) -> Self {
-        DampingReport {
-            quantity,
-            value,
-            automatic: search.is_some(),
-            search_level_pct: search.map(|(level_pct, _)| level_pct),
-            search: search.map(|(_, found)| found),
-        }
-    }
-}
-
-/// A model ready to run, with its damping.
-#[derive(Debug, Clone, PartialEq)]
-pub struct DampedModel {
-    /// The model.
-    pub model: DynamicModel,
-    /// Its damping.
-    pub damping: DampingReport,
+/// The Winkler units as the scenario mounts them: radiation dampers and trapped mass on the
+/// ground side when the ground radiates, under the full vibrator.
+fn mount_units(scenario: &Scenario, units: Winkler, ground: &GroundFacts) -> Result<DynamicModel> {
+    let units = match radiation_of(scenario) {
+        Some(radiation) => units.with_radiation(
+            ground.impedance.dashpot_ns_per_m(radiation),
+            ground.impedance.trapped_mass_kg(radiation),
+        )?,
+        None => units,
+    };
+    Ok(match full_bodies(scenario)? {
+        None => DynamicModel::Winkler(units),
+        Some(b) => DynamicModel::Vibrator(VibratorModel::Units(Vibrator::new(b, units)?)),
+    })
 }
 
 /// The sweep, drive and integrator settings of a scenario.
@@ -294,67 +350,6 @@ impl DriveSettings {
     }
 }
 
-/// Resolve the damping of a fitted model by `rule`. An automatic damping is searched at the
-/// rule's own declared level, so the damping never depends on the levels that are run.
-pub fn damp_model(
-    fitted: &FittedModel,
-    rule: DampingRule,
-    settings: &DriveSettings,
-    monitor: &Monitor,
-) -> Result<DampedModel> {
-    match &fitted.model {
-        DynamicModel::SingleSpring(m) => {
-            let (value, search) = match rule {
-                DampingRule::Value(c) => (c, None),
-                DampingRule::Keep => (m.damping_ns_per_m(), None),
-                DampingRule::Auto { search_level_pct } => {
-                    let drive = search_drive(settings, search_level_pct)?;
-                    let found = m.auto_damping(&drive, &settings.run, monitor)?;
-                    (found.value, Some((search_level_pct, found)))
-                }
-            };
-            Ok(DampedModel {
-                model: DynamicModel::SingleSpring(m.with_damping(value)?),
-                damping: DampingReport::new("spring_damping_ns_per_m", value, search),
-            })
-        }
-        DynamicModel::Winkler(m) => {
-            let (model, value, search) = match rule {
-                DampingRule::Value(z) => (m.with_damping_ratio(z)?, z, None),
-                DampingRule::Keep => {
-                    let units = m.units();
-                    let mean_ratio =
-                        units.iter().map(Unit::damping_ratio).sum::<f64>() / units.len() as f64;
-                    (m.clone(), mean_ratio, None)
-                }
-                DampingRule::Auto { search_level_pct } => {
-                    let drive = search_drive(settings, search_level_pct)?;
-                    let found = m.auto_damping_ratio(&drive, &settings.run, monitor)?;
-                    let model = m.with_damping_ratio(found.value)?;
-                    (model, found.value, Some((search_level_pct, found)))
-                }
-            };
-            Ok(DampedModel {
-                model: DynamicModel::Winkler(model),
-                damping: DampingReport::new("ground_damping_ratio", value, search),
-            })
-        }
-    }
-}
-
-/// The drive of the automatic damping search, its level checked against
-/// [`DAMPING_SEARCH_LEVEL_RANGE_PCT`].
-fn search_drive(settings: &DriveSettings, search_level_pct: f64) -> Result<Drive> {
-    let [low, high] = DAMPING_SEARCH_LEVEL_RANGE_PCT;
-    require_in_range(
-        "model.damping_search_level_pct",
-        search_level_pct,
-        low,
-        high,
-    )?;
-    settings.drive(search_level_pct)
-}
-
 /// Run one drive level of a model.
 pub fn run_level(
     model: &DynamicModel,
@@ -366,6 +361,7 @@ pub fn run_level(
     match model {
         DynamicModel::SingleSpring(m) => dynamics::run_level(m, &drive, &settings.run, monitor),
         DynamicModel::Winkler(m) => dynamics::run_level(m, &drive, &settings.run, monitor),
+        DynamicModel::Vibrator(m) => m.run_level(&drive, &settings.run, monitor),
     }
 }
 
@@ -392,17 +388,4 @@ pub fn spectra_of_runs(
     runs.par_iter()
         .map(|run| level_spectra(run, &settings.sweep, options))
         .collect()
-}
-
-/// Everything the dynamics stage produces for a scenario on a curve.
-#[derive(Debug, Clone)]
-pub struct DynamicsRun {
-    /// The fitted model (and its fit).
-    pub fitted: FittedModel,
-    /// The model as run, with its damping.
-    pub damped: DampedModel,
-    /// One run per drive level, in the scenario's order.
-    pub runs: Vec<LevelRun>,
-    /// Their spectra.
-    pub spectra: Vec<LevelSpectra>,
 }

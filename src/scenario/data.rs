@@ -10,7 +10,11 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
-use crate::dynamics::{DEFAULT_STEPS_PER_SAMPLE, RunOptions, SweepSpec};
+use crate::dynamics::forces::DEFAULT_STROKE_LIMIT_M;
+use crate::dynamics::ground::DEFAULT_SOIL_DENSITY_KG_PER_M3;
+use crate::dynamics::{
+    DEFAULT_STEPS_PER_SAMPLE, FullVibratorSpec, HoldDown, RunOptions, SweepSpec,
+};
 use crate::material::Material;
 use crate::surface::PaperProfile;
 
@@ -102,14 +106,161 @@ pub struct Loads {
     pub max_drive_force_n: f64,
 }
 
-/// The vibrator's masses.
+/// Which bodies stand on the contact (docs/model.md#the-full-vibrator).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum VibratorKind {
+    /// The paper's base plate alone, the hold-down a constant force, the drive on the plate.
+    #[default]
+    PlateOnly,
+    /// Plate, reaction mass on its centring support and the hold-down (vehicle on air bags
+    /// or a constant force); the actuator force drives plate and reaction mass apart.
+    Full,
+}
+
+/// Defaults of the full vibrator, a typical 60,000 lbf buggy vibrator
+/// (docs/model.md#the-full-vibrator lists each with its source).
+pub mod full_vibrator_defaults {
+    /// Vehicle bounce frequency on its air bags, in Hz.
+    pub const VEHICLE_BOUNCE_HZ: f64 = 2.5;
+    /// Damping ratio of the air bags.
+    pub const ISOLATION_DAMPING_RATIO: f64 = 0.15;
+    /// Centring frequency of the reaction mass, in Hz.
+    pub const CENTRING_FREQUENCY_HZ: f64 = 1.5;
+    /// Damping ratio of the centring support.
+    pub const CENTRING_DAMPING_RATIO: f64 = 0.3;
+}
+use full_vibrator_defaults as fv;
+
+/// The vibrator's bodies and their supports.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct Vibrator {
     /// Base-plate mass M in kg.
     pub plate_mass_kg: f64,
-    /// Reaction mass in kg (for synthetic field records).
+    /// Reaction mass in kg (the full vibrator's, and the synthetic field records').
     pub reaction_mass_kg: f64,
+    /// Plate only (the paper's) or the full vibrator.
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub kind: VibratorKind,
+    /// Full vibrator: how the vehicle holds the plate down.
+    #[serde(default = "default_hold_down", skip_serializing_if = "is_air_bags")]
+    pub hold_down: HoldDown,
+    /// Full vibrator with air bags: the vehicle's bounce frequency √(k_iso/M_v)/2π, in Hz.
+    #[serde(default = "default_bounce", skip_serializing_if = "is_default_bounce")]
+    pub vehicle_bounce_hz: f64,
+    /// Full vibrator with air bags: the air bags' damping ratio.
+    #[serde(
+        default = "default_isolation_ratio",
+        skip_serializing_if = "is_default_isolation_ratio"
+    )]
+    pub isolation_damping_ratio: f64,
+    /// Full vibrator: the reaction mass's centring frequency √(k_rs/M_r)/2π, in Hz.
+    #[serde(
+        default = "default_centring_hz",
+        skip_serializing_if = "is_default_centring_hz"
+    )]
+    pub centring_frequency_hz: f64,
+    /// Full vibrator: the centring support's damping ratio.
+    #[serde(
+        default = "default_centring_ratio",
+        skip_serializing_if = "is_default_centring_ratio"
+    )]
+    pub centring_damping_ratio: f64,
+    /// Reaction-mass stroke limit (half the actuator stroke), in m: a breach is reported.
+    #[serde(default = "default_stroke", skip_serializing_if = "is_default_stroke")]
+    pub stroke_limit_m: f64,
+}
+
+fn is_default<T: Default + PartialEq>(value: &T) -> bool {
+    *value == T::default()
+}
+fn default_hold_down() -> HoldDown {
+    HoldDown::AirBags
+}
+fn is_air_bags(h: &HoldDown) -> bool {
+    *h == HoldDown::AirBags
+}
+fn default_bounce() -> f64 {
+    fv::VEHICLE_BOUNCE_HZ
+}
+fn is_default_bounce(v: &f64) -> bool {
+    *v == fv::VEHICLE_BOUNCE_HZ
+}
+fn default_isolation_ratio() -> f64 {
+    fv::ISOLATION_DAMPING_RATIO
+}
+fn is_default_isolation_ratio(v: &f64) -> bool {
+    *v == fv::ISOLATION_DAMPING_RATIO
+}
+fn default_centring_hz() -> f64 {
+    fv::CENTRING_FREQUENCY_HZ
+}
+fn is_default_centring_hz(v: &f64) -> bool {
+    *v == fv::CENTRING_FREQUENCY_HZ
+}
+fn default_centring_ratio() -> f64 {
+    fv::CENTRING_DAMPING_RATIO
+}
+fn is_default_centring_ratio(v: &f64) -> bool {
+    *v == fv::CENTRING_DAMPING_RATIO
+}
+fn default_stroke() -> f64 {
+    DEFAULT_STROKE_LIMIT_M
+}
+fn is_default_stroke(v: &f64) -> bool {
+    *v == DEFAULT_STROKE_LIMIT_M
+}
+
+impl Vibrator {
+    /// The full vibrator's free choices.
+    pub fn full_spec(&self) -> FullVibratorSpec {
+        FullVibratorSpec {
+            reaction_mass_kg: self.reaction_mass_kg,
+            hold_down: self.hold_down,
+            vehicle_bounce_hz: self.vehicle_bounce_hz,
+            isolation_damping_ratio: self.isolation_damping_ratio,
+            centring_frequency_hz: self.centring_frequency_hz,
+            centring_damping_ratio: self.centring_damping_ratio,
+        }
+    }
+}
+
+/// Where the ground's damping comes from (docs/model.md#the-damping-choice).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default, Serialize, Deserialize)]
+pub enum GroundDamping {
+    /// The paper's: the model's own damping fields, a calibrated value or the automatic rule
+    /// (`model.ground_damping_ratio`, `model.spring_damping_ns_per_m`).
+    #[default]
+    Calibrated,
+    /// Radiation into the half-space, Lysmer's analog (Lysmer & Richart 1966).
+    Radiation,
+    /// Radiation by Wolf's cone (Wolf 1994), with its trapped mass for ν > 1/3.
+    RadiationCone,
+}
+
+/// The soil as a ground under the plate: what the quasistatic curve does not need.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct GroundSpec {
+    /// Soil density ρ in kg/m³.
+    #[serde(default = "default_density")]
+    pub density_kg_per_m3: f64,
+    /// Where the damping comes from.
+    #[serde(default)]
+    pub damping: GroundDamping,
+}
+
+fn default_density() -> f64 {
+    DEFAULT_SOIL_DENSITY_KG_PER_M3
+}
+
+impl Default for GroundSpec {
+    fn default() -> Self {
+        GroundSpec {
+            density_kg_per_m3: DEFAULT_SOIL_DENSITY_KG_PER_M3,
+            damping: GroundDamping::Calibrated,
+        }
+    }
 }
 
 /// A damping that is either found automatically or given.
@@ -158,6 +309,10 @@ pub struct ModelSpec {
     /// version-1 presets without it keep their meaning and switching the model keeps its rule.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub damping_search_level_pct: Option<f64>,
+}
+
+fn is_default_ground(g: &GroundSpec) -> bool {
+    *g == GroundSpec::default()
 }
 
 fn default_steps_per_sample() -> usize {
@@ -225,6 +380,9 @@ pub struct Scenario {
     pub loads: Loads,
     /// Masses.
     pub vibrator: Vibrator,
+    /// The ground's density and damping choice (optional: the paper's calibrated damping).
+    #[serde(default, skip_serializing_if = "is_default_ground")]
+    pub ground: GroundSpec,
     /// Dynamic model.
     pub model: ModelSpec,
     /// Sweep.

@@ -20,8 +20,8 @@ mod variant;
 
 pub use crate::dynamics::{SweepSpec, validate_levels};
 pub use data::{
-    CurveSpec, Damping, Loads, ModelKind, ModelSpec, SCHEMA_VERSION, Scenario, SurfaceKind,
-    SurfaceSpec, Variant, VariantValue, Vibrator,
+    CurveSpec, Damping, GroundDamping, GroundSpec, Loads, ModelKind, ModelSpec, SCHEMA_VERSION,
+    Scenario, SurfaceKind, SurfaceSpec, Variant, VariantValue, Vibrator, VibratorKind,
 };
 pub use variant::Problem;
 

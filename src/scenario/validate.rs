@@ -8,13 +8,13 @@
 //! `build_surface`, the materials, the Winkler fit's options and the integrator's steps.
 
 use super::data::{
-    CurveSpec, Damping, ModelSpec, SCHEMA_VERSION, Scenario, SurfaceKind, SurfaceSpec,
+    CurveSpec, Damping, ModelSpec, SCHEMA_VERSION, Scenario, SurfaceKind, SurfaceSpec, VibratorKind,
 };
 use super::registry::{self, GRID_SPACING_KEY};
 use crate::contact::check_steps;
 use crate::dynamics::sweep::DAMPING_SEARCH_LEVEL_RANGE_PCT;
 use crate::dynamics::winkler::UNIT_STIFFNESS_FRACTION_RANGE;
-use crate::dynamics::{REACTION_MASS_RANGE_KG, validate_levels};
+use crate::dynamics::{Bodies, REACTION_MASS_RANGE_KG, validate_levels};
 use crate::error::{
     Error, Result, number_text, require_in_range, require_non_negative, require_positive,
 };
@@ -32,6 +32,7 @@ pub(super) fn base_errors(scenario: &Scenario) -> Vec<Error> {
         scenario.plate.validate("plate"),
         validate_curve(&scenario.curve),
         validate_loads_and_masses(scenario),
+        validate_vibrator(scenario),
         validate_model(&scenario.model),
         scenario.sweep.validate(),
         validate_levels(&scenario.drive_levels_pct),
@@ -165,6 +166,38 @@ fn validate_loads_and_masses(scenario: &Scenario) -> Result<()> {
         low,
         high,
     )?;
+    Ok(())
+}
+
+/// The full vibrator's bodies: their own ranges, and a static load heavier than the plate and
+/// the reaction mass (the vehicle's weight is the rest of it).
+fn validate_vibrator(scenario: &Scenario) -> Result<()> {
+    let v = &scenario.vibrator;
+    for (name, value) in [
+        ("vibrator.vehicle_bounce_hz", v.vehicle_bounce_hz),
+        (
+            "vibrator.isolation_damping_ratio",
+            v.isolation_damping_ratio,
+        ),
+        ("vibrator.centring_frequency_hz", v.centring_frequency_hz),
+        ("vibrator.centring_damping_ratio", v.centring_damping_ratio),
+        ("vibrator.stroke_limit_m", v.stroke_limit_m),
+        (
+            "ground.density_kg_per_m3",
+            scenario.ground.density_kg_per_m3,
+        ),
+    ] {
+        if !value.is_finite() {
+            return Err(Error::invalid(name, number_text(value), "a finite number"));
+        }
+    }
+    if v.kind == VibratorKind::Full {
+        Bodies::full(
+            v.plate_mass_kg,
+            scenario.loads.static_force_n,
+            &v.full_spec(),
+        )?;
+    }
     Ok(())
 }
 

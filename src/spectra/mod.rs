@@ -518,6 +518,7 @@ mod tests {
                 .collect(),
             contact_force_n: vec![1.0; n],
             decoupling: Decoupling::kept_contact(1.0),
+            forces: Default::default(),
         }
     }
 

@@ -551,6 +551,12 @@ impl Results {
                 m.unit_count(),
                 damped.damping.value
             ),
+            DynamicModel::Vibrator(m) => format!(
+                "{} units, damping {} {:.3}",
+                m.unit_count(),
+                damped.damping.choice,
+                damped.damping.value
+            ),
         };
     }
 

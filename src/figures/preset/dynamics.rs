@@ -213,6 +213,7 @@ fn resonance_figure(plan: &Plan, dynamics: &DynamicsRun) -> Figure {
     let model = match dynamics.damped.model {
         DynamicModel::SingleSpring(_) => "single spring",
         DynamicModel::Winkler(_) => "Winkler",
+        DynamicModel::Vibrator(_) => "full vibrator",
     };
     Figure {
         title: format!("Resonance vs drive level, {model}: {}", plan.name),

@@ -8,18 +8,39 @@
 
 mod spec;
 mod table;
+mod vibrator_table;
+
+use std::sync::LazyLock;
 
 pub use spec::{GRID_SPACING_KEY, ParamKind, ParamSpec, format_number};
 use table::REGISTRY;
+use vibrator_table::{DAMPING_CHOICE_PARAMS, GROUND_PARAMS, VIBRATOR_PARAMS};
+
+/// The whole table: the paper's parameters with the ground's and the full vibrator's spliced
+/// in after the parameter each follows.
+static ALL: LazyLock<Vec<ParamSpec>> = LazyLock::new(|| {
+    let mut all = Vec::with_capacity(REGISTRY.len() + 10);
+    for p in REGISTRY {
+        all.push(*p);
+        let after: &[ParamSpec] = match p.key {
+            "soil.poisson_ratio" => GROUND_PARAMS,
+            "model.kind" => DAMPING_CHOICE_PARAMS,
+            "vibrator.plate_mass_kg" => VIBRATOR_PARAMS,
+            _ => &[],
+        };
+        all.extend_from_slice(after);
+    }
+    all
+});
 
 /// Every adjustable parameter, in display order.
 pub fn registry() -> &'static [ParamSpec] {
-    REGISTRY
+    &ALL
 }
 
 /// The parameter with this key.
 pub fn find(key: &str) -> Option<&'static ParamSpec> {
-    REGISTRY.iter().find(|p| p.key == key)
+    ALL.iter().find(|p| p.key == key)
 }
 
 #[cfg(test)]

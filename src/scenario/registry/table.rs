@@ -12,7 +12,7 @@ use crate::dynamics::{PLATE_MASS_RANGE_KG, STEPS_PER_SAMPLE_RANGE};
 use crate::material::{
     PLATE_SHEAR_MODULUS_RANGE_PA, POISSON_RATIO_RANGE, SOIL_SHEAR_MODULUS_RANGE_PA,
 };
-use crate::scenario::data::{Damping, ModelKind, Scenario, SurfaceKind};
+use crate::scenario::data::{Damping, GroundDamping, ModelKind, Scenario, SurfaceKind};
 
 const SURFACE_KINDS: &[&str] = &["a", "b", "c", "flat", "power-law", "imported"];
 const MODEL_KINDS: &[&str] = &["single spring", "Winkler"];
@@ -65,8 +65,16 @@ fn is_single_spring(s: &Scenario) -> bool {
     s.model.kind == ModelKind::SingleSpring
 }
 
+/// Whether the damping is the paper's calibrated one (not the ground's radiation).
+fn is_calibrated(s: &Scenario) -> bool {
+    s.ground.damping == GroundDamping::Calibrated
+}
+
 /// Whether the damping of the scenario's model is found automatically.
 fn has_automatic_damping(s: &Scenario) -> bool {
+    if !is_calibrated(s) {
+        return false;
+    }
     let damping = match s.model.kind {
         ModelKind::SingleSpring => s.model.spring_damping_ns_per_m,
         ModelKind::Winkler => s.model.ground_damping_ratio,
@@ -437,7 +445,7 @@ pub(super) static REGISTRY: &[ParamSpec] = &[
             s.model.ground_damping_ratio =
                 with_damping_mode(s.model.ground_damping_ratio, v, AUTO_RATIO_SHOWN)
         },
-        applies: is_winkler,
+        applies: |s| is_winkler(s) && is_calibrated(s),
     },
     ParamSpec {
         key: "model.ground_damping_ratio",
@@ -452,7 +460,11 @@ pub(super) static REGISTRY: &[ParamSpec] = &[
         help: "Damping ratio of each ground unit. More damping widens and lowers the resonance peak and keeps units in contact longer.",
         get: |s| damping_value(s.model.ground_damping_ratio, AUTO_RATIO_SHOWN),
         set: |s, v| s.model.ground_damping_ratio = Damping::Value(v),
-        applies: |s| is_winkler(s) && matches!(s.model.ground_damping_ratio, Damping::Value(_)),
+        applies: |s| {
+            is_winkler(s)
+                && is_calibrated(s)
+                && matches!(s.model.ground_damping_ratio, Damping::Value(_))
+        },
     },
     ParamSpec {
         key: "model.spring_damping_mode",
@@ -473,7 +485,7 @@ pub(super) static REGISTRY: &[ParamSpec] = &[
                 AUTO_SPRING_DAMPING_SHOWN,
             )
         },
-        applies: is_single_spring,
+        applies: |s| is_single_spring(s) && is_calibrated(s),
     },
     ParamSpec {
         key: "model.spring_damping_ns_per_m",
@@ -489,7 +501,9 @@ pub(super) static REGISTRY: &[ParamSpec] = &[
         get: |s| damping_value(s.model.spring_damping_ns_per_m, AUTO_SPRING_DAMPING_SHOWN),
         set: |s, v| s.model.spring_damping_ns_per_m = Damping::Value(v),
         applies: |s| {
-            is_single_spring(s) && matches!(s.model.spring_damping_ns_per_m, Damping::Value(_))
+            is_single_spring(s)
+                && is_calibrated(s)
+                && matches!(s.model.spring_damping_ns_per_m, Damping::Value(_))
         },
     },
     ParamSpec {
