@@ -20,11 +20,13 @@ use std::sync::Arc;
 use rayon::prelude::*;
 
 use crate::contact::{CurveRun, compute_curve};
-use crate::dynamics::{Decoupling, LevelRun};
+use crate::dynamics::{Decoupling, LevelForces, LevelRun, level_forces};
 use crate::error::Result;
 use crate::monitor::Monitor;
 use crate::scenario::Scenario;
-use crate::spectra::{LevelSpectra, SpectraOptions, level_spectra as level_spectra_of};
+use crate::spectra::{
+    ForceSpectra, LevelSpectra, SpectraOptions, force_spectra, level_spectra as level_spectra_of,
+};
 use crate::surface::Surface;
 
 pub use cache::Recent;
@@ -161,18 +163,29 @@ pub struct LevelSummary {
     pub acceleration_m_per_s2: Vec<f64>,
     /// The level's spectra.
     pub spectra: Arc<LevelSpectra>,
+    /// The forces' report (docs/model.md#forces), the stroke against the scenario's limit.
+    pub forces: LevelForces,
+    /// The spectra of the force series over the swept band.
+    pub force_spectra: ForceSpectra,
 }
 
 impl LevelSummary {
-    /// The summary of `run` with its `spectra`.
-    fn of(run: &LevelRun, spectra: Arc<LevelSpectra>) -> Self {
-        LevelSummary {
+    /// The summary of `run` with its `spectra`, the stroke compared with `stroke_limit_m`.
+    fn of(
+        run: &LevelRun,
+        spectra: Arc<LevelSpectra>,
+        settings: &DriveSettings,
+        stroke_limit_m: f64,
+    ) -> Result<Self> {
+        Ok(LevelSummary {
             level_pct: run.level_pct,
             decoupling: run.decoupling,
             sample_rate_hz: run.sample_rate_hz,
             acceleration_m_per_s2: run.acceleration_m_per_s2.clone(),
             spectra,
-        }
+            forces: level_forces(run, stroke_limit_m)?,
+            force_spectra: force_spectra(run, &settings.sweep),
+        })
     }
 }
 
@@ -374,11 +387,14 @@ impl Pipeline {
             let made_runs = level_runs(runs, &missing, &damped.model, &settings, monitor)?;
             let made_spectra =
                 level_spectra(spectra, &missing, &made_runs, &settings, options, monitor)?;
-            Ok(made_runs
+            let stroke_limit_m = request.scenario.vibrator.stroke_limit_m;
+            made_runs
                 .iter()
                 .zip(made_spectra)
-                .map(|(run, spectra)| Arc::new(LevelSummary::of(run, spectra)))
-                .collect())
+                .map(|(run, spectra)| {
+                    LevelSummary::of(run, spectra, &settings, stroke_limit_m).map(Arc::new)
+                })
+                .collect()
         })?;
         Ok(StagedSummaries {
             fitted,

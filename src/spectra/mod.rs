@@ -10,7 +10,10 @@ use realfft::num_complex::Complex64;
 use crate::dynamics::{LevelRun, Sweep};
 use crate::error::{Error, Result, require_in_range, require_non_negative, require_positive};
 
+pub mod forces;
 mod signal;
+
+pub use forces::{ForceSpectra, force_spectra};
 
 pub use signal::{
     PilotCorrelation, double_integrate, inverse_spectrum, linear_fft_length, low_cut_weight,
