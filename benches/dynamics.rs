@@ -1,7 +1,9 @@
 //! Dynamics performance targets (dynamics issue), on the paper-reference curve (5 mm grid):
 //! the Winkler model (50 units) through 9 drive levels of the 12 s sweep plus its 1 s tail,
 //! with the preset's given damping and with the automatic damping search; the single spring
-//! with its automatic damping; and the spectra and resonance picks of 9 levels.
+//! with its automatic damping; the full vibrator (reaction mass, vehicle on air bags) on the
+//! radiating Winkler units (issue 10: target ≤ 0.4 s on 2 cores); and the spectra and
+//! resonance picks of 9 levels.
 //!
 //! Run with `cargo bench --bench dynamics`.
 
@@ -46,6 +48,7 @@ fn dynamics(c: &mut Criterion) {
     let contact = Scenario::load(Path::new("presets/paper-reference-contact.ron")).expect("preset");
     let mut spring = reference.clone();
     spring.model.kind = ModelKind::SingleSpring;
+    let full = Scenario::load(Path::new("presets/full-vibrator-reference.ron")).expect("preset");
     let mut group = c.benchmark_group("dynamics");
     group.sample_size(10);
     group.bench_function("winkler 9 levels, given damping", |b| {
@@ -56,6 +59,9 @@ fn dynamics(c: &mut Criterion) {
     });
     group.bench_function("single spring 9 levels, automatic damping", |b| {
         b.iter(|| model_and_levels(&spring, &curve))
+    });
+    group.bench_function("full vibrator, winkler 9 levels, radiation damping", |b| {
+        b.iter(|| model_and_levels(&full, &curve))
     });
     let settings = DriveSettings::of(&reference).expect("settings");
     let runs = run_dynamics(&reference, &curve, &Monitor::none())

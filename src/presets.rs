@@ -55,6 +55,10 @@ pub const SHIPPED: &[(&str, &str)] = &[
         "soft-wet-clay",
         include_str!("../presets/soft-wet-clay.ron"),
     ),
+    (
+        "full-vibrator-reference",
+        include_str!("../presets/full-vibrator-reference.ron"),
+    ),
 ];
 
 /// Where a preset comes from.

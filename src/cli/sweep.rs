@@ -11,7 +11,7 @@ use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use serde::Serialize;
 use vibrocontact::dynamics::files::{read_curve_csv, read_units_csv};
-use vibrocontact::dynamics::{Decoupling, LevelRun};
+use vibrocontact::dynamics::{Bodies, Decoupling, LevelForces, LevelRun, level_forces};
 use vibrocontact::monitor::Monitor;
 use vibrocontact::pipeline::{
     Basis, DampedModel, DampingReport, DampingRule, DriveSettings, DynamicsRequest, DynamicsRun,
@@ -27,6 +27,10 @@ use super::common::{
     DampingArg, PresetArg, damping, drive_level, refuse_existing, registry_value, timing_line,
     whole_in, write_output,
 };
+
+mod vibrator;
+
+use vibrator::{OPTION_NAMES, VibratorArgs, write_forces};
 
 /// The dynamic models, as the command line names them.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -65,6 +69,8 @@ pub struct DynamicsArgs {
     /// 100 for the single spring and 90 for Winkler]; the damping does not depend on --levels
     #[arg(long, allow_hyphen_values = true, value_name = "PCT", value_parser = registry_value("model.damping_search_level_pct", "%", 1.0))]
     pub damping_search_level: Option<f64>,
+    #[command(flatten)]
+    pub vibrator: VibratorArgs,
 }
 
 impl DynamicsArgs {
@@ -90,6 +96,7 @@ impl DynamicsArgs {
         if let Some(level_pct) = self.damping_search_level {
             scenario.model.damping_search_level_pct = Some(level_pct);
         }
+        self.vibrator.apply(&mut scenario);
         Ok(scenario)
     }
 
@@ -129,6 +136,7 @@ fn command_line_names(message: &str) -> String {
     ];
     NAMES
         .iter()
+        .chain(&OPTION_NAMES)
         .fold(message.to_string(), |m, (from, to)| m.replace(from, to))
 }
 
@@ -157,6 +165,10 @@ pub struct SweepArgs {
     /// Write the time series of every level here (CSV)
     #[arg(long, value_name = "FILE.csv")]
     timeseries: Option<PathBuf>,
+    /// Write the spectra of the forces of every level here (CSV, N/Hz): true contact force,
+    /// force into the ground, weighted sum, drive and their differences
+    #[arg(long, value_name = "FILE.csv")]
+    forces: Option<PathBuf>,
     /// Write the runs as a synthetic field record (CSV, every level in sequence), the format
     /// `vibrocontact analyze` reads
     #[arg(long, value_name = "FILE.csv")]
@@ -174,6 +186,7 @@ pub struct SweepArgs {
 #[derive(Debug, Default, Serialize)]
 struct Timings {
     curve_s: f64,
+    flat_punch_s: f64,
     fit_s: f64,
     damping_s: f64,
     runs_s: f64,
@@ -193,6 +206,7 @@ impl Timings {
         };
         Timings {
             curve_s: secs(&[stage::SURFACE, stage::CURVE]),
+            flat_punch_s: secs(&[stage::FLAT_PUNCH]),
             fit_s: secs(&[stage::FIT]),
             damping_s: secs(&[stage::DAMPING]),
             runs_s: secs(&[stage::LEVELS]),
@@ -223,6 +237,7 @@ struct LevelSummary {
     acceleration_asymmetry: f64,
     min_contact_force_n: f64,
     decoupling: Decoupling,
+    forces: LevelForces,
 }
 
 /// The JSON summary of a run.
@@ -237,6 +252,8 @@ struct Summary<'a> {
     static_displacement_m: f64,
     integration_step_s: f64,
     damping: DampingReport,
+    /// The full vibrator's bodies (none for the paper's plate only).
+    vibrator: Option<Bodies>,
     fit: Option<FitSummary>,
     levels: Vec<LevelSummary>,
     timings: Timings,
@@ -302,6 +319,7 @@ pub fn run(args: &SweepArgs, force: bool) -> Result<()> {
             args.out.as_deref(),
             args.summary.as_deref(),
             args.timeseries.as_deref(),
+            args.forces.as_deref(),
             args.record_out.as_deref(),
         ],
         force,
@@ -325,17 +343,25 @@ pub fn run(args: &SweepArgs, force: bool) -> Result<()> {
     if let Some(path) = &args.timeseries {
         write_timeseries(path, force, &runs)?;
     }
+    if let Some(path) = &args.forces {
+        write_forces(path, force, &runs, &settings.sweep)?;
+    }
     if let Some((path, record)) = &record {
         write_output(Some(path), force, |w: &mut dyn Write| record.write_csv(w))?;
     }
     let timings = Timings::of(&monitor);
     report_levels(&damped, &runs, &spectra);
+    let forces = runs
+        .iter()
+        .map(|run| level_forces(run, scenario.vibrator.stroke_limit_m))
+        .collect::<vibrocontact::Result<Vec<_>>>()?;
+    report_forces(&damped, &forces);
     if args.timing {
         report_timing(&timings, &damped, &settings, runs.len());
     }
     if let Some(path) = &args.summary {
         let summary = summary(
-            &scenario, &fitted, &damped, &settings, &runs, &spectra, timings,
+            &scenario, &fitted, &damped, &settings, &runs, &spectra, &forces, timings,
         );
         write_output(Some(path), force, |w: &mut dyn Write| {
             serde_json::to_writer_pretty(&mut *w, &summary).map_err(std::io::Error::other)?;
@@ -352,6 +378,7 @@ fn summary<'a>(
     settings: &DriveSettings,
     runs: &[LevelRun],
     spectra: &[LevelSpectra],
+    forces: &[LevelForces],
     timings: Timings,
 ) -> Summary<'a> {
     let fit = fitted.fit.as_ref().map(|f| FitSummary {
@@ -364,7 +391,8 @@ fn summary<'a>(
     let levels = runs
         .iter()
         .zip(spectra)
-        .map(|(run, s)| LevelSummary {
+        .zip(forces)
+        .map(|((run, s), forces)| LevelSummary {
             level_pct: run.level_pct,
             resonance_hz: s.resonance.frequency_hz,
             peak_amplitude_m_per_n: s.resonance.peak_amplitude_m_per_n,
@@ -373,6 +401,7 @@ fn summary<'a>(
             acceleration_asymmetry: s.window.asymmetry,
             min_contact_force_n: run.decoupling.min_contact_force_n,
             decoupling: run.decoupling,
+            forces: *forces,
         })
         .collect();
     Summary {
@@ -385,6 +414,7 @@ fn summary<'a>(
         static_displacement_m: damped.model.static_displacement_m(),
         integration_step_s: settings.run.step_s(&settings.sweep),
         damping: damped.damping,
+        vibrator: damped.model.bodies().copied(),
         fit,
         levels,
         timings,
@@ -523,6 +553,54 @@ fn report_levels(damped: &DampedModel, runs: &[LevelRun], spectra: &[LevelSpectr
     }
 }
 
+/// Per level on standard error, for the full vibrator: the weighted sum's error, the ground
+/// force's difference, and the stroke against its limit (a breach is a result, not an error).
+fn report_forces(damped: &DampedModel, forces: &[LevelForces]) {
+    let d = &damped.damping;
+    eprintln!(
+        "damping {}: total dashpot {:.3e} N s/m, trapped mass {:.0} kg, system damping ratio {:.3}; stiffness check: Lysmer K_L {:.3e}, curve tangent at the static load {:.3e}{} N/m",
+        d.choice,
+        d.dashpot_ns_per_m,
+        d.trapped_mass_kg,
+        d.system_damping_ratio,
+        d.lysmer_stiffness_n_per_m,
+        d.tangent_stiffness_n_per_m,
+        d.flat_punch_stiffness_n_per_m
+            .map_or(String::new(), |k| format!(", flat punch K_h {k:.3e}"))
+    );
+    let Some(bodies) = damped.model.bodies() else {
+        return;
+    };
+    eprintln!(
+        "full vibrator: reaction mass {:.0} kg, vehicle {:.0} kg{}",
+        bodies.reaction.map_or(0.0, |r| r.mass_kg),
+        bodies.vehicle_mass_kg(),
+        if bodies.vehicle.is_some() {
+            " on air bags"
+        } else {
+            " as a constant force"
+        }
+    );
+    for f in forces {
+        let breach = match f.stroke_breach_s {
+            Some(t) => format!(
+                "BEYOND the {:.0} mm limit from t = {t:.2} s",
+                f.stroke_limit_m * 1e3
+            ),
+            None => format!("within the {:.0} mm limit", f.stroke_limit_m * 1e3),
+        };
+        eprintln!(
+            "  {:>5.1} %  weighted sum - (Fc - Fs): rms {:.2} %, peak {:.2} % of drive; ground - contact: rms {:.2} %; stroke {:.1} mm {breach}; vehicle {:.2} mm",
+            f.level_pct,
+            f.weighted_sum_error.rms_pct_of_drive,
+            f.weighted_sum_error.peak_pct_of_drive,
+            f.ground_minus_contact.rms_pct_of_drive,
+            f.reaction_stroke_peak_m * 1e3,
+            f.vehicle_peak_m * 1e3
+        );
+    }
+}
+
 fn report_timing(t: &Timings, damped: &DampedModel, settings: &DriveSettings, levels: usize) {
     let secs = Duration::from_secs_f64;
     eprintln!("timing:");
@@ -531,6 +609,13 @@ fn report_timing(t: &Timings, damped: &DampedModel, settings: &DriveSettings, le
         "quasistatic contact (or --curve file)",
         secs(t.curve_s),
     );
+    if t.flat_punch_s > 0.0 {
+        timing_line(
+            "flat punch",
+            "K_h of the footprint, one solve",
+            secs(t.flat_punch_s),
+        );
+    }
     timing_line(
         "fit",
         &format!("{} unit(s)", damped.model.unit_count()),

@@ -7,6 +7,7 @@ use std::path::PathBuf;
 
 use anyhow::{Result, bail};
 use clap::Args;
+use vibrocontact::dynamics::VibratorModel;
 use vibrocontact::dynamics::files::write_units_csv;
 use vibrocontact::dynamics::winkler::static_force_n;
 use vibrocontact::monitor::Monitor;
@@ -44,7 +45,12 @@ pub fn run(args: &WinklerArgs, force: bool) -> Result<()> {
     };
     let request = DynamicsRequest::of(&scenario).on(basis);
     let (fitted, damped, _) = pipeline.damped(&request, &monitor)?;
-    let (DynamicModel::Winkler(model), Some(fit)) = (&damped.model, &fitted.fit) else {
+    let model = match &damped.model {
+        DynamicModel::Winkler(model) => model,
+        DynamicModel::Vibrator(VibratorModel::Units(v)) => v.support(),
+        _ => bail!("the Winkler fit produced no unit set"),
+    };
+    let Some(fit) = &fitted.fit else {
         bail!("the Winkler fit produced no unit set");
     };
     let units = model.units();

@@ -151,10 +151,11 @@ impl Bodies {
         if static_force_n <= carried_n {
             return Err(Error::invalid(
                 "loads.static_force_n",
-                format!("{} kN", number_text(static_force_n / 1e3)),
+                number_text(static_force_n),
                 &format!(
                     "more than the weights of the plate and reaction mass, {:.1} kN (the \
-                     vehicle's weight is the rest of the static load)",
+                     static load is the vibrator's whole weight on the plate; the vehicle's \
+                     is what remains of it)",
                     carried_n / 1e3
                 ),
             ));
@@ -442,7 +443,7 @@ mod tests {
         let err = Bodies::full(2000.0, 50e3, &spec(HoldDown::AirBags))
             .unwrap_err()
             .to_string();
-        assert!(err.contains("loads.static_force_n = 50 kN"), "{err}");
+        assert!(err.contains("loads.static_force_n = 50000"), "{err}");
         assert!(err.contains("58.8 kN"), "{err}");
         assert!(Vibrator::new(Bodies::plate_only(2000.0, 1e5).unwrap(), spring(2e5)).is_err());
     }
