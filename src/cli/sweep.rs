@@ -361,7 +361,12 @@ pub fn run(args: &SweepArgs, force: bool) -> Result<()> {
     }
     if let Some(path) = &args.summary {
         let summary = summary(
-            &scenario, &fitted, &damped, &settings, &runs, &spectra, &forces, timings,
+            &scenario,
+            &fitted,
+            &damped,
+            &settings,
+            (&runs, &spectra, &forces),
+            timings,
         );
         write_output(Some(path), force, |w: &mut dyn Write| {
             serde_json::to_writer_pretty(&mut *w, &summary).map_err(std::io::Error::other)?;
@@ -376,9 +381,7 @@ fn summary<'a>(
     fitted: &FittedModel,
     damped: &DampedModel,
     settings: &DriveSettings,
-    runs: &[LevelRun],
-    spectra: &[LevelSpectra],
-    forces: &[LevelForces],
+    (runs, spectra, forces): (&[LevelRun], &[LevelSpectra], &[LevelForces]),
     timings: Timings,
 ) -> Summary<'a> {
     let fit = fitted.fit.as_ref().map(|f| FitSummary {

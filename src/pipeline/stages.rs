@@ -109,8 +109,11 @@ pub fn curve_options(scenario: &Scenario) -> CurveOptions {
 // ([`damp_model`]); new drive levels rerun only those levels ([`run_levels`]); the spectra of
 // a run ([`spectra_of_runs`]) depend on the run alone.
 
-/// The dynamic model of a scenario.
+/// The dynamic model of a scenario. One value per damped model, kept behind an `Arc` in the
+/// caches and never in a large array, so the variants' sizes are left unequal rather than
+/// boxed (boxing would also hide the variants from pattern matching).
 #[derive(Debug, Clone, PartialEq)]
+#[allow(clippy::large_enum_variant)]
 pub enum DynamicModel {
     /// The plate on one nonlinear spring (docs/model.md#single-nonlinear-spring).
     SingleSpring(SingleSpring),
