@@ -14,7 +14,6 @@
 //! level.
 
 use super::force_series::ForceSample;
-use super::support::{PlatePush, Support};
 use super::{
     AutoDamping, Contact, ContactModel, Drive, RunOptions, decouples, smallest_keeping_contact,
 };
@@ -544,19 +543,7 @@ impl ContactModel for Winkler {
 
     fn contact(&self, state: &[f64]) -> Contact {
         let n = self.unit_count();
-        let x = state[0];
-        let y = &state[2..2 + n];
-        let mut force_n = 0.0;
-        let mut separation_m = f64::INFINITY;
-        for ((y, gap), k_c) in y.iter().zip(&self.gap_m).zip(&self.k_contact_n_per_m) {
-            let overlap = x - y - gap;
-            force_n += k_c * overlap.max(0.0);
-            separation_m = separation_m.min(-overlap);
-        }
-        Contact {
-            force_n,
-            separation_m,
-        }
+        self.contact_at(state[0], &state[2..2 + n])
     }
 
     fn static_force_n(&self) -> f64 {
@@ -578,70 +565,24 @@ impl ContactModel for Winkler {
     }
 }
 
-/// The units as the full vibrator's support: own states y_i then ẏ_i; the force into the
-/// ground goes through the ground springs and dampers (docs/model.md#forces).
-impl Support for Winkler {
-    fn support_dimension(&self) -> usize {
-        2 * self.unit_count()
-    }
-
-    fn support_static_force_n(&self) -> f64 {
-        self.static_force_n
-    }
-
-    fn plate_static_displacement_m(&self) -> f64 {
-        self.static_state[0]
-    }
-
-    fn support_static_state(&self) -> Vec<f64> {
-        self.static_state[2..].to_vec()
-    }
-
-    fn push_on_plate(&self, x_m: f64, _v: f64, own: &[f64], own_rate: &mut [f64]) -> PlatePush {
-        let n = self.unit_count();
-        let (y, w) = own.split_at(n);
-        let (dy, dw) = own_rate.split_at_mut(n);
-        PlatePush {
-            contact_n: self.unit_forces(x_m, y, w, dy, dw),
-            dashpot_n: 0.0,
+impl Winkler {
+    /// Total contact force and the separation of the nearest unit at plate displacement `x`
+    /// with ground displacements `y`.
+    fn contact_at(&self, x: f64, y: &[f64]) -> Contact {
+        let mut force_n = 0.0;
+        let mut separation_m = f64::INFINITY;
+        for ((y, gap), k_c) in y.iter().zip(&self.gap_m).zip(&self.k_contact_n_per_m) {
+            let overlap = x - y - gap;
+            force_n += k_c * overlap.max(0.0);
+            separation_m = separation_m.min(-overlap);
         }
-    }
-
-    fn support_contact(&self, x_m: f64, own: &[f64]) -> Contact {
-        let mut state = Vec::with_capacity(own.len() + 2);
-        state.extend([x_m, 0.0]);
-        state.extend_from_slice(own);
-        self.contact(&state)
-    }
-
-    fn ground_force_n(&self, _x_m: f64, _v: f64, own: &[f64]) -> f64 {
-        let (y, w) = own.split_at(self.unit_count());
-        self.ground_force(y, w)
-    }
-
-    fn support_fastest_rate_per_s(&self, mass_kg: f64, stiffness: f64, damping: f64) -> f64 {
-        self.fastest_rate(mass_kg, stiffness, damping)
-    }
-
-    fn support_stored_energy_j(&self, x_m: f64, own: &[f64]) -> f64 {
-        let (y, w) = own.split_at(self.unit_count());
-        (0..self.unit_count())
-            .map(|i| {
-                let overlap = (x_m - y[i] - self.gap_m[i]).max(0.0);
-                0.5 * (self.k_contact_n_per_m[i] * overlap * overlap
-                    + self.k_ground_n_per_m[i] * y[i] * y[i]
-                    + self.mass_kg[i] * w[i] * w[i])
-            })
-            .sum()
-    }
-
-    fn support_dissipated_power_w(&self, _x_m: f64, _v: f64, own: &[f64]) -> f64 {
-        let w = &own[self.unit_count()..];
-        (0..self.unit_count())
-            .map(|i| self.c_ground_ns_per_m[i] * w[i] * w[i])
-            .sum()
+        Contact {
+            force_n,
+            separation_m,
+        }
     }
 }
 
+mod mounted;
 #[cfg(test)]
 mod tests;
