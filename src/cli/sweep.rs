@@ -20,7 +20,7 @@ use vibrocontact::pipeline::{
 use vibrocontact::records::{
     SyntheticRecord, SyntheticRecordSpec, check_decimation, synthetic_record,
 };
-use vibrocontact::scenario::{ModelKind, Scenario};
+use vibrocontact::scenario::{GroundDamping, ModelKind, Scenario};
 use vibrocontact::spectra::{LevelSpectra, SpectraOptions};
 
 use super::common::{
@@ -150,7 +150,8 @@ pub struct SweepArgs {
     #[arg(long, value_enum)]
     model: Option<ModelArg>,
     /// Use this Winkler unit set (CSV as written by `vibrocontact winkler`) instead of
-    /// fitting one; its dampers are kept unless --damping-ratio is given
+    /// fitting one; its dampers are kept unless --damping-ratio or a radiating
+    /// --ground-damping is given
     #[arg(long, value_name = "FILE.csv", conflicts_with = "curve")]
     springs: Option<PathBuf>,
     /// Viscous damping of the single spring, in N s/m (a number in [0, 1e7], or auto)
@@ -252,7 +253,8 @@ struct Summary<'a> {
     static_displacement_m: f64,
     integration_step_s: f64,
     damping: DampingReport,
-    /// The full vibrator's bodies (none for the paper's plate only).
+    /// The full vibrator's bodies (left out for the paper's plate only).
+    #[serde(skip_serializing_if = "Option::is_none")]
     vibrator: Option<Bodies>,
     fit: Option<FitSummary>,
     levels: Vec<LevelSummary>,
@@ -297,9 +299,12 @@ fn basis_and_rule(
 ) -> Result<(Basis, DampingRule)> {
     if let Some(path) = &args.springs {
         let units = monitor.timed(stage::FIT, || read_units_csv(path))?;
-        let rule = match args.dynamics.damping_ratio {
-            Some(_) => DampingRule::of(scenario),
-            None => DampingRule::Keep,
+        // A radiating ground replaces the file's dampers; so does --damping-ratio.
+        let radiating = scenario.ground.damping != GroundDamping::Calibrated;
+        let rule = if args.dynamics.damping_ratio.is_some() || radiating {
+            DampingRule::of(scenario)
+        } else {
+            DampingRule::Keep
         };
         return Ok((Basis::Units(Arc::new(units)), rule));
     }

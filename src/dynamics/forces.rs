@@ -66,7 +66,9 @@ pub struct LevelForces {
     pub reaction_stroke_peak_s: f64,
     /// The stroke limit it is compared with, in m.
     pub stroke_limit_m: f64,
-    /// When the stroke first exceeded the limit, in s (None: it never did).
+    /// When the stroke first exceeded the limit, in s (None, and left out of the JSON: it
+    /// never did).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub stroke_breach_s: Option<f64>,
     /// Largest |vehicle displacement| from its static position, in m.
     pub vehicle_peak_m: f64,

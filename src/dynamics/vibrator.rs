@@ -98,8 +98,10 @@ pub struct Bodies {
     /// Static load on the ground F_s in N.
     pub static_force_n: f64,
     /// The reaction mass on its centring support (full vibrator).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub reaction: Option<Attached>,
     /// The vehicle on its air bags (full vibrator with air bags).
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub vehicle: Option<Attached>,
     /// The vehicle's weight W_v = F_s − W_b − W_r in N (0 for the plate only).
     pub vehicle_weight_n: f64,

@@ -79,6 +79,7 @@ pub struct DampingReport {
     /// Lysmer's radiation dashpot C_L, in N s/m.
     pub lysmer_dashpot_ns_per_m: f64,
     /// The flat punch K_h on the same grid, where the model used it, in N/m.
+    #[serde(skip_serializing_if = "Option::is_none")]
     pub flat_punch_stiffness_n_per_m: Option<f64>,
     /// Shear-wave speed V_s, in m/s.
     pub shear_wave_speed_m_per_s: f64,
