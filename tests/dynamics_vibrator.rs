@@ -282,3 +282,29 @@ fn the_force_into_the_ground_differs_from_the_contact_force_by_the_ground_inerti
     assert!(report.ground_minus_contact.rms_n > 0.0);
     assert!(report.reaction_stroke_peak_m > 0.0 && report.vehicle_peak_m > 0.0);
 }
+
+/// Largest |a − b| over the largest |b|.
+fn series_gap(a: &[f64], b: &[f64]) -> f64 {
+    let peak = b.iter().fold(0.0_f64, |m, x| m.max(x.abs()));
+    a.iter()
+        .zip(b)
+        .fold(0.0_f64, |m, (x, y)| m.max((x - y).abs()))
+        / peak
+}
+
+#[test]
+fn the_plate_alone_on_a_support_is_the_papers_model() {
+    // The bodies written once (`Vibrator`) with the plate only reproduce the paper's models.
+    let plate = Bodies::plate_only(PLATE_KG, STATIC_N).unwrap();
+    let spring = SingleSpring::new(stiffening_curve(), PLATE_KG, STATIC_N, 3e5).unwrap();
+    let mounted = sweep_run(&Vibrator::new(plate, spring.clone()).unwrap(), 250e3);
+    let alone = sweep_run(&spring, 250e3);
+    assert!(series_gap(&mounted.displacement_m, &alone.displacement_m) < 1e-12);
+    assert!(series_gap(&mounted.contact_force_n, &alone.contact_force_n) < 1e-12);
+    let units = radiating_units();
+    let mounted = sweep_run(&Vibrator::new(plate, units.clone()).unwrap(), 250e3);
+    let alone = sweep_run(&units, 250e3);
+    assert!(series_gap(&mounted.displacement_m, &alone.displacement_m) < 1e-12);
+    assert_eq!(mounted.decoupling.episodes, alone.decoupling.episodes);
+    assert!(series_gap(&mounted.forces.ground_force_n, &alone.forces.ground_force_n) < 1e-12);
+}
