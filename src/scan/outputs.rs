@@ -5,7 +5,7 @@
 use crate::dynamics::Decoupling;
 use crate::error::Result;
 use crate::monitor::Monitor;
-use crate::pipeline::{DynamicModel, DynamicsRequest, LevelSummary, Pipeline, StagedSummaries};
+use crate::pipeline::{DynamicsRequest, LevelSummary, Pipeline, StagedSummaries};
 use crate::scenario::Scenario;
 use crate::scenario::registry::format_number;
 use crate::spectra::SpectraOptions;
@@ -72,8 +72,10 @@ pub fn output_columns(outputs: &Outputs, levels_pct: &[f64]) -> Vec<String> {
         columns.extend(
             [
                 "units",
-                "ground_damping_ratio",
-                "spring_damping_ns_per_m",
+                DAMPING_COLUMNS[0],
+                DAMPING_COLUMNS[1],
+                DAMPING_COLUMNS[2],
+                "system_damping_ratio",
                 "damping_automatic",
                 "contact_kept",
             ]
@@ -121,13 +123,23 @@ pub fn evaluate(
     Ok(cells)
 }
 
-/// Unit count, damping as run and, for an automatic damping, whether contact was kept.
-fn model_cells(staged: &StagedSummaries) -> [Cell; 5] {
+/// The columns of the damping as run, named as the damping report's `quantity`.
+const DAMPING_COLUMNS: [&str; 3] = [
+    "ground_damping_ratio",
+    "spring_damping_ns_per_m",
+    "radiation_dashpot_ns_per_m",
+];
+
+/// Unit count, damping as run (in the column of the quantity the damping report names), the
+/// system damping ratio and, for an automatic damping, whether contact was kept.
+fn model_cells(staged: &StagedSummaries) -> [Cell; 7] {
     let damping = &staged.damped.damping;
-    let value = Cell::Number(damping.value);
-    let (ratio, spring) = match staged.damped.model {
-        DynamicModel::Winkler(_) => (value, Cell::Empty),
-        DynamicModel::SingleSpring(_) => (Cell::Empty, value),
+    let in_column = |column: &str| {
+        if damping.quantity == column {
+            Cell::Number(damping.value)
+        } else {
+            Cell::Empty
+        }
     };
     let kept = damping
         .search
@@ -135,8 +147,10 @@ fn model_cells(staged: &StagedSummaries) -> [Cell; 5] {
         .map_or(Cell::Empty, |s| Cell::Flag(s.contact_kept));
     [
         Cell::Number(staged.damped.model.unit_count() as f64),
-        ratio,
-        spring,
+        in_column(DAMPING_COLUMNS[0]),
+        in_column(DAMPING_COLUMNS[1]),
+        in_column(DAMPING_COLUMNS[2]),
+        Cell::Number(damping.system_damping_ratio),
         Cell::Flag(damping.automatic),
         kept,
     ]

@@ -10,7 +10,10 @@ use realfft::num_complex::Complex64;
 use crate::dynamics::{LevelRun, Sweep};
 use crate::error::{Error, Result, require_in_range, require_non_negative, require_positive};
 
+pub mod forces;
 mod signal;
+
+pub use forces::{ForceSpectra, force_spectra};
 
 pub use signal::{
     PilotCorrelation, double_integrate, inverse_spectrum, linear_fft_length, low_cut_weight,
@@ -518,6 +521,7 @@ mod tests {
                 .collect(),
             contact_force_n: vec![1.0; n],
             decoupling: Decoupling::kept_contact(1.0),
+            forces: Default::default(),
         }
     }
 
