@@ -7,6 +7,7 @@
 //! all, atomically, never over an existing file unless allowed.
 
 pub mod chart;
+pub mod forces;
 mod maps;
 mod palette;
 mod plot;

@@ -34,6 +34,9 @@ pub enum SeriesRole {
     Markers,
     /// Picked points of runs in which the plate lost all contact (drawn as open circles).
     DecoupledMarkers,
+    /// One of several different quantities on one chart (e.g. the forces of one drive
+    /// level), by its index: each gets its own colour and a legend entry.
+    Quantity(usize),
 }
 
 impl SeriesRole {
@@ -297,6 +300,7 @@ impl Chart {
                     SeriesRole::Fit => (3, Emphasis::Normal),
                     SeriesRole::Band => (2, Emphasis::Normal),
                     SeriesRole::Markers | SeriesRole::DecoupledMarkers => (BLACK, Emphasis::Normal),
+                    SeriesRole::Quantity(k) => (k % BLACK, Emphasis::Normal),
                 };
                 FigureSeries {
                     name: s.name.clone(),

@@ -8,14 +8,15 @@
 //!   variants are different paper profiles;
 //! - no variants: the dynamics of the scenario (Figs 5 and 7): the curve with the model's static
 //!   curve, the acceleration window, the transfer amplitude and phase per drive level and the
-//!   resonance against drive level.
+//!   resonance against drive level; for the full vibrator also its forces (docs/model.md#forces).
 
 //!
 //! The plan is in `plan.rs`, the quasistatic figures in `curves.rs`, the dynamics figures in
-//! `dynamics.rs`; this file computes a plan through the pipeline and names the figures.
+//! `dynamics.rs`, the forces figures in `forces.rs`; this file computes a plan through the pipeline and names the figures.
 
 mod curves;
 mod dynamics;
+mod forces;
 mod plan;
 
 use std::path::Path;
@@ -34,6 +35,7 @@ use super::{Drawable, Figure, Layout, LegendPosition, MapStack};
 pub use curves::MIN_RESOLVED_CELLS;
 use curves::{curves_figure, height_maps_figure, power_law_figure, seed_figure};
 use dynamics::dynamics_figures;
+use forces::forces_figures;
 pub use plan::{Member, Plan, Study};
 
 /// The file types every figure is written as.
@@ -151,9 +153,13 @@ pub fn compute(
             let run = &solved[0].1;
             let request = DynamicsRequest::of(&member.scenario);
             let options = SpectraOptions::default();
-            let dynamics = cache.pipeline.dynamics(&request, &options, monitor)?;
-            let dynamics = dynamics.into_run();
-            let charts = dynamics_figures(plan, run, &dynamics);
+            let staged = cache.pipeline.dynamics(&request, &options, monitor)?;
+            let sweep = staged.settings.sweep;
+            let dynamics = staged.into_run();
+            let mut charts = dynamics_figures(plan, run, &dynamics);
+            if plan.shows_forces() {
+                charts.extend(forces_figures(plan, &dynamics.runs, &sweep));
+            }
             Ok(stems
                 .into_iter()
                 .zip(charts)

@@ -24,6 +24,9 @@ pub enum Tab {
     TimeWindow,
     /// Surface heights and the contact pressure at the static load.
     ContactMap,
+    /// The true contact force, the force into the ground, the weighted sum and the drive of
+    /// the selected level against frequency.
+    Forces,
 }
 
 impl Tab {
@@ -34,6 +37,7 @@ impl Tab {
             Tab::Resonance => "Resonance",
             Tab::TimeWindow => "Time",
             Tab::ContactMap => "Map",
+            Tab::Forces => "Force",
         }
     }
 
@@ -44,6 +48,7 @@ impl Tab {
             Tab::Resonance => "Resonance vs drive",
             Tab::TimeWindow => "Time window",
             Tab::ContactMap => "Contact map",
+            Tab::Forces => "Forces",
         }
     }
 }
@@ -104,6 +109,8 @@ pub enum Mode {
     },
     /// The help overlay.
     Help,
+    /// The damping and forces report of the results on screen.
+    Details,
     /// Choosing a preset.
     PresetPicker {
         /// Highlighted entry.

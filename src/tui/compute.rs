@@ -5,22 +5,26 @@
 use std::sync::Arc;
 
 use vibrocontact::contact::{CurveRun, ForceDisplacement, Tolerance, forces_at_displacements};
-use vibrocontact::dynamics::Decoupling;
 use vibrocontact::dynamics::winkler::static_force_n;
+use vibrocontact::dynamics::{Decoupling, VibratorModel};
 use vibrocontact::error::{Error, Result};
 use vibrocontact::monitor::Monitor;
 use vibrocontact::pipeline::{
-    Capacity, CurveKey, DynamicModel, DynamicsRequest, Pipeline, Recent, StagedSummaries,
+    Capacity, CurveKey, DampingReport, DynamicModel, DynamicsRequest, Pipeline, Recent,
+    StagedSummaries,
 };
-use vibrocontact::scenario::{Scenario, SurfaceKind};
+use vibrocontact::scenario::{Scenario, SurfaceKind, VibratorKind};
 use vibrocontact::spectra::{SpectraOptions, window_of, wrapped_phase_deg};
 use vibrocontact::surface::Surface;
 
 use super::fault::{self, Fault};
+use super::report::damping_short;
 use super::results::{
     ContactMap, LevelSpectrum, LevelWindow, Resolution, Results, VariantResults, ViewSettings,
 };
 use super::worker::{self, Context, Job, Stamped};
+
+mod forces;
 
 /// The explorer's worker.
 pub type Worker = worker::Worker<Explorer>;
@@ -427,6 +431,7 @@ fn dynamics_stage(
         .pipeline
         .summaries(&request, &SpectraOptions::default(), monitor)?;
     results.set_dynamics(&staged, curve);
+    results.full_vibrator = s.vibrator.kind == VibratorKind::Full;
     Ok(())
 }
 
@@ -447,6 +452,22 @@ fn thin(points: Vec<(f64, f64)>, limit: usize) -> Vec<(f64, f64)> {
             )
         })
         .collect()
+}
+
+/// The model summary of the full vibrator (or the plate on the series ground): the bodies,
+/// the support and the damping.
+fn vibrator_summary(m: &VibratorModel, damping: &DampingReport) -> String {
+    let bodies = if m.bodies().reaction.is_some() {
+        "full vibrator"
+    } else {
+        "plate"
+    };
+    let support = match m {
+        VibratorModel::Spring(_) => "single spring".to_string(),
+        VibratorModel::Series(_) => "single spring + ground".to_string(),
+        VibratorModel::Units(_) => format!("Winkler, {} units", m.unit_count()),
+    };
+    format!("{bodies} on {support}, {}", damping_short(damping))
 }
 
 /// One line about a level's contact: never lost, or for how long and how far.
@@ -526,7 +547,13 @@ impl Results {
                 }
             })
             .collect();
+        self.forces = staged
+            .levels
+            .iter()
+            .map(|v| forces::level_force_spectra(v))
+            .collect();
         let damped = &staged.damped;
+        self.damping = Some(damped.damping);
         self.fit = staged.fitted.fit.as_ref().map(|fit| {
             let d_end = curve.displacement_m().last().copied().unwrap_or(0.0);
             (0..=80)
@@ -551,12 +578,7 @@ impl Results {
                 m.unit_count(),
                 damped.damping.value
             ),
-            DynamicModel::Vibrator(m) => format!(
-                "{} units, damping {} {:.3}",
-                m.unit_count(),
-                damped.damping.choice,
-                damped.damping.value
-            ),
+            DynamicModel::Vibrator(m) => vibrator_summary(m, &damped.damping),
         };
     }
 
@@ -578,6 +600,9 @@ impl Results {
             contact_map: None,
             variants: Vec::new(),
             model_summary: String::new(),
+            forces: Vec::new(),
+            full_vibrator: scenario.vibrator.kind == VibratorKind::Full,
+            damping: None,
             timings: Vec::new(),
         }
     }

@@ -69,6 +69,9 @@ pub fn charts(app: &App, r: &Results) -> Vec<(ChartPane, Chart)> {
     if !r.windows.is_empty() {
         charts.push((ChartPane::TimeWindow, view::time_window::chart(app, r)));
     }
+    if let Some(chart) = view::forces::chart(app, r) {
+        charts.push((ChartPane::Forces, chart));
+    }
     charts
 }
 

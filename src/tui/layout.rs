@@ -16,6 +16,8 @@ pub enum ChartPane {
     Resonance,
     /// Fig. 5 acceleration window.
     TimeWindow,
+    /// The forces of the selected level against frequency.
+    Forces,
 }
 
 impl ChartPane {
@@ -26,6 +28,7 @@ impl ChartPane {
             ChartPane::Transfer => "transfer",
             ChartPane::Resonance => "resonance-vs-drive-level",
             ChartPane::TimeWindow => "time-window",
+            ChartPane::Forces => "forces",
         }
     }
 }

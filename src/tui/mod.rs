@@ -6,6 +6,7 @@ mod charts;
 mod compute;
 pub mod fault;
 pub mod layout;
+mod report;
 pub mod results;
 pub mod theme;
 pub mod view;

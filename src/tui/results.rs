@@ -3,6 +3,9 @@
 
 use std::time::Duration;
 
+use vibrocontact::dynamics::LevelForces;
+use vibrocontact::pipeline::DampingReport;
+
 /// How the results are looked at, beyond the scenario itself: where the Fig. 5 window sits
 /// and at which load the contact map is drawn.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]
@@ -90,6 +93,18 @@ pub struct ContactMap {
     pub contact_fraction: f64,
 }
 
+/// The forces of one drive level against frequency, and the report of their differences.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LevelForceSpectra {
+    /// Drive level in %.
+    pub level_pct: f64,
+    /// (frequency Hz, |F(f)| in kN/Hz) of each force in the order of
+    /// `vibrocontact::figures::forces::FORCES`, dynamic parts only.
+    pub spectra: [Vec<(f64, f64)>; 4],
+    /// RMS and peak of the differences over the run, the reaction-mass stroke.
+    pub report: LevelForces,
+}
+
 /// A preset variant's results, drawn as comparison curves.
 #[derive(Debug, Clone, PartialEq)]
 pub struct VariantResults {
@@ -134,6 +149,12 @@ pub struct Results {
     pub variants: Vec<VariantResults>,
     /// Model summary for the status line (units, damping used…).
     pub model_summary: String,
+    /// The forces per level (same order as `levels_pct`).
+    pub forces: Vec<LevelForceSpectra>,
+    /// The full vibrator (reaction mass, hold-down) rather than the plate alone.
+    pub full_vibrator: bool,
+    /// The damping the model ran with and what it implies (None until computed).
+    pub damping: Option<DampingReport>,
     /// Wall time per stage.
     pub timings: Vec<(String, Duration)>,
 }

@@ -11,10 +11,15 @@ use vibrocontact::scenario::Scenario;
 use super::app::{App, Effect, Mode, Row, Tab};
 use super::compute::{Update, Worker};
 use super::fault::Fault;
-use super::results::{ContactMap, LevelSpectrum, LevelWindow, Resolution, Results, ViewSettings};
+use super::results::{
+    ContactMap, LevelForceSpectra, LevelSpectrum, LevelWindow, Resolution, Results, ViewSettings,
+};
 use super::theme::Theme;
 use super::view;
+use vibrocontact::dynamics::{ForceDifferences, LevelForces};
+use vibrocontact::pipeline::DampingReport;
 
+mod forces;
 mod screen;
 mod screenshot;
 mod worker;
@@ -82,6 +87,11 @@ fn synthetic_results(generation: u64) -> Results {
                 .collect(),
         })
         .collect();
+    let forces = levels
+        .iter()
+        .enumerate()
+        .map(|(k, &level)| synthetic_forces(level, k))
+        .collect();
     let (rows, cols) = (20, 36);
     Results {
         generation,
@@ -110,7 +120,62 @@ fn synthetic_results(generation: u64) -> Results {
         }),
         variants: Vec::new(),
         model_summary: "49 units".to_string(),
+        forces,
+        full_vibrator: true,
+        damping: Some(synthetic_damping()),
         timings: Vec::new(),
+    }
+}
+
+/// Forces of a level shaped like a full vibrator's: the drive flat, the contact force
+/// amplified near the resonance, the weighted sum a little off it, the ground below it.
+fn synthetic_forces(level_pct: f64, k: usize) -> LevelForceSpectra {
+    let f0 = 60.0 - 8.0 * k as f64;
+    let drive = 2.0 * level_pct / 100.0;
+    let contact =
+        |f: f64| drive / ((1.0 - (f / f0).powi(2)).powi(2) + (0.3 * f / f0).powi(2)).sqrt();
+    let freqs: Vec<f64> = (0..=72).map(|i| 8.0 + i as f64).collect();
+    let series = |g: &dyn Fn(f64) -> f64| freqs.iter().map(|&f| (f, g(f))).collect::<Vec<_>>();
+    let differences = |pct: f64| ForceDifferences::of([pct, -pct].into_iter(), 100.0);
+    LevelForceSpectra {
+        level_pct,
+        spectra: [
+            series(&contact),
+            series(&|f| 0.8 * contact(f)),
+            series(&|f| contact(f) * (1.0 + 0.002 * f)),
+            series(&|_| drive),
+        ],
+        report: LevelForces {
+            level_pct,
+            weighted_sum_error: differences(1.5 + k as f64),
+            ground_minus_contact: differences(12.0),
+            reaction_stroke_peak_m: 0.02 + 0.021 * k as f64,
+            reaction_stroke_peak_s: 0.4,
+            stroke_limit_m: 0.05,
+            stroke_breach_s: (k == 2).then_some(0.3),
+            vehicle_peak_m: 1e-4,
+        },
+    }
+}
+
+/// The damping report of a radiating ground under the reference contact.
+fn synthetic_damping() -> DampingReport {
+    DampingReport {
+        choice: "radiation",
+        quantity: "radiation_dashpot_ns_per_m",
+        value: 2.45e6,
+        automatic: false,
+        search_level_pct: None,
+        search: None,
+        dashpot_ns_per_m: 2.45e6,
+        trapped_mass_kg: 0.0,
+        system_damping_ratio: 0.58,
+        tangent_stiffness_n_per_m: 5.1e8,
+        lysmer_stiffness_n_per_m: 5.5e8,
+        lysmer_dashpot_ns_per_m: 2.45e6,
+        flat_punch_stiffness_n_per_m: None,
+        shear_wave_speed_m_per_s: 235.7,
+        equivalent_radius_m: 0.757,
     }
 }
 

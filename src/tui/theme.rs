@@ -139,6 +139,24 @@ impl Theme {
             SeriesRole::Reference => self.reference(),
             SeriesRole::Fit => self.fit(),
             SeriesRole::Band => self.band(),
+            SeriesRole::Quantity(k) => self.quantity(k),
+        }
+    }
+
+    /// Style of quantity `k` of a chart that shows different quantities (the forces view):
+    /// four colours apart on the 16-colour palette, the first bold.
+    pub fn quantity(&self, k: usize) -> Style {
+        const QUANTITIES: [Color; 4] = [
+            Color::Yellow,
+            Color::LightGreen,
+            Color::LightMagenta,
+            Color::Cyan,
+        ];
+        let style = self.fg(QUANTITIES[k % QUANTITIES.len()]);
+        if k == 0 {
+            style.add_modifier(Modifier::BOLD)
+        } else {
+            style
         }
     }
 

@@ -2,7 +2,9 @@
 //! Figs 5 and 7), the curves to solve and the files to write.
 
 use crate::error::Result;
-use crate::scenario::{Scenario, SurfaceKind};
+use crate::scenario::{Scenario, SurfaceKind, VibratorKind};
+
+use super::forces::FORCE_FIGURES;
 
 /// The figures of a scenario without variants, as file-stem suffixes, in the order the
 /// dynamics figures are drawn.
@@ -111,11 +113,28 @@ impl Plan {
                 }
                 stems
             }
-            Study::Dynamics => DYNAMICS_FIGURES
-                .iter()
-                .map(|suffix| format!("{n}-{suffix}"))
-                .collect(),
+            Study::Dynamics => {
+                let forces: &[&str] = if self.shows_forces() {
+                    &FORCE_FIGURES
+                } else {
+                    &[]
+                };
+                DYNAMICS_FIGURES
+                    .iter()
+                    .chain(forces)
+                    .map(|suffix| format!("{n}-{suffix}"))
+                    .collect()
+            }
         }
+    }
+
+    /// Whether the forces figures are drawn: the dynamics of a full vibrator.
+    pub fn shows_forces(&self) -> bool {
+        self.study == Study::Dynamics
+            && self
+                .members
+                .first()
+                .is_some_and(|m| m.scenario.vibrator.kind == VibratorKind::Full)
     }
 
     /// Number of computing steps (one per curve, one for the dynamics), for progress bars.

@@ -23,7 +23,7 @@ impl App {
         match self.mode.clone() {
             Mode::Normal => self.on_normal_key(key),
             Mode::Editing { buffer, .. } => self.on_edit_key(key, buffer),
-            Mode::Help => {
+            Mode::Help | Mode::Details => {
                 self.mode = Mode::Normal;
                 if key.code == KeyCode::Char('q') {
                     Effect::Quit
@@ -103,13 +103,18 @@ impl App {
                 self.tab = next_tab(self.tab, -1);
                 Effect::None
             }
-            KeyCode::Char(c @ '1'..='4') => {
+            KeyCode::Char(c @ '1'..='5') => {
                 self.tab = [
                     Tab::Resonance,
                     Tab::TimeWindow,
                     Tab::ContactMap,
                     Tab::Transfer,
+                    Tab::Forces,
                 ][(c as u8 - b'1') as usize];
+                Effect::None
+            }
+            KeyCode::Char('d') => {
+                self.mode = Mode::Details;
                 Effect::None
             }
             KeyCode::Char('[') => self.move_level(-1),
@@ -424,10 +429,11 @@ impl App {
 }
 
 fn next_tab(tab: Tab, by: i64) -> Tab {
-    const ORDER: [Tab; 4] = [
+    const ORDER: [Tab; 5] = [
         Tab::Resonance,
         Tab::TimeWindow,
         Tab::ContactMap,
+        Tab::Forces,
         Tab::Transfer,
     ];
     let k = ORDER.iter().position(|t| *t == tab).unwrap_or(0) as i64;

@@ -11,7 +11,7 @@ fn coarse_scenario(max_height_mm: f64) -> Scenario {
 }
 
 /// Collect updates until the newest generation is done (or failed), at most `limit`.
-fn until_done(worker: &Worker, limit: Duration) -> Vec<Update> {
+pub(super) fn until_done(worker: &Worker, limit: Duration) -> Vec<Update> {
     let deadline = Instant::now() + limit;
     let mut updates = Vec::new();
     while let Ok(update) = worker.updates().recv_deadline(deadline) {

@@ -6,6 +6,7 @@
 mod chart;
 mod contact_map;
 pub mod curve;
+pub mod forces;
 mod overlays;
 mod parameters;
 pub mod resonance;

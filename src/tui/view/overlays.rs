@@ -8,6 +8,7 @@ use ratatui::widgets::{Clear, Paragraph, Wrap};
 
 use super::pane_block;
 use crate::tui::app::{App, Mode, Row};
+use crate::tui::report::{damping_lines, forces_lines};
 use crate::tui::theme::Theme;
 
 fn centered(area: Rect, width: u16, height: u16) -> Rect {
@@ -24,6 +25,7 @@ fn centered(area: Rect, width: u16, height: u16) -> Rect {
 pub(super) fn draw(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     match &app.mode {
         Mode::Help => draw_help(frame, area, app, theme),
+        Mode::Details => draw_details(frame, area, app, theme),
         Mode::PresetPicker { selected } => draw_preset_picker(frame, area, app, *selected, theme),
         Mode::SaveName { buffer, error } => {
             let rect = centered(area, 60, 6);
@@ -101,6 +103,34 @@ fn draw_preset_picker(frame: &mut Frame, area: Rect, app: &App, selected: usize,
     );
 }
 
+/// The damping report and the forces' report of the results on screen.
+fn draw_details(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
+    let mut lines = Vec::new();
+    match app.results.as_ref() {
+        Some(r) if r.damping.is_some() => {
+            lines.push(Line::styled(r.model_summary.clone(), theme.heading()));
+            lines.extend(r.damping.iter().flat_map(damping_lines).map(Line::from));
+            lines.push(Line::raw(""));
+            lines.extend(forces_lines(r).into_iter().enumerate().map(|(k, l)| {
+                if k == 0 {
+                    Line::styled(l, theme.heading())
+                } else {
+                    Line::from(l)
+                }
+            }));
+        }
+        _ => lines.push(Line::styled(super::SWEEP_PENDING, theme.dim())),
+    }
+    let rect = centered(area, 78, (lines.len() as u16 + 2).min(area.height));
+    frame.render_widget(Clear, rect);
+    frame.render_widget(
+        Paragraph::new(lines)
+            .wrap(Wrap { trim: false })
+            .block(pane_block("Damping and forces (any key closes)", theme)),
+        rect,
+    );
+}
+
 /// Key bindings shown in the help overlay.
 const KEYS: &[(&str, &str)] = &[
     ("↑/↓ j/k", "select a parameter"),
@@ -108,7 +138,8 @@ const KEYS: &[(&str, &str)] = &[
     ("Enter", "type an exact value (Esc cancels)"),
     ("r / R", "reset this parameter / all to the preset"),
     ("[ / ]", "select the previous / next drive level"),
-    ("Tab, 1-4", "switch the lower view"),
+    ("Tab, 1-5", "switch the lower view (5: Forces)"),
+    ("d", "damping and forces report of this run"),
     ("t", "transfer amplitude / phase"),
     ("c / C", "pin results for comparison / clear pins"),
     ("p / s", "load a preset / save as a preset"),

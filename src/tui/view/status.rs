@@ -7,6 +7,8 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::Paragraph;
 
 use crate::tui::app::App;
+use crate::tui::report::{damping_short, stroke_short};
+use crate::tui::results::Results;
 use crate::tui::theme::Theme;
 
 fn spinner(app: &App) -> &'static str {
@@ -16,6 +18,18 @@ fn spinner(app: &App) -> &'static str {
         .started
         .map_or(0, |s| (s.elapsed().as_millis() / 120) as usize);
     FRAMES[t % FRAMES.len()]
+}
+
+/// The grids on screen: one label when the curve and the spectra share it.
+fn resolution_text(r: &Results) -> String {
+    let curve = r.curve_resolution.label();
+    match r.dynamics_resolution.map(|d| d.label()) {
+        Some(spectra) if spectra == curve => format!("| {curve} "),
+        spectra => format!(
+            "| curve {curve} · spectra {} ",
+            spectra.unwrap_or_else(|| "-".to_string())
+        ),
+    }
 }
 
 pub(super) fn draw(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
@@ -40,24 +54,37 @@ pub(super) fn draw(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
             theme.dim(),
         ));
     }
+    let help = Span::styled(" ? help  q quit ", theme.heading());
+    let mut room = (area.width as usize)
+        .saturating_sub(help.content.chars().count())
+        .saturating_sub(spans.iter().map(|s| s.content.chars().count()).sum());
+    let mut extras = Vec::new();
     if let Some(r) = &app.results {
-        let dyn_res = r.dynamics_resolution.map_or("-".to_string(), |d| d.label());
-        spans.push(Span::styled(
-            format!(
-                "| curve {} · spectra {} ",
-                r.curve_resolution.label(),
-                dyn_res
-            ),
-            theme.dim(),
-        ));
+        extras.push(Span::styled(resolution_text(r), theme.dim()));
+        if let Some(stroke) = stroke_short(&r.forces) {
+            extras.push(Span::styled(format!("| {stroke} "), theme.error()));
+        }
+        if let Some(d) = &r.damping {
+            extras.push(Span::styled(
+                format!("| {} ", damping_short(d)),
+                theme.dim(),
+            ));
+        }
     }
     if !app.pins.is_empty() {
-        spans.push(Span::styled(
+        extras.push(Span::styled(
             format!("| {} pinned ", app.pins.len()),
             theme.dim(),
         ));
     }
-    let help = Span::styled(" ? help  q quit ", theme.heading());
+    // In order of importance, each only if it fits whole.
+    for extra in extras {
+        let width = extra.content.chars().count();
+        if width <= room {
+            room -= width;
+            spans.push(extra);
+        }
+    }
     let used: usize = spans.iter().map(|s| s.content.chars().count()).sum();
     let pad = (area.width as usize).saturating_sub(used + help.content.chars().count());
     spans.push(Span::raw(" ".repeat(pad)));

@@ -5,7 +5,7 @@ use ratatui::Frame;
 use ratatui::layout::{Constraint, Layout, Rect};
 use ratatui::widgets::Tabs;
 
-use super::{ScreenLayout, contact_map, resonance, time_window, transfer};
+use super::{ScreenLayout, contact_map, forces, resonance, time_window, transfer};
 use crate::tui::app::{App, Tab};
 use crate::tui::theme::Theme;
 
@@ -18,13 +18,19 @@ pub(super) fn draw(
     layout: &mut ScreenLayout,
 ) {
     let tabs: Vec<Tab> = if wide {
-        vec![Tab::Resonance, Tab::TimeWindow, Tab::ContactMap]
+        vec![
+            Tab::Resonance,
+            Tab::TimeWindow,
+            Tab::ContactMap,
+            Tab::Forces,
+        ]
     } else {
         vec![
             Tab::Transfer,
             Tab::Resonance,
             Tab::TimeWindow,
             Tab::ContactMap,
+            Tab::Forces,
         ]
     };
     let current = if !wide || app.tab != Tab::Transfer {
@@ -50,5 +56,6 @@ pub(super) fn draw(
         Tab::Resonance => resonance::draw(frame, body, app, theme, layout),
         Tab::TimeWindow => time_window::draw(frame, body, app, theme, layout),
         Tab::ContactMap => contact_map::draw(frame, body, app, theme),
+        Tab::Forces => forces::draw(frame, body, app, theme, layout),
     }
 }
