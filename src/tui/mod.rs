@@ -56,6 +56,9 @@ struct TimingLog {
     last_draw: Option<Instant>,
     worker_start: Vec<Duration>,
     first_result: Vec<Duration>,
+    preview_spectra: Vec<Duration>,
+    /// The last generation whose preview spectra were timed (each is timed once).
+    preview_generation: u64,
     full_result: Vec<Duration>,
     done: Vec<Duration>,
 }
@@ -87,6 +90,10 @@ impl TimingLog {
         eprintln!(
             "  {}",
             summarise("change -> first result", &self.first_result)
+        );
+        eprintln!(
+            "  {}",
+            summarise("change -> preview spectra", &self.preview_spectra)
         );
         eprintln!(
             "  {}",
@@ -368,6 +375,9 @@ fn on_update(
         }
         Update::Results(results) => {
             let full = results.dynamics_resolution.is_some_and(|r| r.is_full());
+            let preview = results.dynamics_resolution.is_some_and(|r| !r.is_full())
+                && log.preview_generation != results.generation;
+            let generation = results.generation;
             let first = app
                 .results
                 .as_ref()
@@ -375,6 +385,10 @@ fn on_update(
             if app.accept_results(*results, newest) {
                 if first {
                     log.first_result.push(submitted.elapsed());
+                }
+                if preview {
+                    log.preview_spectra.push(submitted.elapsed());
+                    log.preview_generation = generation;
                 }
                 if full {
                     log.full_result.push(submitted.elapsed());
