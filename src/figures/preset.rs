@@ -8,7 +8,10 @@
 //!   variants are different paper profiles;
 //! - no variants: the dynamics of the scenario (Figs 5 and 7): the curve with the model's static
 //!   curve, the acceleration window, the transfer amplitude and phase per drive level and the
-//!   resonance against drive level; for the full vibrator also its forces (docs/model.md#forces).
+//!   resonance against drive level; for the full vibrator also its forces (docs/model.md#forces);
+//! - variants that change only the dynamics (all on the scenario's curve, e.g. the damping
+//!   choices): the dynamics figures of the scenario and the resonance against drive level of
+//!   every variant.
 
 //!
 //! The plan is in `plan.rs`, the quasistatic figures in `curves.rs`, the dynamics figures in
@@ -18,6 +21,7 @@ mod curves;
 mod dynamics;
 mod forces;
 mod plan;
+mod variant_dynamics;
 
 use std::path::Path;
 use std::sync::Arc;
@@ -37,6 +41,7 @@ use curves::{curves_figure, height_maps_figure, power_law_figure, seed_figure};
 use dynamics::dynamics_figures;
 use forces::forces_figures;
 pub use plan::{Member, Plan, Study};
+use variant_dynamics::variant_resonance_figure;
 
 /// The file types every figure is written as.
 pub const EXTENSIONS: [&str; 3] = ["png", "svg", "csv"];
@@ -147,7 +152,7 @@ pub fn compute(
             }
             Ok(out)
         }
-        Study::Dynamics => {
+        Study::Dynamics | Study::DynamicsVariants => {
             on_step(&format!("{}: dynamics", plan.name));
             let member = &plan.members[0];
             let run = &solved[0].1;
@@ -159,6 +164,16 @@ pub fn compute(
             let mut charts = dynamics_figures(plan, run, &dynamics);
             if plan.shows_forces() {
                 charts.extend(forces_figures(plan, &dynamics.runs, &sweep));
+            }
+            if plan.study == Study::DynamicsVariants {
+                let mut runs = Vec::with_capacity(plan.members.len() - 1);
+                for m in &plan.members[1..] {
+                    on_step(&format!("{}: dynamics of {}", plan.name, m.label));
+                    let request = DynamicsRequest::of(&m.scenario);
+                    let run = cache.pipeline.dynamics(&request, &options, monitor)?;
+                    runs.push((m.label.clone(), run.into_run()));
+                }
+                charts.push(variant_resonance_figure(plan, &runs));
             }
             Ok(stems
                 .into_iter()
@@ -229,6 +244,23 @@ mod tests {
         assert_eq!(fig7.steps(), 2);
         assert_eq!(fig7.stems().len(), DYNAMICS_FIGURES.len());
         assert_eq!(fig7.stems()[4], "fig7-winkler-resonance");
+        // Variants that change only the damping share the curve: the dynamics of each.
+        let full = plan("full-vibrator-reference");
+        assert_eq!(full.study, Study::DynamicsVariants);
+        let labels: Vec<&str> = full.members.iter().map(|m| m.label.as_str()).collect();
+        assert_eq!(labels[0], "full-vibrator-reference");
+        assert_eq!(labels.len(), 5);
+        assert_eq!(full.steps(), 10);
+        let stems = full.stems();
+        assert_eq!(stems.len(), DYNAMICS_FIGURES.len() + 3);
+        assert_eq!(
+            stems[DYNAMICS_FIGURES.len()..],
+            [
+                "full-vibrator-reference-forces",
+                "full-vibrator-reference-forces-differences",
+                "full-vibrator-reference-resonance-variants"
+            ]
+        );
     }
 
     #[test]

@@ -1,10 +1,13 @@
-//! What a preset is drawn as, decided before anything is computed: its study (Fig. 2, Fig. 4 or
-//! Figs 5 and 7), the curves to solve and the files to write.
+//! What a preset is drawn as, decided before anything is computed: its study (Fig. 2, Fig. 4,
+//! Figs 5 and 7, or the dynamics of variants on one curve), the curves to solve and the files
+//! to write.
 
 use crate::error::Result;
 use crate::scenario::{Scenario, SurfaceKind, VibratorKind};
 
 use super::forces::FORCE_FIGURES;
+use super::variant_dynamics::VARIANT_FIGURE;
+use crate::pipeline::CurveKey;
 
 /// The figures of a scenario without variants, as file-stem suffixes, in the order the
 /// dynamics figures are drawn.
@@ -31,6 +34,10 @@ pub enum Study {
     },
     /// The dynamics of the scenario itself: Figs 5 and 7.
     Dynamics,
+    /// Variants that change only the dynamics (e.g. the damping choice), all on the
+    /// scenario's own contact curve: the dynamics of the scenario, and the resonance against
+    /// drive level of every variant.
+    DynamicsVariants,
 }
 
 /// One curve to solve: a variant, or the scenario itself.
@@ -75,6 +82,23 @@ impl Plan {
                 })
             })
             .collect::<Result<Vec<_>>>()?;
+        if members
+            .iter()
+            .all(|m| CurveKey::of(&m.scenario) == CurveKey::of(scenario))
+        {
+            let base = Member {
+                label: scenario.name.clone(),
+                scenario: Scenario {
+                    variants: Vec::new(),
+                    ..scenario.clone()
+                },
+            };
+            return Ok(Plan {
+                name: name.to_string(),
+                study: Study::DynamicsVariants,
+                members: std::iter::once(base).chain(members).collect(),
+            });
+        }
         let kind = |m: &Member| m.scenario.surface.kind;
         let study = if members.iter().all(|m| kind(m) == SurfaceKind::PowerLaw) {
             Study::PowerLaw
@@ -113,15 +137,21 @@ impl Plan {
                 }
                 stems
             }
-            Study::Dynamics => {
+            Study::Dynamics | Study::DynamicsVariants => {
                 let forces: &[&str] = if self.shows_forces() {
                     &FORCE_FIGURES
+                } else {
+                    &[]
+                };
+                let variants: &[&str] = if self.study == Study::DynamicsVariants {
+                    &[VARIANT_FIGURE]
                 } else {
                     &[]
                 };
                 DYNAMICS_FIGURES
                     .iter()
                     .chain(forces)
+                    .chain(variants)
                     .map(|suffix| format!("{n}-{suffix}"))
                     .collect()
             }
@@ -130,15 +160,20 @@ impl Plan {
 
     /// Whether the forces figures are drawn: the dynamics of a full vibrator.
     pub fn shows_forces(&self) -> bool {
-        self.study == Study::Dynamics
+        matches!(self.study, Study::Dynamics | Study::DynamicsVariants)
             && self
                 .members
                 .first()
                 .is_some_and(|m| m.scenario.vibrator.kind == VibratorKind::Full)
     }
 
-    /// Number of computing steps (one per curve, one for the dynamics), for progress bars.
+    /// Number of computing steps (one per curve, one per dynamics run), for progress bars.
     pub fn steps(&self) -> usize {
-        self.members.len() + usize::from(self.study == Study::Dynamics)
+        self.members.len()
+            + match self.study {
+                Study::Dynamics => 1,
+                Study::DynamicsVariants => self.members.len(),
+                _ => 0,
+            }
     }
 }
