@@ -263,11 +263,13 @@ fn too_small_screen_and_tiny_terminals_never_panic() {
         render(&mut app, w, h);
     }
     // Every size up to 81 x 25, in each lower view and with each overlay open.
-    let screens: [&[KeyCode]; 7] = [
+    let screens: [&[KeyCode]; 9] = [
         &[],
         &[KeyCode::Char('2')],
         &[KeyCode::Char('3')],
         &[KeyCode::Char('4')],
+        &[KeyCode::Char('5')],
+        &[KeyCode::Char('d')],
         &[KeyCode::Char('?')],
         &[KeyCode::Char('p')],
         &[KeyCode::Enter],

@@ -92,17 +92,19 @@ fn vibrator_rows_at_80_by_24_and_100_by_30() {
 #[test]
 fn the_status_line_carries_the_damping_and_the_stroke_breach() {
     let mut app = app_with_results();
-    let screen = render(&mut app, 120, 36);
+    let screen = render(&mut app, 140, 36);
     let status = screen.lines().nth(35).unwrap();
     assert!(
         status.contains("stroke 6.2 cm > 5 cm at 90 %") && status.contains("radiation, zeta 0.58"),
         "{status}"
     );
-    // At 80 columns what does not fit whole is left out, never cut.
-    let screen = render(&mut app, 80, 24);
-    let status = screen.lines().nth(23).unwrap();
+    // Narrower, what does not fit whole is left out, never cut.
+    let screen = render(&mut app, 100, 30);
+    let status = screen.lines().nth(29).unwrap();
     assert!(
-        status.contains("full 5 mm") && status.contains("zeta 0.58") && status.contains("? help"),
+        status.contains("curve full 5 mm, spectra too")
+            && status.contains("radiation, zeta 0.58")
+            && status.contains("? help"),
         "{status}"
     );
     assert!(!status.contains("stroke"), "{status}");

@@ -126,17 +126,13 @@ fn buffer_to_png(buffer: &ratatui::buffer::Buffer, path: &std::path::Path) {
     root.present().unwrap();
 }
 
-/// Not a check: renders the explorer on the real paper-reference results into
-/// `assets/screenshot.png` for the README (`cargo test --release -- --ignored screenshot`).
-#[test]
-#[ignore]
-fn screenshot_for_the_readme() {
+/// The explorer's results for `scenario`, computed as the worker computes them.
+fn computed(scenario: &Scenario) -> Option<Results> {
     use std::sync::Mutex;
-    let scenario = Scenario::paper_reference();
     let last = Mutex::new(None);
     let mut cache = crate::tui::compute::Cache::default();
     crate::tui::compute::compute(
-        &scenario,
+        scenario,
         &ViewSettings::default(),
         1,
         &vibrocontact::monitor::Monitor::none(),
@@ -145,10 +141,11 @@ fn screenshot_for_the_readme() {
         &|r| *last.lock().unwrap() = Some(r),
     )
     .unwrap();
-    let mut app = App::new(scenario, None);
-    app.results = last.into_inner().unwrap();
-    app.status.last_elapsed = Some(Duration::from_millis(2100));
-    app.selected_level = 4;
+    last.into_inner().unwrap()
+}
+
+/// Draw `app` at 120 x 36 in colour into `assets/<file>`.
+fn shoot(app: &App, file: &str) {
     let theme = Theme {
         colour: true,
         ascii: false,
@@ -156,21 +153,36 @@ fn screenshot_for_the_readme() {
     let mut terminal = Terminal::new(TestBackend::new(120, 36)).unwrap();
     terminal
         .draw(|f| {
-            view::draw(f, &app, &theme);
+            view::draw(f, app, &theme);
         })
         .unwrap();
     buffer_to_png(
         terminal.backend().buffer(),
-        std::path::Path::new("assets/screenshot.png"),
+        &std::path::Path::new("assets").join(file),
     );
+}
+
+/// Not a check: renders the explorer on the real paper-reference results into
+/// `assets/screenshot.png` and `assets/screenshot-contact-map.png`, and its Forces view on
+/// `full-vibrator-reference` into `assets/screenshot-forces.png`, for the README
+/// (`cargo test --release -- --ignored screenshot`).
+#[test]
+#[ignore]
+fn screenshot_for_the_readme() {
+    let scenario = Scenario::paper_reference();
+    let results = computed(&scenario);
+    let mut app = App::new(scenario, None);
+    app.results = results;
+    app.status.last_elapsed = Some(Duration::from_millis(2100));
+    app.selected_level = 4;
+    shoot(&app, "screenshot.png");
     app.tab = Tab::ContactMap;
-    terminal
-        .draw(|f| {
-            view::draw(f, &app, &theme);
-        })
-        .unwrap();
-    buffer_to_png(
-        terminal.backend().buffer(),
-        std::path::Path::new("assets/screenshot-contact-map.png"),
-    );
+    shoot(&app, "screenshot-contact-map.png");
+    let full = vibrocontact::presets::shipped("full-vibrator-reference").expect("shipped");
+    let results = computed(&full);
+    let mut app = App::new(full, None);
+    app.results = results;
+    app.status.last_elapsed = Some(Duration::from_millis(2400));
+    app.tab = Tab::Forces;
+    shoot(&app, "screenshot-forces.png");
 }

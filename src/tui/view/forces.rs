@@ -28,17 +28,25 @@ fn shown_level<'a>(app: &App, results: &'a Results) -> Option<&'a LevelForceSpec
     })
 }
 
-/// The chart of the shown level (exported as drawn).
-pub fn chart(app: &App, results: &Results) -> Option<Chart> {
-    let level = shown_level(app, results)?;
+/// The title with everything: the level and both differences in % of the drive.
+fn full_title(level: &LevelForceSpectra) -> String {
     let r = &level.report;
-    let title = format!(
+    format!(
         "Forces at {} %: weighted sum - contact {}, ground - contact {} of the drive",
         format_number(level.level_pct),
         difference_text(&r.weighted_sum_error),
         difference_text(&r.ground_minus_contact),
-    );
-    forces_chart(title, &level.spectra, results.full_vibrator)
+    )
+}
+
+/// The chart of `level` (exported as drawn).
+fn chart_of(level: &LevelForceSpectra, results: &Results) -> Option<Chart> {
+    forces_chart(full_title(level), &level.spectra, results.full_vibrator)
+}
+
+/// The chart of the shown level, as the pane draws it.
+pub fn chart(app: &App, results: &Results) -> Option<Chart> {
+    chart_of(shown_level(app, results)?, results)
 }
 
 /// The pane title that fits in `width` cells: the level and the differences, as much of
@@ -49,12 +57,7 @@ fn pane_title(level: &LevelForceSpectra, width: usize) -> String {
         &level.report.weighted_sum_error,
         &level.report.ground_minus_contact,
     );
-    let candidates = [
-        format!(
-            "Forces at {l} %: weighted sum - contact {}, ground - contact {} of the drive",
-            difference_text(ws),
-            difference_text(g)
-        ),
+    let shorter = [
         format!(
             "Forces {l} %, of drive: w.sum-contact rms {:.1} % pk {:.1} %, ground-contact rms {:.1} % pk {:.1} %",
             ws.rms_pct_of_drive, ws.peak_pct_of_drive, g.rms_pct_of_drive, g.peak_pct_of_drive
@@ -63,13 +66,11 @@ fn pane_title(level: &LevelForceSpectra, width: usize) -> String {
             "Forces {l} %: w.sum-contact rms {:.1} % pk {:.1} %",
             ws.rms_pct_of_drive, ws.peak_pct_of_drive
         ),
-        format!("Forces {l} %"),
     ];
-    let last = candidates[candidates.len() - 1].clone();
-    candidates
-        .into_iter()
+    std::iter::once(full_title(level))
+        .chain(shorter)
         .find(|t| t.chars().count() <= width)
-        .unwrap_or(last)
+        .unwrap_or_else(|| format!("Forces {l} %"))
 }
 
 /// The legend as one line in the theme's colours of the four forces.
@@ -81,6 +82,7 @@ fn legend(theme: &Theme, full_vibrator: bool, width: usize) -> Line<'static> {
         spans.push(Span::styled(format!("{mark}{name} "), theme.quantity(k)));
     }
     let used: usize = spans.iter().map(|s| s.content.chars().count()).sum();
+    // The title's percentages are of the drive amplitude: said here when the title is short.
     let note = " % of drive ";
     if used + note.len() <= width {
         spans.push(Span::styled(note, theme.dim()));
@@ -95,23 +97,16 @@ pub(super) fn draw(
     theme: &Theme,
     layout: &mut ScreenLayout,
 ) {
+    let shown = app.results.as_ref().and_then(|r| {
+        let level = shown_level(app, r)?;
+        Some((r, level, chart_of(level, r)?))
+    });
+    let Some((results, level, chart)) = shown else {
+        let block = pane_block("Forces", theme);
+        waiting(frame, area, block, SWEEP_PENDING, theme);
+        return;
+    };
     let width = usize::from(area.width.saturating_sub(2));
-    let (Some(results), Some(chart)) = (
-        app.results.as_ref(),
-        app.results.as_ref().and_then(|r| chart(app, r)),
-    ) else {
-        waiting(
-            frame,
-            area,
-            pane_block("Forces", theme),
-            SWEEP_PENDING,
-            theme,
-        );
-        return;
-    };
-    let Some(level) = shown_level(app, results) else {
-        return;
-    };
     let block = pane_block(pane_title(level, width), theme).title_bottom(legend(
         theme,
         results.full_vibrator,

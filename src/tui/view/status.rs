@@ -20,11 +20,11 @@ fn spinner(app: &App) -> &'static str {
     FRAMES[t % FRAMES.len()]
 }
 
-/// The grids on screen: one label when the curve and the spectra share it.
+/// The grids on screen, shorter when the curve and the spectra share one.
 fn resolution_text(r: &Results) -> String {
     let curve = r.curve_resolution.label();
     match r.dynamics_resolution.map(|d| d.label()) {
-        Some(spectra) if spectra == curve => format!("| {curve} "),
+        Some(spectra) if spectra == curve => format!("| curve {curve}, spectra too "),
         spectra => format!(
             "| curve {curve} · spectra {} ",
             spectra.unwrap_or_else(|| "-".to_string())
