@@ -12,9 +12,6 @@ use crate::spectra::{ForceSpectra, force_spectra};
 
 use super::plan::Plan;
 
-/// The forces figures as file-stem suffixes, drawn after the dynamics figures.
-pub(super) const FORCE_FIGURES: [&str; 2] = ["forces", "forces-differences"];
-
 /// (f, v) pairs of a spectrum, v scaled by `scale`.
 fn points(frequency_hz: &[f64], values: &[f64], scale: f64) -> Vec<(f64, f64)> {
     frequency_hz
@@ -35,7 +32,7 @@ fn percent_of_drive(s: &ForceSpectra, difference_n_per_hz: &[f64]) -> Vec<(f64, 
     points(&s.frequency_hz, &ratio, 1.0)
 }
 
-/// The forces figures of `runs` on `sweep`, in the order of [`FORCE_FIGURES`]; empty without
+/// The forces figures of `runs` on `sweep`, in the order of the plan's `FORCE_FIGURES`; empty without
 /// runs.
 pub(super) fn forces_figures(plan: &Plan, runs: &[LevelRun], sweep: &Sweep) -> Vec<Figure> {
     let spectra: Vec<ForceSpectra> = runs.iter().map(|r| force_spectra(r, sweep)).collect();

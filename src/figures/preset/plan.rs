@@ -3,11 +3,8 @@
 //! to write.
 
 use crate::error::Result;
-use crate::scenario::{Scenario, SurfaceKind, VibratorKind};
-
-use super::forces::FORCE_FIGURES;
-use super::variant_dynamics::VARIANT_FIGURE;
 use crate::pipeline::CurveKey;
+use crate::scenario::{Scenario, SurfaceKind, VibratorKind};
 
 /// The figures of a scenario without variants, as file-stem suffixes, in the order the
 /// dynamics figures are drawn.
@@ -18,6 +15,13 @@ pub(super) const DYNAMICS_FIGURES: [&str; 5] = [
     "transfer-phase",
     "resonance",
 ];
+
+/// The forces figures of a full vibrator as file-stem suffixes, drawn after the dynamics
+/// figures.
+pub(super) const FORCE_FIGURES: [&str; 2] = ["forces", "forces-differences"];
+
+/// The figure of variants that change only the dynamics, drawn last.
+pub(super) const VARIANT_FIGURE: &str = "resonance-variants";
 
 /// What a preset is drawn as.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]

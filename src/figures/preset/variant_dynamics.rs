@@ -8,9 +8,6 @@ use crate::pipeline::DynamicsRun;
 
 use super::plan::Plan;
 
-/// The variant figure as a file-stem suffix, drawn after the dynamics (and forces) figures.
-pub(super) const VARIANT_FIGURE: &str = "resonance-variants";
-
 /// Resonance frequency against drive level, one line per variant (`runs`: label and run).
 pub(super) fn variant_resonance_figure(plan: &Plan, runs: &[(String, DynamicsRun)]) -> Figure {
     let mut series = Vec::new();
