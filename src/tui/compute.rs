@@ -5,20 +5,19 @@
 use std::sync::Arc;
 
 use vibrocontact::contact::{CurveRun, ForceDisplacement, Tolerance, forces_at_displacements};
+use vibrocontact::dynamics::Decoupling;
 use vibrocontact::dynamics::winkler::static_force_n;
-use vibrocontact::dynamics::{Decoupling, VibratorModel};
 use vibrocontact::error::{Error, Result};
 use vibrocontact::monitor::Monitor;
 use vibrocontact::pipeline::{
-    Capacity, CurveKey, DampingReport, DynamicModel, DynamicsRequest, Pipeline, Recent,
-    StagedSummaries,
+    Capacity, CurveKey, DynamicModel, DynamicsRequest, Pipeline, Recent, StagedSummaries,
 };
 use vibrocontact::scenario::{Scenario, SurfaceKind, VibratorKind};
 use vibrocontact::spectra::{SpectraOptions, window_of, wrapped_phase_deg};
 use vibrocontact::surface::Surface;
 
 use super::fault::{self, Fault};
-use super::report::damping_short;
+use super::report::vibrator_summary;
 use super::results::{
     ContactMap, LevelSpectrum, LevelWindow, Resolution, Results, VariantResults, ViewSettings,
 };
@@ -452,22 +451,6 @@ fn thin(points: Vec<(f64, f64)>, limit: usize) -> Vec<(f64, f64)> {
             )
         })
         .collect()
-}
-
-/// The model summary of the full vibrator (or the plate on the series ground): the bodies,
-/// the support and the damping.
-fn vibrator_summary(m: &VibratorModel, damping: &DampingReport) -> String {
-    let bodies = if m.bodies().reaction.is_some() {
-        "full vibrator"
-    } else {
-        "plate"
-    };
-    let support = match m {
-        VibratorModel::Spring(_) => "single spring".to_string(),
-        VibratorModel::Series(_) => "single spring + ground".to_string(),
-        VibratorModel::Units(_) => format!("Winkler, {} units", m.unit_count()),
-    };
-    format!("{bodies} on {support}, {}", damping_short(damping))
 }
 
 /// One line about a level's contact: never lost, or for how long and how far.

@@ -2,7 +2,7 @@
 //! docs/model.md#forces): a short form for the status line and the model summary, and the
 //! full form of the details overlay (`d`).
 
-use vibrocontact::dynamics::LevelForces;
+use vibrocontact::dynamics::{LevelForces, VibratorModel};
 use vibrocontact::pipeline::DampingReport;
 use vibrocontact::scenario::registry::format_number;
 
@@ -65,6 +65,22 @@ pub fn damping_lines(d: &DampingReport) -> Vec<String> {
         d.lysmer_dashpot_ns_per_m * 1e-6
     ));
     lines
+}
+
+/// The model summary of the full vibrator (or the plate on the series ground): the bodies,
+/// the support and the damping.
+pub fn vibrator_summary(m: &VibratorModel, damping: &DampingReport) -> String {
+    let bodies = if m.bodies().reaction.is_some() {
+        "full vibrator"
+    } else {
+        "plate"
+    };
+    let support = match m {
+        VibratorModel::Spring(_) => "single spring".to_string(),
+        VibratorModel::Series(_) => "single spring + ground".to_string(),
+        VibratorModel::Units(_) => format!("Winkler, {} units", m.unit_count()),
+    };
+    format!("{bodies} on {support}, {}", damping_short(damping))
 }
 
 /// A stroke breach in a few words: `stroke 6.1 cm > 5 cm at 90 %`.
