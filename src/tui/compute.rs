@@ -12,15 +12,18 @@ use vibrocontact::monitor::Monitor;
 use vibrocontact::pipeline::{
     Capacity, CurveKey, DynamicModel, DynamicsRequest, Pipeline, Recent, StagedSummaries,
 };
-use vibrocontact::scenario::{Scenario, SurfaceKind};
+use vibrocontact::scenario::{Scenario, SurfaceKind, VibratorKind};
 use vibrocontact::spectra::{SpectraOptions, window_of, wrapped_phase_deg};
 use vibrocontact::surface::Surface;
 
 use super::fault::{self, Fault};
+use super::report::vibrator_summary;
 use super::results::{
     ContactMap, LevelSpectrum, LevelWindow, Resolution, Results, VariantResults, ViewSettings,
 };
 use super::worker::{self, Context, Job, Stamped};
+
+mod forces;
 
 /// The explorer's worker.
 pub type Worker = worker::Worker<Explorer>;
@@ -427,6 +430,7 @@ fn dynamics_stage(
         .pipeline
         .summaries(&request, &SpectraOptions::default(), monitor)?;
     results.set_dynamics(&staged, curve);
+    results.full_vibrator = s.vibrator.kind == VibratorKind::Full;
     Ok(())
 }
 
@@ -526,7 +530,13 @@ impl Results {
                 }
             })
             .collect();
+        self.forces = staged
+            .levels
+            .iter()
+            .map(|v| forces::level_force_spectra(v))
+            .collect();
         let damped = &staged.damped;
+        self.damping = Some(damped.damping);
         self.fit = staged.fitted.fit.as_ref().map(|fit| {
             let d_end = curve.displacement_m().last().copied().unwrap_or(0.0);
             (0..=80)
@@ -551,12 +561,7 @@ impl Results {
                 m.unit_count(),
                 damped.damping.value
             ),
-            DynamicModel::Vibrator(m) => format!(
-                "{} units, damping {} {:.3}",
-                m.unit_count(),
-                damped.damping.choice,
-                damped.damping.value
-            ),
+            DynamicModel::Vibrator(m) => vibrator_summary(m, &damped.damping),
         };
     }
 
@@ -578,6 +583,9 @@ impl Results {
             contact_map: None,
             variants: Vec::new(),
             model_summary: String::new(),
+            forces: Vec::new(),
+            full_vibrator: scenario.vibrator.kind == VibratorKind::Full,
+            damping: None,
             timings: Vec::new(),
         }
     }

@@ -1,8 +1,10 @@
-//! What a preset is drawn as, decided before anything is computed: its study (Fig. 2, Fig. 4 or
-//! Figs 5 and 7), the curves to solve and the files to write.
+//! What a preset is drawn as, decided before anything is computed: its study (Fig. 2, Fig. 4,
+//! Figs 5 and 7, or the dynamics of variants on one curve), the curves to solve and the files
+//! to write.
 
 use crate::error::Result;
-use crate::scenario::{Scenario, SurfaceKind};
+use crate::pipeline::CurveKey;
+use crate::scenario::{Scenario, SurfaceKind, VibratorKind};
 
 /// The figures of a scenario without variants, as file-stem suffixes, in the order the
 /// dynamics figures are drawn.
@@ -13,6 +15,13 @@ pub(super) const DYNAMICS_FIGURES: [&str; 5] = [
     "transfer-phase",
     "resonance",
 ];
+
+/// The forces figures of a full vibrator as file-stem suffixes, drawn after the dynamics
+/// figures.
+pub(super) const FORCE_FIGURES: [&str; 2] = ["forces", "forces-differences"];
+
+/// The figure of variants that change only the dynamics, drawn last.
+pub(super) const VARIANT_FIGURE: &str = "resonance-variants";
 
 /// What a preset is drawn as.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -30,6 +39,10 @@ pub enum Study {
     },
     /// The dynamics of the scenario itself: Figs 5 and 7.
     Dynamics,
+    /// Variants that change only the dynamics (e.g. the damping choice), all on the
+    /// scenario's own contact curve: the dynamics of the scenario, and the resonance against
+    /// drive level of every variant.
+    DynamicsVariants,
 }
 
 /// One curve to solve: a variant, or the scenario itself.
@@ -74,6 +87,23 @@ impl Plan {
                 })
             })
             .collect::<Result<Vec<_>>>()?;
+        if members
+            .iter()
+            .all(|m| CurveKey::of(&m.scenario) == CurveKey::of(scenario))
+        {
+            let base = Member {
+                label: scenario.name.clone(),
+                scenario: Scenario {
+                    variants: Vec::new(),
+                    ..scenario.clone()
+                },
+            };
+            return Ok(Plan {
+                name: name.to_string(),
+                study: Study::DynamicsVariants,
+                members: std::iter::once(base).chain(members).collect(),
+            });
+        }
         let kind = |m: &Member| m.scenario.surface.kind;
         let study = if members.iter().all(|m| kind(m) == SurfaceKind::PowerLaw) {
             Study::PowerLaw
@@ -115,20 +145,44 @@ impl Plan {
                 }
                 stems
             }
-            Study::Dynamics => DYNAMICS_FIGURES
-                .iter()
-                .map(|suffix| format!("{n}-{suffix}"))
-                .collect(),
+            Study::Dynamics | Study::DynamicsVariants => {
+                let forces: &[&str] = if self.shows_forces() {
+                    &FORCE_FIGURES
+                } else {
+                    &[]
+                };
+                let variants: &[&str] = if self.study == Study::DynamicsVariants {
+                    &[VARIANT_FIGURE]
+                } else {
+                    &[]
+                };
+                DYNAMICS_FIGURES
+                    .iter()
+                    .chain(forces)
+                    .chain(variants)
+                    .map(|suffix| format!("{n}-{suffix}"))
+                    .collect()
+            }
         }
     }
 
-    /// Number of computing steps (one per curve, one for the dynamics or the seed band), for
-    /// progress bars.
+    /// Whether the forces figures are drawn: the dynamics of a full vibrator.
+    pub fn shows_forces(&self) -> bool {
+        matches!(self.study, Study::Dynamics | Study::DynamicsVariants)
+            && self
+                .members
+                .first()
+                .is_some_and(|m| m.scenario.vibrator.kind == VibratorKind::Full)
+    }
+
+    /// Number of computing steps (one per curve, one per dynamics run, one for the seed band),
+    /// for progress bars.
     pub fn steps(&self) -> usize {
-        let dynamics = matches!(
-            self.study,
-            Study::Dynamics | Study::Curves { seeds: true, .. }
-        );
-        self.members.len() + usize::from(dynamics)
+        self.members.len()
+            + match self.study {
+                Study::Dynamics | Study::Curves { seeds: true, .. } => 1,
+                Study::DynamicsVariants => self.members.len(),
+                _ => 0,
+            }
     }
 }
