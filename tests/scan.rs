@@ -205,6 +205,22 @@ fn kill_after_rows(plan: &Path, out: &Path, rows: usize) {
     child.wait().unwrap();
 }
 
+/// Every row has a number in every per-level output column (resonance, decoupling, distortion).
+fn assert_level_outputs_filled(rows_csv: &str) {
+    let mut lines = rows_csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    let level_columns: Vec<usize> = (0..header.len())
+        .filter(|&k| header[k].ends_with("pct"))
+        .collect();
+    assert!(level_columns.len() >= 2, "{header:?}");
+    for line in lines {
+        let cells: Vec<&str> = line.split(',').collect();
+        for &k in &level_columns {
+            assert!(!cells[k].is_empty(), "{} empty in {line}", header[k]);
+        }
+    }
+}
+
 #[test]
 fn a_scan_killed_mid_run_resumes_to_the_rows_of_an_uninterrupted_run() {
     let dir = tempfile::tempdir().unwrap();
@@ -213,10 +229,7 @@ fn a_scan_killed_mid_run_resumes_to_the_rows_of_an_uninterrupted_run() {
     ok(&["scan", s(&plan), "--out", s(&whole)]);
     let whole_text = read(&whole);
     assert_eq!(whole_text.lines().count(), 1 + 8);
-    assert!(
-        !whole_text.contains(",,,"),
-        "no empty outputs: {whole_text}"
-    );
+    assert_level_outputs_filled(&whole_text);
 
     let killed = dir.path().join("killed.csv");
     kill_after_rows(&plan, &killed, 2);
