@@ -111,6 +111,23 @@ impl ForceDisplacement {
         }
     }
 
+    /// [`Self::displacement_at`] for a load a model needs the curve to carry: an error naming
+    /// `parameter` and its value when the curve ends flat below it.
+    pub fn displacement_carrying(&self, parameter: &str, force_n: f64) -> Result<f64> {
+        let d_m = self.displacement_at(force_n);
+        if d_m.is_finite() {
+            return Ok(d_m);
+        }
+        Err(Error::invalid(
+            parameter,
+            force_n,
+            &format!(
+                "a load the curve reaches (it ends flat at {} N)",
+                self.max_force_n()
+            ),
+        ))
+    }
+
     /// The smallest displacement at which the force reaches `force_n` (bisection on the
     /// monotone interpolant; past the end, the linear continuation).
     pub fn displacement_at(&self, force_n: f64) -> f64 {

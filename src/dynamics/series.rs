@@ -60,17 +60,7 @@ impl SeriesGround {
         require_non_negative("trapped mass (kg)", node_mass_kg)?;
         require_positive("loads.static_force_n", static_force_n)?;
         let local = local_curve(curve, k_h)?;
-        let local_d = local.displacement_at(static_force_n);
-        if !local_d.is_finite() {
-            return Err(Error::invalid(
-                "loads.static_force_n",
-                static_force_n,
-                &format!(
-                    "a force the curve reaches (it ends flat at {} N)",
-                    curve.max_force_n()
-                ),
-            ));
-        }
+        let local_d = local.displacement_carrying("loads.static_force_n", static_force_n)?;
         let static_node_m = static_force_n / k_h;
         Ok(SeriesGround {
             curve: curve.clone(),

@@ -15,7 +15,7 @@ use super::{
     AutoDamping, Contact, ContactModel, Drive, RunOptions, decouples, smallest_keeping_contact,
 };
 use crate::contact::ForceDisplacement;
-use crate::error::{Error, Result, require_non_negative, require_positive};
+use crate::error::{Result, require_non_negative, require_positive};
 use crate::monitor::Monitor;
 
 /// Relative width of the bisection bracket at which the automatic damping stops.
@@ -47,17 +47,8 @@ impl SingleSpring {
         require_positive("vibrator.plate_mass_kg", plate_mass_kg)?;
         require_positive("loads.static_force_n", static_force_n)?;
         require_non_negative("model.spring_damping_ns_per_m", damping_ns_per_m)?;
-        let static_displacement_m = curve.displacement_at(static_force_n);
-        if !static_displacement_m.is_finite() {
-            return Err(Error::invalid(
-                "loads.static_force_n",
-                static_force_n,
-                &format!(
-                    "a force the curve reaches (it ends flat at {} N)",
-                    curve.max_force_n()
-                ),
-            ));
-        }
+        let static_displacement_m =
+            curve.displacement_carrying("loads.static_force_n", static_force_n)?;
         let energy = CurveEnergy::new(&curve);
         Ok(SingleSpring {
             curve,

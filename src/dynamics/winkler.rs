@@ -175,17 +175,7 @@ pub struct WinklerFit {
 pub fn fit_units(curve: &ForceDisplacement, options: &WinklerFitOptions) -> Result<WinklerFit> {
     options.validate()?;
     let d_lo = curve.displacement_at(options.min_load_n);
-    let d_hi = curve.displacement_at(options.max_load_n);
-    if !d_hi.is_finite() {
-        return Err(Error::invalid(
-            "visited maximum load",
-            options.max_load_n,
-            &format!(
-                "a load the curve reaches (it ends flat at {} N)",
-                curve.max_force_n()
-            ),
-        ));
-    }
+    let d_hi = curve.displacement_carrying("visited maximum load", options.max_load_n)?;
     let min_tangent = min_tangent_stiffness(curve, d_lo, d_hi);
     if min_tangent <= 0.0 {
         return Err(Error::invalid(

@@ -36,10 +36,9 @@ pub fn format_of(path: &Path) -> Result<SurfaceFormat> {
     }
 }
 
-/// Read a surface from `.npy` or `.csv` (chosen by extension) with the given spacing. Files
-/// larger than [`MAX_IMPORT_FILE_BYTES`] are refused before they are read.
-pub fn read_surface(path: &Path, spacing_m: f64) -> Result<Surface> {
-    let format = format_of(path)?;
+/// The size of a surface file in bytes, refused beyond [`MAX_IMPORT_FILE_BYTES`] before it is
+/// read.
+pub fn surface_file_size(path: &Path) -> Result<u64> {
     let size = std::fs::metadata(path)
         .map_err(|e| Error::io(path, e))?
         .len();
@@ -53,6 +52,14 @@ pub fn read_surface(path: &Path, spacing_m: f64) -> Result<Surface> {
             ),
         ));
     }
+    Ok(size)
+}
+
+/// Read a surface from `.npy` or `.csv` (chosen by extension) with the given spacing. Files
+/// larger than [`MAX_IMPORT_FILE_BYTES`] are refused before they are read.
+pub fn read_surface(path: &Path, spacing_m: f64) -> Result<Surface> {
+    let format = format_of(path)?;
+    surface_file_size(path)?;
     let bytes = std::fs::read(path).map_err(|e| Error::io(path, e))?;
     parse_surface(&bytes, format, path, spacing_m)
 }

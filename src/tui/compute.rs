@@ -206,14 +206,9 @@ fn contact_map(
     load_n: f64,
     monitor: &Monitor,
 ) -> Result<ContactMap> {
-    let d = run.curve.displacement_at(load_n);
-    if !d.is_finite() {
-        return Err(Error::invalid(
-            "contact map load",
-            load_n,
-            "a load the curve reaches",
-        ));
-    }
+    let d = run
+        .curve
+        .displacement_carrying("contact map load", load_n)?;
     let solved = forces_at_displacements(surface, e_star, &[d], &Tolerance::default(), monitor)?;
     Ok(ContactMap {
         rows: surface.rows(),

@@ -9,7 +9,7 @@ use super::prepare::{self, PreparedSurface};
 use super::xyz::parse_xyz;
 use crate::error::{Error, Result};
 use crate::resources::ensure_fits;
-use crate::surface::io::{MAX_IMPORT_FILE_BYTES, SurfaceFormat, parse_surface};
+use crate::surface::io::{SurfaceFormat, parse_surface, surface_file_size};
 
 /// Memory per byte of an XYZ file while it is gridded: a point per 25 or so bytes of text, each
 /// held as a point (32 B) and a triangulation vertex with its edges (about 200 B), plus the
@@ -17,22 +17,10 @@ use crate::surface::io::{MAX_IMPORT_FILE_BYTES, SurfaceFormat, parse_surface};
 const MEMORY_PER_XYZ_BYTE: u64 = 10;
 
 /// Read a surface file of any format and prepare it (docs/model.md#measured-surfaces). Files
-/// larger than [`MAX_IMPORT_FILE_BYTES`] are refused before they are read.
+/// larger than [`crate::surface::io::MAX_IMPORT_FILE_BYTES`] are refused before they are read.
 pub fn import_surface(path: &Path, options: &ImportOptions) -> Result<PreparedSurface> {
     let format = MeasuredFormat::of(path)?;
-    let size = std::fs::metadata(path)
-        .map_err(|e| Error::io(path, e))?
-        .len();
-    if size > MAX_IMPORT_FILE_BYTES {
-        return Err(Error::file(
-            path,
-            format!(
-                "the file holds {} MiB, more than the {} MiB a surface file may",
-                size >> 20,
-                MAX_IMPORT_FILE_BYTES >> 20
-            ),
-        ));
-    }
+    let size = surface_file_size(path)?;
     if format == MeasuredFormat::Xyz {
         ensure_fits(
             || format!("the point cloud {} ({} MiB)", path.display(), size >> 20),
