@@ -20,6 +20,7 @@ pub mod records;
 pub mod resources;
 pub mod scan;
 pub mod scenario;
+pub mod signature;
 pub mod spectra;
 pub mod surface;
 
