@@ -12,6 +12,7 @@ mod maps;
 mod palette;
 mod plot;
 pub mod preset;
+pub mod signature;
 mod writers;
 
 pub use maps::{MapFigure, MapStack};

@@ -59,6 +59,10 @@ pub const SHIPPED: &[(&str, &str)] = &[
         "full-vibrator-reference",
         include_str!("../presets/full-vibrator-reference.ron"),
     ),
+    (
+        "fig11-signature",
+        include_str!("../presets/fig11-signature.ron"),
+    ),
 ];
 
 /// Where a preset comes from.

@@ -28,8 +28,10 @@ use super::common::{
     whole_in, write_output,
 };
 
+mod signature;
 mod vibrator;
 
+use signature::SignatureArgs;
 use vibrator::{OPTION_NAMES, VibratorArgs, write_forces};
 
 /// The dynamic models, as the command line names them.
@@ -178,6 +180,8 @@ pub struct SweepArgs {
     #[arg(long, allow_hyphen_values = true, value_name = "N", default_value_t = 1, requires = "record_out",
           value_parser = whole_in(1usize, 1000))]
     record_decimate: usize,
+    #[command(flatten)]
+    signature: SignatureArgs,
     /// Print each stage's wall time to standard error
     #[arg(long)]
     timing: bool,
@@ -329,6 +333,8 @@ pub fn run(args: &SweepArgs, force: bool) -> Result<()> {
         ],
         force,
     )?;
+    args.signature.refuse_existing(force)?;
+    let far_field = args.signature.far_field(&scenario)?;
     let (basis, rule) = basis_and_rule(args, &scenario, &monitor)?;
     let request = DynamicsRequest::of(&scenario).on(basis).damped_by(rule);
     let DynamicsRun {
@@ -344,6 +350,10 @@ pub fn run(args: &SweepArgs, force: bool) -> Result<()> {
         )),
         None => None,
     };
+    let signatures = match &far_field {
+        Some(far) => Some(signature::signatures(&runs, &settings.sweep, far)?),
+        None => None,
+    };
     write_transfer(args.out.as_deref(), force, &spectra)?;
     if let Some(path) = &args.timeseries {
         write_timeseries(path, force, &runs)?;
@@ -354,6 +364,12 @@ pub fn run(args: &SweepArgs, force: bool) -> Result<()> {
     if let Some((path, record)) = &record {
         write_output(Some(path), force, |w: &mut dyn Write| record.write_csv(w))?;
     }
+    if let (Some(path), Some((levels, _))) = (&args.signature.signature, &signatures) {
+        signature::write_signature(path, force, levels)?;
+        if let Some(dir) = &args.signature.signature_figures {
+            signature::write_figures(dir, force, &scenario.name, levels)?;
+        }
+    }
     let timings = Timings::of(&monitor);
     report_levels(&damped, &runs, &spectra);
     let forces = runs
@@ -361,8 +377,14 @@ pub fn run(args: &SweepArgs, force: bool) -> Result<()> {
         .map(|run| level_forces(run, scenario.vibrator.stroke_limit_m))
         .collect::<vibrocontact::Result<Vec<_>>>()?;
     report_forces(&damped, &forces);
+    if let (Some(far), Some((levels, _))) = (&far_field, &signatures) {
+        signature::report_signature(levels, far);
+    }
     if args.timing {
         report_timing(&timings, &damped, &settings, runs.len());
+        if let Some((_, elapsed)) = &signatures {
+            signature::timing_signature(*elapsed, runs.len());
+        }
     }
     if let Some(path) = &args.summary {
         let summary = summary(

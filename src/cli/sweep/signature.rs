@@ -1,0 +1,175 @@
+//! The signature at depth of `sweep` (docs/model.md#the-signature-at-depth, Fig. 11): the
+//! receiver's options, the `--signature` CSV and the per-level table on standard error.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
+
+use anyhow::Result;
+use clap::Args;
+use vibrocontact::dynamics::{LevelRun, Sweep};
+use vibrocontact::scenario::Scenario;
+use vibrocontact::signature::{
+    DEFAULT_RECEIVER_DEPTH_M, FarField, LevelSignature, QUALITY_FACTOR_RANGE,
+    RECEIVER_DEPTH_RANGE_M, Receiver, far_field_of, level_signature, signature_shifts,
+};
+
+use vibrocontact::atomic_file::Overwrite;
+use vibrocontact::figures::signature::{SignatureTrace, signature_chart};
+
+use crate::cli::common::{number_in, refuse_existing, timing_line, write_output};
+
+/// The signature's options.
+#[derive(Debug, Clone, Args)]
+pub struct SignatureArgs {
+    /// Write the signature at depth here (CSV, Fig. 11): per level the weighted sum and a
+    /// vertical geophone below the plate, each correlated with the normed pilot, lags in ms
+    #[arg(long, value_name = "FILE.csv")]
+    pub signature: Option<PathBuf>,
+    /// --signature: the geophone's depth below the plate, in m (10 to 10000)
+    #[arg(long, allow_hyphen_values = true, value_name = "Z", default_value_t = DEFAULT_RECEIVER_DEPTH_M,
+          requires = "signature",
+          value_parser = number_in(RECEIVER_DEPTH_RANGE_M[0], RECEIVER_DEPTH_RANGE_M[1], "m"))]
+    pub receiver_depth_m: f64,
+    /// --signature: a constant quality factor Q of the P wave (5 to 1000) [default: elastic]
+    #[arg(long, allow_hyphen_values = true, value_name = "Q", requires = "signature",
+          value_parser = number_in(QUALITY_FACTOR_RANGE[0], QUALITY_FACTOR_RANGE[1], ""))]
+    pub quality_factor: Option<f64>,
+    /// --signature: also draw Fig. 11a and 11b into this folder (signature-weighted-sum and
+    /// signature-geophone, each as PNG, SVG and CSV)
+    #[arg(long, value_name = "DIR", requires = "signature")]
+    pub signature_figures: Option<PathBuf>,
+}
+
+/// The file stems of `--signature-figures`, with the trace each draws.
+const FIGURES: [(&str, SignatureTrace); 2] = [
+    ("signature-weighted-sum", SignatureTrace::WeightedSum),
+    ("signature-geophone", SignatureTrace::Geophone),
+];
+
+impl SignatureArgs {
+    /// Every file the options would write.
+    fn outputs(&self) -> Vec<PathBuf> {
+        let figures = self.signature_figures.iter().flat_map(|dir| {
+            FIGURES.iter().flat_map(move |(stem, _)| {
+                ["png", "svg", "csv"].map(|ext| dir.join(format!("{stem}.{ext}")))
+            })
+        });
+        self.signature.iter().cloned().chain(figures).collect()
+    }
+
+    /// Refuse, before any work, outputs that exist when `--force` was not given.
+    pub fn refuse_existing(&self, force: bool) -> Result<()> {
+        let outputs = self.outputs();
+        let paths: Vec<Option<&Path>> = outputs.iter().map(|p| Some(p.as_path())).collect();
+        refuse_existing(&paths, force)
+    }
+
+    /// The receiver's far-field response on the scenario's soil, when a signature is asked
+    /// for (checked before anything runs).
+    pub fn far_field(&self, scenario: &Scenario) -> Result<Option<FarField>> {
+        if self.signature.is_none() {
+            return Ok(None);
+        }
+        let receiver = Receiver {
+            depth_m: self.receiver_depth_m,
+            quality_factor: self.quality_factor,
+        };
+        Ok(Some(far_field_of(scenario, &receiver)?))
+    }
+}
+
+/// Every level's signature and the time it took.
+pub fn signatures(
+    runs: &[LevelRun],
+    sweep: &Sweep,
+    far: &FarField,
+) -> Result<(Vec<LevelSignature>, Duration)> {
+    let start = Instant::now();
+    let levels = runs
+        .iter()
+        .map(|run| level_signature(run, sweep, far))
+        .collect::<vibrocontact::Result<Vec<_>>>()?;
+    Ok((levels, start.elapsed()))
+}
+
+/// The CSV header of `--signature`.
+pub const SIGNATURE_HEADER: &str = "level_pct,weighted_sum_lag_ms,weighted_sum_n,weighted_sum_envelope_n,geophone_lag_ms,geophone_m_per_s,geophone_envelope_m_per_s";
+
+/// Write `--signature`: per level, the weighted-sum wavelet around lag 0 and the geophone's
+/// around the travel time, sample by sample, with their envelopes.
+pub fn write_signature(path: &Path, force: bool, levels: &[LevelSignature]) -> Result<()> {
+    write_output(Some(path), force, |w: &mut dyn Write| {
+        writeln!(w, "{SIGNATURE_HEADER}")?;
+        for l in levels {
+            let (ws, geo) = (&l.weighted_sum, &l.geophone);
+            for k in 0..ws.lag_s.len().min(geo.lag_s.len()) {
+                writeln!(
+                    w,
+                    "{},{:e},{:e},{:e},{:e},{:e},{:e}",
+                    l.level_pct,
+                    ws.lag_s[k] * 1e3,
+                    ws.value[k],
+                    ws.envelope[k],
+                    geo.lag_s[k] * 1e3,
+                    geo.value[k],
+                    geo.envelope[k]
+                )?;
+            }
+        }
+        Ok(())
+    })
+}
+
+/// Draw Fig. 11a and 11b of `levels` into `dir` (created if missing), titled with `name`.
+pub fn write_figures(dir: &Path, force: bool, name: &str, levels: &[LevelSignature]) -> Result<()> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| anyhow::anyhow!("{}: cannot create the folder: {e}", dir.display()))?;
+    let overwrite = if force {
+        Overwrite::Allow
+    } else {
+        Overwrite::Refuse
+    };
+    for (stem, trace) in FIGURES {
+        signature_chart(name, levels, trace)
+            .to_figure()
+            .write_all(dir, stem, overwrite)?;
+    }
+    Ok(())
+}
+
+/// One line per level on standard error: the two wavelets' peak times, their shifts from the
+/// lowest level and their widths.
+pub fn report_signature(levels: &[LevelSignature], far: &FarField) {
+    eprintln!(
+        "signature at depth: V_p {:.1} m/s, travel time {:.2} ms, t* {:.2} ms; peak = envelope maximum, width = its full width at half maximum",
+        far.p_wave_speed_m_per_s,
+        far.travel_time_s * 1e3,
+        far.attenuation_time_s * 1e3
+    );
+    for s in signature_shifts(levels) {
+        eprintln!(
+            "  {:>5.1} %  weighted sum: peak {:+7.3} ms (shift {:+6.3} ms) width {:5.2} ms  geophone: peak {:8.3} ms (shift {:+6.3} ms) width {:5.2} ms, {:+.3e} m/s",
+            s.level_pct,
+            s.weighted_sum.time_s * 1e3,
+            s.weighted_sum_shift_ms,
+            s.weighted_sum.half_maximum_width_s * 1e3,
+            s.geophone.time_s * 1e3,
+            s.geophone_shift_ms,
+            s.geophone.half_maximum_width_s * 1e3,
+            s.geophone.extremum
+        );
+    }
+}
+
+/// The `--timing` line of the signatures.
+pub fn timing_signature(elapsed: Duration, levels: usize) {
+    timing_line(
+        "signature",
+        &format!(
+            "{levels} level(s), {:.1} ms per level",
+            elapsed.as_secs_f64() * 1e3 / levels.max(1) as f64
+        ),
+        elapsed,
+    );
+}
