@@ -70,7 +70,7 @@ pub fn signature_chart(name: &str, levels: &[LevelSignature], trace: SignatureTr
     Chart {
         title,
         x: ChartAxis::linear(x_quantity, "t", "ms", range).exactly(),
-        y: ChartAxis::linear("correlation / its envelope peak", "r", "", (-1.05, 1.05)),
+        y: ChartAxis::linear("correlation", "r", "/ envelope peak", (-1.05, 1.05)),
         series,
         labels: Vec::new(),
     }
