@@ -180,7 +180,7 @@ pub struct SweepArgs {
     #[arg(long, allow_hyphen_values = true, value_name = "N", default_value_t = 1, requires = "record_out",
           value_parser = whole_in(1usize, 1000))]
     record_decimate: usize,
-    /// Boxed so that `sweep`'s options do not make the command enum's largest variant.
+    // Boxed so that `sweep`'s options do not make the command enum's largest variant.
     #[command(flatten)]
     signature: Box<SignatureArgs>,
     /// Print each stage's wall time to standard error
