@@ -149,7 +149,7 @@ pub fn report_signature(levels: &[LevelSignature], far: &FarField) {
     );
     for s in signature_shifts(levels) {
         eprintln!(
-            "  {:>5.1} %  weighted sum: peak {:+7.3} ms (shift {:+6.3} ms) width {:5.2} ms  geophone: peak {:8.3} ms (shift {:+6.3} ms) width {:5.2} ms, {:+.3e} m/s",
+            "  {:>5.1} %  weighted sum: peak {:+7.3} ms (shift {:+6.3} ms) width {:5.2} ms  geophone: peak {:8.3} ms (shift {:+6.3} ms) width {:5.2} ms, {:+.3e} m/s; geophone - weighted sum {:.3} ms",
             s.level_pct,
             s.weighted_sum.time_s * 1e3,
             s.weighted_sum_shift_ms,
@@ -157,7 +157,8 @@ pub fn report_signature(levels: &[LevelSignature], far: &FarField) {
             s.geophone.time_s * 1e3,
             s.geophone_shift_ms,
             s.geophone.half_maximum_width_s * 1e3,
-            s.geophone.extremum
+            s.geophone.extremum,
+            s.geophone_after_weighted_sum_ms
         );
     }
 }
