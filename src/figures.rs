@@ -7,6 +7,7 @@
 //! all, atomically, never over an existing file unless allowed.
 
 pub mod chart;
+mod field_spectra;
 pub mod forces;
 mod maps;
 mod palette;
@@ -14,6 +15,7 @@ mod plot;
 pub mod preset;
 mod writers;
 
+pub use field_spectra::field_spectra_figures;
 pub use maps::{MapFigure, MapStack};
 pub use palette::sequence_rgb;
 pub use plot::{

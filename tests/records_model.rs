@@ -50,6 +50,7 @@ fn round_trip(decimation: usize) -> RecordAnalysis {
         sweep: &settings.sweep,
         plate_mass_kg: scenario.vibrator.plate_mass_kg,
         reaction_mass_kg: scenario.vibrator.reaction_mass_kg,
+        full_vibrator: false,
         decimation,
     };
     let record = synthetic_record(runs, &spec).unwrap();

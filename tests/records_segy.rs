@@ -137,6 +137,7 @@ fn model() -> &'static (Scenario, DriveSettings, Vec<LevelRun>, SyntheticRecord)
             sweep: &settings.sweep,
             plate_mass_kg: scenario.vibrator.plate_mass_kg,
             reaction_mass_kg: scenario.vibrator.reaction_mass_kg,
+            full_vibrator: false,
             decimation: DECIMATION,
         };
         let record = synthetic_record(&runs, &spec).unwrap();

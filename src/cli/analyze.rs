@@ -13,9 +13,10 @@ use clap::Args;
 use serde::Serialize;
 use vibrocontact::atomic_file::Overwrite;
 use vibrocontact::dynamics::REACTION_MASS_RANGE_KG;
-use vibrocontact::figures::{Figure, FigureSeries};
+use vibrocontact::figures::{Figure, FigureSeries, field_spectra_figures};
 use vibrocontact::records::{
-    AnalysisOptions, Record, RecordAnalysis, SplitBy, SweepAnalysis, analyze_record,
+    AnalysisOptions, LevelFieldSpectra, Record, RecordAnalysis, SplitBy, SweepAnalysis,
+    analyze_record, field_spectra, write_field_spectra_csv,
 };
 use vibrocontact::spectra::wrapped_phase_deg;
 
@@ -131,10 +132,15 @@ pub fn run(args: &AnalyzeArgs, force: bool) -> Result<()> {
     let record = segy::read(&args.record, &args.segy, args.pilot_column.as_deref())?;
     let analysis = analyze_record(&record, &options)
         .map_err(|e| anyhow::anyhow!(command_line_names(&e.to_string())))?;
-    let figures = figures(&record, &analysis);
+    let mut figures = figures(&record, &analysis);
     let mut targets: Vec<String> = ["transfer.csv", "summary.json", "timeseries.csv"]
         .map(String::from)
         .to_vec();
+    let fig8 = fig8(&record, &options)?;
+    if let Some(spectra) = &fig8 {
+        figures.extend(field_spectra_figures(spectra, &file_name(&record)));
+        targets.push(FIG8_CSV.to_string());
+    }
     for (stem, _) in &figures {
         targets.extend(["png", "svg", "csv"].map(|ext| format!("{stem}.{ext}")));
     }
@@ -142,6 +148,11 @@ pub fn run(args: &AnalyzeArgs, force: bool) -> Result<()> {
     let path = |name: &str| args.out.join(name);
     write_transfer(&path("transfer.csv"), force, &analysis)?;
     write_timeseries(&path("timeseries.csv"), force, &analysis)?;
+    if let Some(spectra) = &fig8 {
+        write_output(Some(&path(FIG8_CSV)), force, |w: &mut dyn Write| {
+            write_field_spectra_csv(spectra, w)
+        })?;
+    }
     let summary = summary(&record, &analysis, &options);
     write_output(Some(&path("summary.json")), force, |w: &mut dyn Write| {
         serde_json::to_writer_pretty(&mut *w, &summary).map_err(std::io::Error::other)?;
@@ -167,8 +178,34 @@ pub fn run(args: &AnalyzeArgs, force: bool) -> Result<()> {
             record.ignored_columns.join(", ")
         );
     }
+    if fig8.is_none() {
+        eprintln!(
+            "note: no Fig. 8 spectra: they are divided by the drive level, and the record has no drive_level_pct column"
+        );
+    }
     eprintln!("wrote {} files to {}", targets.len(), args.out.display());
     Ok(())
+}
+
+/// The file of Fig. 8's numbers, beside its three panels.
+const FIG8_CSV: &str = "fig8-spectra.csv";
+
+/// Fig. 8 of a record split by drive level (docs/model.md#field-records); None otherwise.
+fn fig8(record: &Record, options: &AnalysisOptions) -> Result<Option<Vec<LevelFieldSpectra>>> {
+    if record.split_by != SplitBy::DriveLevel {
+        return Ok(None);
+    }
+    let spectra = field_spectra(record, options)
+        .map_err(|e| anyhow::anyhow!(command_line_names(&e.to_string())))?;
+    Ok(Some(spectra))
+}
+
+/// The record's file name, for figure titles.
+fn file_name(record: &Record) -> String {
+    record.path.file_name().map_or_else(
+        || record.path.display().to_string(),
+        |f| f.to_string_lossy().into_owned(),
+    )
 }
 
 /// Create the output folder; unless forced, refuse before writing anything if any output exists.
@@ -406,10 +443,7 @@ fn per_sweep(
 /// (log) and phase, resonance per drive level or sweep, the ground force, and the pilot
 /// correlation when there is a pilot.
 fn figures(record: &Record, analysis: &RecordAnalysis) -> Vec<(String, Figure)> {
-    let file = record.path.file_name().map_or_else(
-        || record.path.display().to_string(),
-        |f| f.to_string_lossy().into_owned(),
-    );
+    let file = file_name(record);
     let amplitude = per_sweep(analysis, |s| {
         let t = &s.transfer;
         (0..t.frequency_hz.len())

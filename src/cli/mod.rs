@@ -5,6 +5,7 @@ mod analyze;
 mod calibrate;
 mod common;
 mod curve;
+mod experiment;
 mod figures;
 mod power_law;
 mod preset;
@@ -47,6 +48,9 @@ enum Command {
     /// Analyse a field record (docs/model.md#field-records, Figs 8-11): ground force, transfer
     /// force -> displacement and resonance per sweep, correlation with the pilot, figures.
     Analyze(analyze::AnalyzeArgs),
+    /// The field experiment in the model: every drive level swept --repeats times, written as
+    /// field records with seeded measurement noise, one file per take (docs/model.md#field-records).
+    Experiment(experiment::ExperimentArgs),
     /// List, show and check presets (shipped, saved in the user folder, or any .ron file).
     Preset(preset::PresetArgs),
     /// Scan the Winkler model's free choices (plate mass, kc:kg, damping, unit fraction) for the
@@ -103,6 +107,7 @@ pub fn main() -> ExitCode {
         Some(Command::Sweep(args)) => sweep::run(&args, cli.force),
         Some(Command::Winkler(args)) => winkler::run(&args, cli.force),
         Some(Command::Analyze(args)) => analyze::run(&args, cli.force),
+        Some(Command::Experiment(args)) => experiment::run(&args, cli.force),
         Some(Command::Preset(args)) => preset::run(&args),
         Some(Command::Figures(args)) => figures::run(&args, cli.force),
         Some(Command::Calibrate(args)) => calibrate::run(&args),

@@ -445,13 +445,14 @@ fn field_record(
         sweep: &settings.sweep,
         plate_mass_kg: scenario.vibrator.plate_mass_kg,
         reaction_mass_kg: scenario.vibrator.reaction_mass_kg,
+        full_vibrator: damped.model.bodies().is_some_and(|b| b.reaction.is_some()),
         decimation: args.record_decimate,
     };
     synthetic_record(runs, &spec).map_err(record_option_names)
 }
 
 /// A record error with the option that sets the decimation named.
-fn record_option_names(e: vibrocontact::Error) -> anyhow::Error {
+pub(super) fn record_option_names(e: vibrocontact::Error) -> anyhow::Error {
     anyhow::anyhow!(
         e.to_string()
             .replace("record decimation", "--record-decimate")
@@ -459,7 +460,7 @@ fn record_option_names(e: vibrocontact::Error) -> anyhow::Error {
 }
 
 /// This process's command line, as `vibrocontact ARGS…` with arguments quoted where needed.
-fn command_line() -> String {
+pub(super) fn command_line() -> String {
     let args: Vec<String> = std::env::args()
         .skip(1)
         .map(|a| {

@@ -9,7 +9,9 @@
 //! The record format and its types are in `format.rs`; `read.rs` reads a CSV file and splits it into sweeps
 //! ([`read_record`]), `segy/` reads a SEG-Y file with the traces a [`ChannelMap`]
 //! (`channel_map.rs`) names ([`read_segy_record`]), `analysis.rs` derives the results of each sweep ([`analyze_record`]), and
-//! `synthetic.rs` writes model runs as records ([`synthetic_record`]). The signal helpers they
+//! `synthetic.rs` writes model runs as records ([`synthetic_record`]), `noise.rs` adds seeded
+//! measurement noise to them ([`MeasurementNoise`]) and `fig8.rs` gives the paper's Fig. 8
+//! spectra of a record ([`field_spectra`]). The signal helpers they
 //! share (FFT, double integration, low-cut ramp, correlation) are in [`crate::spectra`].
 //!
 //! Sign convention (the model's, docs/model.md): both accelerations are positive downward, into
@@ -17,7 +19,9 @@
 
 mod analysis;
 mod channel_map;
+mod fig8;
 mod format;
+mod noise;
 mod read;
 mod segy;
 mod synthetic;
@@ -27,12 +31,14 @@ pub use analysis::{
     AnalysisOptions, RecordAnalysis, SweepAnalysis, analyze_record, weighted_sum_force_n,
 };
 pub use channel_map::{Channel, ChannelMap, TraceSelector};
+pub use fig8::{FIELD_SPECTRA_HEADER, LevelFieldSpectra, field_spectra, write_field_spectra_csv};
 pub use format::{
     BASE_PLATE_COLUMN, CORRELATION_WINDOW_S, DEFAULT_PILOT_COLUMN, LEVEL_COLUMN,
     LOW_CUT_START_FRACTION, MAX_CHANNEL_MAGNITUDE, MAX_TIME_S, MIN_SAMPLES_PER_END_PERIOD,
     PilotColumn, REACTION_MASS_COLUMN, REQUIRED_COLUMNS, Record, SWEEP_COLUMN, Segment, SplitBy,
     TIME_COLUMN, TIME_STEP_TOLERANCE,
 };
+pub use noise::{DEFAULT_NOISE_RMS_M_S2, MeasurementNoise, NOISE_RMS_RANGE_M_S2};
 pub use read::{parse_record, read_record, record_memory_estimate_bytes};
 pub use segy::{ByteOrder, SampleFormat, ibm_to_f64, parse_segy_record, read_segy_record};
 pub use synthetic::{

@@ -1,6 +1,8 @@
-//! Model runs written as field records (docs/model.md#field-records): a_rm from the driving
-//! force, the plate acceleration, the pilot, each channel anti-aliased and decimated as a
-//! recorder keeps it, in the CSV format that [`read_record`](super::read_record) reads.
+//! Model runs written as field records (docs/model.md#field-records): the reaction-mass
+//! acceleration (the full vibrator's own reaction mass; for the plate alone a_rm = −F_d / M_rm
+//! from the driving force), the plate acceleration, the pilot, each channel anti-aliased and
+//! decimated as a recorder keeps it, in the CSV format that [`read_record`](super::read_record)
+//! reads.
 
 use std::f64::consts::PI;
 use std::io::Write;
@@ -30,6 +32,9 @@ pub struct SyntheticRecordSpec<'a> {
     pub plate_mass_kg: f64,
     /// Reaction mass in kg.
     pub reaction_mass_kg: f64,
+    /// The runs are the full vibrator's: a_rm is its reaction mass's acceleration. Otherwise
+    /// (the plate alone has no reaction mass) a_rm = −F_d / M_rm.
+    pub full_vibrator: bool,
     /// Keep every this-many-th sample, after an anti-alias low-pass (1: every sample).
     pub decimation: usize,
 }
@@ -39,7 +44,7 @@ pub struct SyntheticRecordSpec<'a> {
 pub struct SyntheticSweep {
     /// Drive level in %.
     pub level_pct: f64,
-    /// a_rm = −F_drive / M_rm in m/s².
+    /// a_rm in m/s²: d²x_r/dt² of the full vibrator, −F_drive / M_rm of the plate alone.
     pub reaction_mass_accel_m_s2: Vec<f64>,
     /// a_bp in m/s².
     pub base_plate_accel_m_s2: Vec<f64>,
@@ -78,8 +83,9 @@ pub fn check_decimation(sweep: &Sweep, decimation: usize) -> Result<()> {
     ))
 }
 
-/// The synthetic record of `runs` on one sweep: a_rm = −F_drive / M_rm, the plate acceleration,
-/// the pilot, each level's time from 0, decimated by `spec.decimation` after a low-pass.
+/// The synthetic record of `runs` on one sweep: a_rm (the full vibrator's reaction mass, or
+/// −F_drive / M_rm for the plate alone), the plate acceleration, the pilot, each level's time
+/// from 0, decimated by `spec.decimation` after a low-pass.
 pub fn synthetic_record(runs: &[LevelRun], spec: &SyntheticRecordSpec) -> Result<SyntheticRecord> {
     require_positive("reaction_mass_kg", spec.reaction_mass_kg)?;
     require_positive("plate_mass_kg", spec.plate_mass_kg)?;
@@ -113,33 +119,63 @@ pub fn synthetic_record(runs: &[LevelRun], spec: &SyntheticRecordSpec) -> Result
                 "each level once in a record",
             ));
         }
-        let fs = run.sample_rate_hz;
-        let drive_force_n = &run.drive_force_n;
-        let a_rm: Vec<f64> = drive_force_n
-            .iter()
-            .map(|f| -f / spec.reaction_mass_kg)
-            .collect();
-        let pilot: Vec<f64> = drive_force_n
-            .iter()
-            .map(|f| f / run.drive_amplitude_n)
-            .collect();
-        let dynamic_m: Vec<f64> = run
-            .displacement_m
-            .iter()
-            .map(|x| x - run.static_displacement_m)
-            .collect();
-        sweeps.push(SyntheticSweep {
-            level_pct: run.level_pct,
-            reaction_mass_accel_m_s2: recorded(&a_rm, fs, spec.decimation, 0),
-            base_plate_accel_m_s2: recorded(&dynamic_m, fs, spec.decimation, 2),
-            pilot: recorded(&pilot, fs, spec.decimation, 0),
-        });
+        sweeps.push(recorded_sweep(run, spec)?);
     }
     let sample_rate_hz = sweep.sample_rate_hz() / spec.decimation as f64;
     Ok(SyntheticRecord {
         comments: synthetic_comments(spec, runs.len() > 1, sample_rate_hz),
         sample_rate_hz,
         sweeps,
+    })
+}
+
+/// One run as recorded: a_rm, a_bp and the pilot, anti-aliased and decimated.
+fn recorded_sweep(run: &LevelRun, spec: &SyntheticRecordSpec) -> Result<SyntheticSweep> {
+    let fs = run.sample_rate_hz;
+    let dynamic_m: Vec<f64> = run
+        .displacement_m
+        .iter()
+        .map(|x| x - run.static_displacement_m)
+        .collect();
+    let reaction_mass_accel_m_s2 = if spec.full_vibrator {
+        let stroke_m = &run.forces.reaction_stroke_m;
+        if stroke_m.len() != run.len() {
+            return Err(Error::invalid(
+                "run",
+                format!(
+                    "{} % with {} reaction-mass samples of {}",
+                    run.level_pct,
+                    stroke_m.len(),
+                    run.len()
+                ),
+                "a full-vibrator run with the reaction mass recorded at every sample",
+            ));
+        }
+        // x_r − x_r,static = (x_r − x_b) + (x_b − x_s): the stroke plus the plate's motion.
+        let reaction_m: Vec<f64> = stroke_m
+            .iter()
+            .zip(&dynamic_m)
+            .map(|(s, x)| s + x)
+            .collect();
+        recorded(&reaction_m, fs, spec.decimation, 2)
+    } else {
+        let a_rm: Vec<f64> = run
+            .drive_force_n
+            .iter()
+            .map(|f| -f / spec.reaction_mass_kg)
+            .collect();
+        recorded(&a_rm, fs, spec.decimation, 0)
+    };
+    let pilot: Vec<f64> = run
+        .drive_force_n
+        .iter()
+        .map(|f| f / run.drive_amplitude_n)
+        .collect();
+    Ok(SyntheticSweep {
+        level_pct: run.level_pct,
+        reaction_mass_accel_m_s2,
+        base_plate_accel_m_s2: recorded(&dynamic_m, fs, spec.decimation, 2),
+        pilot: recorded(&pilot, fs, spec.decimation, 0),
     })
 }
 
@@ -177,9 +213,14 @@ fn synthetic_comments(spec: &SyntheticRecordSpec, split: bool, sample_rate_hz: f
             s.tail_s()
         ),
         format!(
-            "columns: {TIME_COLUMN} from each sweep's start; {REACTION_MASS_COLUMN} = -F_drive / M_rm; \
+            "columns: {TIME_COLUMN} from each sweep's start; {REACTION_MASS_COLUMN} = {}; \
              {BASE_PLATE_COLUMN} = d2/dt2 of the model's plate displacement (down positive); \
-             {DEFAULT_PILOT_COLUMN} = the normalised sweep s(t)"
+             {DEFAULT_PILOT_COLUMN} = the normalised sweep s(t)",
+            if spec.full_vibrator {
+                "d2/dt2 of the full vibrator's reaction-mass displacement (down positive)"
+            } else {
+                "-F_drive / M_rm (the plate-only model has no reaction mass: tied to the drive)"
+            }
         ),
         format!(
             "every channel is low-passed as by a recorder's anti-alias filter: flat to {pass_hz} Hz, \

@@ -1,0 +1,102 @@
+//! The paper's Fig. 8 from a record (docs/model.md#field-records): per drive level the
+//! amplitude spectra of the reaction-mass acceleration, the base-plate acceleration and the
+//! weighted-sum ground force, each divided by the drive level, so that a linear vibrator on a
+//! linear ground draws one curve at every level.
+
+use std::io::Write;
+
+use super::analysis::{AnalysisOptions, weighted_sum_force_n};
+use super::format::{LEVEL_COLUMN, Record, SplitBy};
+use crate::error::{Error, Result};
+use crate::spectra::{spectrum, without_mean};
+
+/// |X(f)| / (f_s L) of one drive level's channels, on the bins of the swept band.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LevelFieldSpectra {
+    /// Drive level in %.
+    pub level_pct: f64,
+    /// Bin frequencies in Hz.
+    pub frequency_hz: Vec<f64>,
+    /// |A_rm(f)| / (f_s L), in (m/s²)/Hz.
+    pub reaction_mass_m_s2_per_hz: Vec<f64>,
+    /// |A_bp(f)| / (f_s L), in (m/s²)/Hz.
+    pub base_plate_m_s2_per_hz: Vec<f64>,
+    /// |F_ws(f)| / (f_s L), in N/Hz, F_ws = −(M_rm a_rm + M_bp a_bp).
+    pub weighted_sum_n_per_hz: Vec<f64>,
+}
+
+/// Fig. 8 of `record`, one entry per drive level: each channel without its mean, one FFT of
+/// the segment's power-of-two length (the transfer's), |X(f)| / f_s divided by the level as a
+/// fraction L = level / 100, over `options`' band. A record not split by drive level is refused:
+/// Fig. 8 divides by the level.
+pub fn field_spectra(record: &Record, options: &AnalysisOptions) -> Result<Vec<LevelFieldSpectra>> {
+    options.validate()?;
+    if record.split_by != SplitBy::DriveLevel {
+        return Err(Error::file_at(
+            &record.path,
+            1,
+            None,
+            format!(
+                "Fig. 8 divides each sweep's spectra by its drive level: the record needs a \
+                 {LEVEL_COLUMN} column"
+            ),
+        ));
+    }
+    Ok(record
+        .segments
+        .iter()
+        .map(|segment| {
+            let a_rm = without_mean(&segment.reaction_mass_accel_m_s2);
+            let a_bp = without_mean(&segment.base_plate_accel_m_s2);
+            let f_ws = weighted_sum_force_n(
+                &a_rm,
+                &a_bp,
+                options.reaction_mass_kg,
+                options.plate_mass_kg,
+            );
+            let n = segment.len().next_power_of_two();
+            let fs = segment.sample_rate_hz;
+            let df_hz = fs / n as f64;
+            let first = (options.start_hz / df_hz).ceil() as usize;
+            let last = ((options.end_hz / df_hz).floor() as usize).min(n / 2);
+            let scale = 1.0 / (fs * segment.label / 100.0);
+            let band = |x: &[f64]| -> Vec<f64> {
+                let s = spectrum(x, n);
+                (first..=last).map(|k| s[k].norm() * scale).collect()
+            };
+            LevelFieldSpectra {
+                level_pct: segment.label,
+                frequency_hz: (first..=last).map(|k| k as f64 * df_hz).collect(),
+                reaction_mass_m_s2_per_hz: band(&a_rm),
+                base_plate_m_s2_per_hz: band(&a_bp),
+                weighted_sum_n_per_hz: band(&f_ws),
+            }
+        })
+        .collect())
+}
+
+/// Header of the Fig. 8 CSV.
+pub const FIELD_SPECTRA_HEADER: &str =
+    "level_pct,frequency_hz,reaction_mass_m_s2_per_hz,base_plate_m_s2_per_hz,weighted_sum_n_per_hz";
+
+/// Write Fig. 8 as CSV: one row per level and bin, [`FIELD_SPECTRA_HEADER`], 9 significant digits.
+pub fn write_field_spectra_csv(
+    spectra: &[LevelFieldSpectra],
+    w: &mut dyn Write,
+) -> std::io::Result<()> {
+    writeln!(w, "{FIELD_SPECTRA_HEADER}")?;
+    for s in spectra {
+        for k in 0..s.frequency_hz.len() {
+            writeln!(
+                w,
+                "{},{:e},{:.8e},{:.8e},{:.8e}",
+                s.level_pct,
+                s.frequency_hz[k],
+                s.reaction_mass_m_s2_per_hz[k],
+                s.base_plate_m_s2_per_hz[k],
+                s.weighted_sum_n_per_hz[k]
+            )?;
+        }
+    }
+    Ok(())
+}
