@@ -202,6 +202,7 @@ fn quick_options(command: &str, out: &Path) -> Vec<String> {
             file("t.csv"),
         ],
         "winkler" => vec!["--out".into(), file("u.csv")],
+        "experiment" => vec!["--levels".into(), "50".into(), "--out".into(), file("e")],
         "calibrate" => vec!["--levels".into(), "50".into()],
         "figures" => vec!["--out".into(), out.display().to_string()],
         "tui" => vec![],

@@ -156,7 +156,7 @@ pub fn run(args: &ExperimentArgs, force: bool) -> Result<()> {
         );
         timing_line(
             "levels",
-            &format!("{levels} level(s), once each (the model is deterministic)"),
+            &format!("{levels} level(s), each run once"),
             monitor.elapsed_in(stage::LEVELS) + monitor.elapsed_in(stage::SPECTRA),
         );
         timing_line("record", "anti-alias, decimation", record_s);

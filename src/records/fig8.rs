@@ -100,3 +100,23 @@ pub fn write_field_spectra_csv(
     }
     Ok(())
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_record_not_split_by_drive_level_is_refused_naming_the_column() {
+        let record = Record {
+            path: "r.csv".into(),
+            split_by: SplitBy::Sweep,
+            pilot_column: None,
+            ignored_columns: Vec::new(),
+            segments: Vec::new(),
+        };
+        let e = field_spectra(&record, &AnalysisOptions::new(4000.0, 2200.0))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("r.csv") && e.contains(LEVEL_COLUMN), "{e}");
+    }
+}
