@@ -7,6 +7,7 @@
 //! all, atomically, never over an existing file unless allowed.
 
 pub mod chart;
+mod field_spectra;
 pub mod forces;
 mod maps;
 mod palette;
@@ -15,6 +16,7 @@ pub mod preset;
 pub mod signature;
 mod writers;
 
+pub use field_spectra::field_spectra_figures;
 pub use maps::{MapFigure, MapStack};
 pub use palette::sequence_rgb;
 pub use plot::{
