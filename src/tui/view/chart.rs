@@ -259,9 +259,10 @@ impl Plot {
     /// asked, else on the other of those rows (centred), else beside the point on its row;
     /// of these the first over no drawn cell, or the one over fewest. Never over the legend
     /// or the axis titles, never on or next to a label in `placed` (to which it is added),
-    /// never outside the plot: left out if nowhere fits.
+    /// never outside the plot: left out if nowhere fits, and left out when its point itself is
+    /// hidden under the legend or a title (it would stand beside nothing).
     fn label(&self, buffer: &mut Buffer, label: &Label, style: Style, placed: &mut Vec<Rect>) {
-        let Some((x, y)) = self.cell(label.at) else {
+        let Some((x, y)) = self.cell(label.at).filter(|&(x, y)| self.free(x, y)) else {
             return;
         };
         let width = Line::from(label.text.as_str()).width() as u16;
@@ -521,6 +522,35 @@ mod tests {
                 "label {k} missing:\n{text}"
             );
         }
+    }
+
+    /// At 80 × 24 the legend can cover a decoupled point: its label is left out rather than
+    /// written beside the legend, where it would name another point.
+    #[test]
+    fn the_label_of_a_point_under_the_legend_is_left_out() {
+        let plot = Plot {
+            graph: Rect::new(0, 0, 60, 10),
+            x_bounds: [0.0, 59.0],
+            y_bounds: [0.0, 9.0],
+            covers: vec![Rect::new(39, 2, 10, 3)],
+            x_log: false,
+            y_log: false,
+        };
+        let mut buffer = Buffer::empty(Rect::new(0, 0, 60, 10));
+        let mut placed = Vec::new();
+        for (x, text) in [(40.0, "off 0.88 s"), (10.0, "off 0.42 s")] {
+            let label = Label {
+                at: (x, 6.0),
+                text: text.into(),
+                place: LabelPlace::Above,
+            };
+            plot.label(&mut buffer, &label, Style::default(), &mut placed);
+        }
+        let text: String = (0..10)
+            .map(|y| (0..60).map(|x| buffer[(x, y)].symbol()).collect::<String>() + "\n")
+            .collect();
+        assert!(text.contains("off 0.42 s"), "{text}");
+        assert!(!text.contains("off 0.88 s"), "{text}");
     }
 
     #[test]
