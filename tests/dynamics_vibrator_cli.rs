@@ -78,6 +78,13 @@ fn sweep_runs_the_full_vibrator_and_writes_the_forces() {
         "{}",
         stderr(&out)
     );
+    // The damping line names where the damping comes from (it said "given" for radiation).
+    assert!(
+        stderr(&out).contains("radiation_dashpot_ns_per_m = ")
+            && stderr(&out).contains(" (radiation)"),
+        "{}",
+        stderr(&out)
+    );
 }
 
 #[test]

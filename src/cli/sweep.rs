@@ -550,7 +550,7 @@ fn report_levels(damped: &DampedModel, runs: &[LevelRun], spectra: &[LevelSpectr
             "automatic damping searched at {level} % drive: just keeps contact there ({} sweeps)",
             s.runs
         ),
-        _ => "given".to_string(),
+        _ => d.choice.to_string(),
     };
     eprintln!(
         "{} model, {} unit(s), {} = {:.4} ({how})",

@@ -83,7 +83,7 @@ pub fn run(args: &WinklerArgs, force: bool) -> Result<()> {
             "automatic, but the plate decouples at {} % even at this limit",
             d.search_level_pct.unwrap_or(100.0)
         ),
-        None => "given".to_string(),
+        None => d.choice.to_string(),
     };
     eprintln!("ground damping ratio {:.4} ({how})", d.value);
     eprintln!("  load_kn  displacement_mm  fitted_kn  error_pct");
