@@ -35,19 +35,8 @@ fn sweep() -> Sweep {
     .unwrap()
 }
 
-fn spec(hold_down: HoldDown) -> FullVibratorSpec {
-    FullVibratorSpec {
-        reaction_mass_kg: 4000.0,
-        hold_down,
-        vehicle_bounce_hz: 2.5,
-        isolation_damping_ratio: 0.15,
-        centring_frequency_hz: 1.5,
-        centring_damping_ratio: 0.3,
-    }
-}
-
 fn full(hold_down: HoldDown) -> Bodies {
-    Bodies::full(PLATE_KG, STATIC_N, &spec(hold_down)).unwrap()
+    Bodies::full(PLATE_KG, STATIC_N, &FullVibratorSpec::typical(hold_down)).unwrap()
 }
 
 /// A stiffening curve F = a d^1.5 to 2.5 mm (tangent 5e8 N/m at 2.5 mm), finely sampled.

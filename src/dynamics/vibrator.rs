@@ -45,6 +45,21 @@ pub enum HoldDown {
     AirBags,
 }
 
+/// A typical 60,000 lbf buggy vibrator, the full vibrator's defaults
+/// (docs/model.md#the-full-vibrator lists each with its source).
+pub mod typical {
+    /// Reaction mass, in kg.
+    pub const REACTION_MASS_KG: f64 = 4000.0;
+    /// Vehicle bounce frequency on its air bags, in Hz.
+    pub const VEHICLE_BOUNCE_HZ: f64 = 2.5;
+    /// Damping ratio of the air bags.
+    pub const ISOLATION_DAMPING_RATIO: f64 = 0.15;
+    /// Centring frequency of the reaction mass, in Hz.
+    pub const CENTRING_FREQUENCY_HZ: f64 = 1.5;
+    /// Damping ratio of the centring support.
+    pub const CENTRING_DAMPING_RATIO: f64 = 0.3;
+}
+
 /// The free choices of the full vibrator's bodies (docs/model.md#the-full-vibrator).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FullVibratorSpec {
@@ -60,6 +75,20 @@ pub struct FullVibratorSpec {
     pub centring_frequency_hz: f64,
     /// Centring damping ratio c_rs / (2 √(k_rs M_r)).
     pub centring_damping_ratio: f64,
+}
+
+impl FullVibratorSpec {
+    /// The [`typical`] vibrator with the given hold-down.
+    pub fn typical(hold_down: HoldDown) -> Self {
+        FullVibratorSpec {
+            reaction_mass_kg: typical::REACTION_MASS_KG,
+            hold_down,
+            vehicle_bounce_hz: typical::VEHICLE_BOUNCE_HZ,
+            isolation_damping_ratio: typical::ISOLATION_DAMPING_RATIO,
+            centring_frequency_hz: typical::CENTRING_FREQUENCY_HZ,
+            centring_damping_ratio: typical::CENTRING_DAMPING_RATIO,
+        }
+    }
 }
 
 /// A body hung on the plate by a spring and a damper.
@@ -402,17 +431,6 @@ mod tests {
     use crate::contact::ForceDisplacement;
     use crate::dynamics::SingleSpring;
 
-    fn spec(hold_down: HoldDown) -> FullVibratorSpec {
-        FullVibratorSpec {
-            reaction_mass_kg: 4000.0,
-            hold_down,
-            vehicle_bounce_hz: 2.5,
-            isolation_damping_ratio: 0.15,
-            centring_frequency_hz: 1.5,
-            centring_damping_ratio: 0.3,
-        }
-    }
-
     fn spring(static_force_n: f64) -> SingleSpring {
         let line =
             ForceDisplacement::new(vec![0.0, 1e-3, 4e-3], vec![0.0, 4e5, 1.6e6], vec![]).unwrap();
@@ -421,7 +439,8 @@ mod tests {
 
     #[test]
     fn the_vehicle_mass_makes_up_the_static_load_and_the_bodies_rest() {
-        let bodies = Bodies::full(2000.0, 320e3, &spec(HoldDown::AirBags)).unwrap();
+        let bodies =
+            Bodies::full(2000.0, 320e3, &FullVibratorSpec::typical(HoldDown::AirBags)).unwrap();
         let expected = 320e3 / STANDARD_GRAVITY_M_PER_S2 - 6000.0;
         assert!((bodies.vehicle_mass_kg() - expected).abs() < 1e-9);
         let vehicle = bodies.vehicle.unwrap();
@@ -442,7 +461,7 @@ mod tests {
 
     #[test]
     fn a_static_load_lighter_than_plate_and_reaction_mass_is_refused_with_the_numbers() {
-        let err = Bodies::full(2000.0, 50e3, &spec(HoldDown::AirBags))
+        let err = Bodies::full(2000.0, 50e3, &FullVibratorSpec::typical(HoldDown::AirBags))
             .unwrap_err()
             .to_string();
         assert!(err.contains("loads.static_force_n = 50000"), "{err}");
@@ -452,7 +471,12 @@ mod tests {
 
     #[test]
     fn the_constant_force_hold_down_has_no_vehicle_body() {
-        let bodies = Bodies::full(2000.0, 320e3, &spec(HoldDown::ConstantForce)).unwrap();
+        let bodies = Bodies::full(
+            2000.0,
+            320e3,
+            &FullVibratorSpec::typical(HoldDown::ConstantForce),
+        )
+        .unwrap();
         let model = Vibrator::new(bodies, spring(320e3)).unwrap();
         assert_eq!(model.dimension(), 4);
         assert!(bodies.vehicle.is_none() && bodies.vehicle_weight_n > 0.0);

@@ -64,8 +64,7 @@ pub fn forces_chart(
     if top <= 0.0 {
         return None;
     }
-    let floor = bottom.max(top * 10f64.powf(-DECADES_SHOWN));
-    let series: Vec<ChartSeries> = FORCES
+    let mut series: Vec<ChartSeries> = FORCES
         .iter()
         .zip(points_kn_per_hz)
         .enumerate()
@@ -73,11 +72,12 @@ pub fn forces_chart(
             ChartSeries::new(
                 force.name(full_vibrator),
                 SeriesRole::Quantity(k),
-                points.iter().copied().filter(|p| p.1 >= floor).collect(),
+                points.clone(),
             )
         })
         .rev()
         .collect();
+    let floor = cut_below_decades(&mut series, (bottom, top));
     let (low, high) = x_range(points_kn_per_hz.iter().map(Vec::as_slice))?;
     Some(Chart {
         title,
@@ -86,6 +86,17 @@ pub fn forces_chart(
         series,
         labels: Vec::new(),
     })
+}
+
+/// Drop the points more than [`DECADES_SHOWN`] below the top of `y_range` (low, high) from
+/// every series of a log-amplitude chart; returns the axis floor, the larger of `low` and that
+/// cut.
+pub fn cut_below_decades(series: &mut [ChartSeries], (low, high): (f64, f64)) -> f64 {
+    let floor = low.max(high * 10f64.powf(-DECADES_SHOWN));
+    for s in series {
+        s.points.retain(|p| p.1 >= floor);
+    }
+    floor
 }
 
 #[cfg(test)]

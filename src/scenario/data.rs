@@ -127,19 +127,7 @@ pub enum VibratorKind {
     Full,
 }
 
-/// Defaults of the full vibrator, a typical 60,000 lbf buggy vibrator
-/// (docs/model.md#the-full-vibrator lists each with its source).
-pub mod full_vibrator_defaults {
-    /// Vehicle bounce frequency on its air bags, in Hz.
-    pub const VEHICLE_BOUNCE_HZ: f64 = 2.5;
-    /// Damping ratio of the air bags.
-    pub const ISOLATION_DAMPING_RATIO: f64 = 0.15;
-    /// Centring frequency of the reaction mass, in Hz.
-    pub const CENTRING_FREQUENCY_HZ: f64 = 1.5;
-    /// Damping ratio of the centring support.
-    pub const CENTRING_DAMPING_RATIO: f64 = 0.3;
-}
-use full_vibrator_defaults as fv;
+use crate::dynamics::vibrator::typical as fv;
 
 /// The vibrator's bodies and their supports.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]

@@ -6,7 +6,7 @@
 use crate::dynamics::{LevelRun, Sweep};
 use crate::figures::Figure;
 use crate::figures::chart::{Chart, ChartAxis, ChartSeries, SeriesRole, x_range, y_range};
-use crate::figures::forces::{DECADES_SHOWN, forces_chart};
+use crate::figures::forces::{cut_below_decades, forces_chart};
 use crate::scenario::registry::format_number;
 use crate::spectra::{ForceSpectra, force_spectra};
 
@@ -91,12 +91,9 @@ fn differences_chart(
         SeriesRole::Reference,
         percent_of_drive(s, &s.ground_minus_contact_n_per_hz),
     ));
-    let (y_low, y_high) =
-        y_range(series.iter().map(|s| s.points.as_slice())).unwrap_or((1e-3, 1.0));
-    let y_low = y_low.max(y_high * 10f64.powf(-DECADES_SHOWN));
-    for s in &mut series {
-        s.points.retain(|p| p.1 >= y_low);
-    }
+    let y_data = y_range(series.iter().map(|s| s.points.as_slice())).unwrap_or((1e-3, 1.0));
+    let y_low = cut_below_decades(&mut series, y_data);
+    let y_high = y_data.1;
     let (x_low, x_high) = x_range(series.iter().map(|s| s.points.as_slice())).unwrap_or((0.0, 1.0));
     Chart {
         title: format!("Force differences in % of the drive: {}", plan.name),
