@@ -11,8 +11,8 @@ use vibrocontact::dynamics::LevelRun;
 use vibrocontact::monitor::Monitor;
 use vibrocontact::pipeline::{DampingRule, DriveSettings, damp_model, fit_model, run_levels};
 use vibrocontact::records::{
-    AnalysisOptions, PilotColumn, RecordAnalysis, SyntheticRecordSpec, analyze_record, read_record,
-    synthetic_record,
+    AnalysisOptions, PilotColumn, Record, RecordAnalysis, SyntheticRecordSpec, analyze_record,
+    field_spectra, model_field_spectra, read_record, synthetic_record,
 };
 use vibrocontact::scenario::Scenario;
 use vibrocontact::spectra::{
@@ -40,10 +40,13 @@ fn runs() -> &'static (Scenario, DriveSettings, Vec<LevelRun>) {
     })
 }
 
-/// Write the synthetic record with `decimation`, read it back and analyse it.
-fn round_trip(decimation: usize) -> RecordAnalysis {
-    let (scenario, settings, runs) = runs();
-    let spec = SyntheticRecordSpec {
+/// The record spec of the runs, with `decimation`.
+fn record_spec<'a>(
+    scenario: &'a Scenario,
+    settings: &'a DriveSettings,
+    decimation: usize,
+) -> SyntheticRecordSpec<'a> {
+    SyntheticRecordSpec {
         scenario_name: &scenario.name,
         model_name: "winkler",
         origin: "tests/records_model.rs",
@@ -52,19 +55,61 @@ fn round_trip(decimation: usize) -> RecordAnalysis {
         reaction_mass_kg: scenario.vibrator.reaction_mass_kg,
         full_vibrator: false,
         decimation,
-    };
-    let record = synthetic_record(runs, &spec).unwrap();
+    }
+}
+
+fn analysis_options(scenario: &Scenario) -> AnalysisOptions {
+    AnalysisOptions::new(
+        scenario.vibrator.reaction_mass_kg,
+        scenario.vibrator.plate_mass_kg,
+    )
+}
+
+/// Write the synthetic record with `decimation` and read it back.
+fn written_and_read(decimation: usize) -> Record {
+    let (scenario, settings, runs) = runs();
+    let record = synthetic_record(runs, &record_spec(scenario, settings, decimation)).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("record.csv");
     let mut bytes = Vec::new();
     record.write_csv(&mut bytes).unwrap();
     std::fs::write(&path, bytes).unwrap();
-    let read = read_record(&path, &PilotColumn::IfPresent("pilot".into())).unwrap();
-    let options = AnalysisOptions::new(
-        scenario.vibrator.reaction_mass_kg,
-        scenario.vibrator.plate_mass_kg,
-    );
-    analyze_record(&read, &options).unwrap()
+    read_record(&path, &PilotColumn::IfPresent("pilot".into())).unwrap()
+}
+
+/// Write the synthetic record with `decimation`, read it back and analyse it.
+fn round_trip(decimation: usize) -> RecordAnalysis {
+    analyze_record(&written_and_read(decimation), &analysis_options(&runs().0)).unwrap()
+}
+
+#[test]
+fn fig8_of_the_model_runs_is_fig8_of_their_written_record() {
+    let (scenario, settings, runs) = runs();
+    let options = analysis_options(scenario);
+    let from_record = field_spectra(&written_and_read(1), &options).unwrap();
+    let from_runs =
+        model_field_spectra(runs, &record_spec(scenario, settings, 1), &options).unwrap();
+    assert_eq!(from_runs.len(), LEVELS_PCT.len());
+    for (got, want) in from_runs.iter().zip(&from_record) {
+        assert_eq!(got.level_pct, want.level_pct);
+        assert_eq!(got.frequency_hz, want.frequency_hz);
+        // The written record keeps 9 significant digits per sample.
+        for (g, w) in [
+            (
+                &got.reaction_mass_m_s2_per_hz,
+                &want.reaction_mass_m_s2_per_hz,
+            ),
+            (&got.base_plate_m_s2_per_hz, &want.base_plate_m_s2_per_hz),
+            (&got.weighted_sum_n_per_hz, &want.weighted_sum_n_per_hz),
+        ] {
+            assert!(
+                relative_rms(g, w) < 1e-6,
+                "{}: {}",
+                got.level_pct,
+                relative_rms(g, w)
+            );
+        }
+    }
 }
 
 /// Largest relative amplitude error and phase error (degrees, modulo whole turns) of `got`

@@ -170,3 +170,53 @@ fn the_damping_search_level_is_optional_defaults_by_model_and_is_checked() {
         assert!(err.contains("[1, 100]"), "{err}");
     }
 }
+
+#[test]
+fn the_receiver_is_optional_round_trips_and_is_checked() {
+    use vibrocontact::signature::Receiver;
+    let s = Scenario::paper_reference();
+    assert_eq!(s.receiver, Receiver::default());
+    assert!(!s.to_ron().contains("receiver"), "not written when default");
+    let declared = PAPER_REFERENCE_RON.replace(
+        "    model: (",
+        "    receiver: (depth_m: 400.0, quality_factor: Some(60.0)),\n    model: (",
+    );
+    assert_ne!(declared, PAPER_REFERENCE_RON);
+    let s = Scenario::from_ron(&declared, Path::new("declared.ron")).unwrap();
+    assert_eq!(
+        (s.receiver.depth_m, s.receiver.quality_factor),
+        (400.0, Some(60.0))
+    );
+    let back = Scenario::from_ron(&s.to_ron(), Path::new("round-trip.ron")).unwrap();
+    assert_eq!(back, s);
+    for (bad, key, range) in [
+        ("depth_m: 5.0", "receiver.depth_m", "10"),
+        (
+            "quality_factor: Some(2.0)",
+            "receiver.quality_factor",
+            "1000",
+        ),
+    ] {
+        let text = declared
+            .replace(
+                "depth_m: 400.0",
+                if key.ends_with("depth_m") {
+                    bad
+                } else {
+                    "depth_m: 400.0"
+                },
+            )
+            .replace(
+                "quality_factor: Some(60.0)",
+                if key.ends_with("factor") {
+                    bad
+                } else {
+                    "quality_factor: Some(60.0)"
+                },
+            );
+        let err = Scenario::from_ron(&text, Path::new("p.ron"))
+            .unwrap_err()
+            .to_string();
+        assert!(err.contains(key) && err.contains(range), "{err}");
+    }
+}

@@ -7,6 +7,8 @@ use std::io::Write;
 
 use super::analysis::{AnalysisOptions, weighted_sum_force_n};
 use super::format::{LEVEL_COLUMN, Record, SplitBy};
+use super::synthetic::{SyntheticRecordSpec, synthetic_record};
+use crate::dynamics::LevelRun;
 use crate::error::{Error, Result};
 use crate::spectra::{spectrum, without_mean};
 
@@ -25,10 +27,8 @@ pub struct LevelFieldSpectra {
     pub weighted_sum_n_per_hz: Vec<f64>,
 }
 
-/// Fig. 8 of `record`, one entry per drive level: each channel without its mean, one FFT of
-/// the segment's power-of-two length (the transfer's), |X(f)| / f_s divided by the level as a
-/// fraction L = level / 100, over `options`' band. A record not split by drive level is refused:
-/// Fig. 8 divides by the level.
+/// Fig. 8 of `record`, one entry per drive level ([`level_field_spectra`] of each segment). A
+/// record not split by drive level is refused: Fig. 8 divides by the level.
 pub fn field_spectra(record: &Record, options: &AnalysisOptions) -> Result<Vec<LevelFieldSpectra>> {
     options.validate()?;
     if record.split_by != SplitBy::DriveLevel {
@@ -46,33 +46,76 @@ pub fn field_spectra(record: &Record, options: &AnalysisOptions) -> Result<Vec<L
         .segments
         .iter()
         .map(|segment| {
-            let a_rm = without_mean(&segment.reaction_mass_accel_m_s2);
-            let a_bp = without_mean(&segment.base_plate_accel_m_s2);
-            let f_ws = weighted_sum_force_n(
-                &a_rm,
-                &a_bp,
-                options.reaction_mass_kg,
-                options.plate_mass_kg,
-            );
-            let n = segment.len().next_power_of_two();
-            let fs = segment.sample_rate_hz;
-            let df_hz = fs / n as f64;
-            let first = (options.start_hz / df_hz).ceil() as usize;
-            let last = ((options.end_hz / df_hz).floor() as usize).min(n / 2);
-            let scale = 1.0 / (fs * segment.label / 100.0);
-            let band = |x: &[f64]| -> Vec<f64> {
-                let s = spectrum(x, n);
-                (first..=last).map(|k| s[k].norm() * scale).collect()
-            };
-            LevelFieldSpectra {
-                level_pct: segment.label,
-                frequency_hz: (first..=last).map(|k| k as f64 * df_hz).collect(),
-                reaction_mass_m_s2_per_hz: band(&a_rm),
-                base_plate_m_s2_per_hz: band(&a_bp),
-                weighted_sum_n_per_hz: band(&f_ws),
-            }
+            level_field_spectra(
+                segment.label,
+                &segment.reaction_mass_accel_m_s2,
+                &segment.base_plate_accel_m_s2,
+                segment.sample_rate_hz,
+                options,
+            )
         })
         .collect())
+}
+
+/// Fig. 8 of the model's own runs, as their record would show it ([`synthetic_record`] at
+/// full rate, then [`level_field_spectra`] of each level): the explorer's and the figures'
+/// counterpart of [`field_spectra`] without a file.
+pub fn model_field_spectra(
+    runs: &[LevelRun],
+    spec: &SyntheticRecordSpec,
+    options: &AnalysisOptions,
+) -> Result<Vec<LevelFieldSpectra>> {
+    options.validate()?;
+    let record = synthetic_record(runs, spec)?;
+    Ok(record
+        .sweeps
+        .iter()
+        .map(|sweep| {
+            level_field_spectra(
+                sweep.level_pct,
+                &sweep.reaction_mass_accel_m_s2,
+                &sweep.base_plate_accel_m_s2,
+                record.sample_rate_hz,
+                options,
+            )
+        })
+        .collect())
+}
+
+/// One drive level's Fig. 8: each channel without its mean, one FFT of the next power-of-two
+/// length (the transfer's), |X(f)| / f_s divided by the level as a fraction L = level / 100,
+/// over `options`' band; F_ws = −(M_rm a_rm + M_bp a_bp).
+pub fn level_field_spectra(
+    level_pct: f64,
+    reaction_mass_accel_m_s2: &[f64],
+    base_plate_accel_m_s2: &[f64],
+    sample_rate_hz: f64,
+    options: &AnalysisOptions,
+) -> LevelFieldSpectra {
+    let a_rm = without_mean(reaction_mass_accel_m_s2);
+    let a_bp = without_mean(base_plate_accel_m_s2);
+    let f_ws = weighted_sum_force_n(
+        &a_rm,
+        &a_bp,
+        options.reaction_mass_kg,
+        options.plate_mass_kg,
+    );
+    let n = a_rm.len().next_power_of_two();
+    let df_hz = sample_rate_hz / n as f64;
+    let first = (options.start_hz / df_hz).ceil() as usize;
+    let last = ((options.end_hz / df_hz).floor() as usize).min(n / 2);
+    let scale = 1.0 / (sample_rate_hz * level_pct / 100.0);
+    let band = |x: &[f64]| -> Vec<f64> {
+        let s = spectrum(x, n);
+        (first..=last).map(|k| s[k].norm() * scale).collect()
+    };
+    LevelFieldSpectra {
+        level_pct,
+        frequency_hz: (first..=last).map(|k| k as f64 * df_hz).collect(),
+        reaction_mass_m_s2_per_hz: band(&a_rm),
+        base_plate_m_s2_per_hz: band(&a_bp),
+        weighted_sum_n_per_hz: band(&f_ws),
+    }
 }
 
 /// Header of the Fig. 8 CSV.

@@ -31,7 +31,10 @@ pub use analysis::{
     AnalysisOptions, RecordAnalysis, SweepAnalysis, analyze_record, weighted_sum_force_n,
 };
 pub use channel_map::{Channel, ChannelMap, TraceSelector};
-pub use fig8::{FIELD_SPECTRA_HEADER, LevelFieldSpectra, field_spectra, write_field_spectra_csv};
+pub use fig8::{
+    FIELD_SPECTRA_HEADER, LevelFieldSpectra, field_spectra, level_field_spectra,
+    model_field_spectra, write_field_spectra_csv,
+};
 pub use format::{
     BASE_PLATE_COLUMN, CORRELATION_WINDOW_S, DEFAULT_PILOT_COLUMN, LEVEL_COLUMN,
     LOW_CUT_START_FRACTION, MAX_CHANNEL_MAGNITUDE, MAX_TIME_S, MIN_SAMPLES_PER_END_PERIOD,

@@ -16,6 +16,7 @@ use crate::dynamics::{
     DEFAULT_STEPS_PER_SAMPLE, FullVibratorSpec, HoldDown, RunOptions, SweepSpec,
 };
 use crate::material::Material;
+use crate::signature::Receiver;
 use crate::surface::PaperProfile;
 
 /// The schema version this build reads and writes.
@@ -313,6 +314,10 @@ fn is_default_ground(g: &GroundSpec) -> bool {
     *g == GroundSpec::default()
 }
 
+fn is_default_receiver(r: &Receiver) -> bool {
+    *r == Receiver::default()
+}
+
 fn default_steps_per_sample() -> usize {
     DEFAULT_STEPS_PER_SAMPLE
 }
@@ -381,6 +386,10 @@ pub struct Scenario {
     /// The ground's density and damping choice (optional: the paper's calibrated damping).
     #[serde(default, skip_serializing_if = "is_default_ground")]
     pub ground: GroundSpec,
+    /// The geophone below the plate that the signature at depth is computed for (optional:
+    /// the paper's borehole geophone at 850 m in an elastic ground).
+    #[serde(default, skip_serializing_if = "is_default_receiver")]
+    pub receiver: Receiver,
     /// Dynamic model.
     pub model: ModelSpec,
     /// Sweep.

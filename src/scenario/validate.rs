@@ -35,6 +35,7 @@ pub(super) fn base_errors(scenario: &Scenario) -> Vec<Error> {
         validate_vibrator(scenario),
         validate_model(&scenario.model),
         scenario.sweep.validate(),
+        scenario.receiver.validate(),
         validate_levels(&scenario.drive_levels_pct),
     ];
     for error in sections.into_iter().filter_map(Result::err) {

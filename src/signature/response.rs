@@ -5,6 +5,7 @@
 use std::f64::consts::PI;
 
 use realfft::num_complex::Complex64;
+use serde::{Deserialize, Serialize};
 
 use crate::dynamics::ground::SOIL_DENSITY_RANGE_KG_PER_M3;
 use crate::error::{Error, Result, number_text, require_in_range, require_positive};
@@ -65,13 +66,21 @@ impl HalfSpace {
     }
 }
 
-/// Where the geophone sits and how the ground attenuates.
-#[derive(Debug, Clone, Copy, PartialEq)]
+/// Where the geophone sits and how the ground attenuates: the scenario's optional `receiver`
+/// section, in RON `receiver: (depth_m: 850.0, quality_factor: Some(60.0))`.
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
 pub struct Receiver {
     /// Depth z below the plate's centre, in m.
+    #[serde(default = "default_depth")]
     pub depth_m: f64,
     /// Constant quality factor Q of the P wave; `None`: purely elastic.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub quality_factor: Option<f64>,
+}
+
+fn default_depth() -> f64 {
+    DEFAULT_RECEIVER_DEPTH_M
 }
 
 impl Default for Receiver {
@@ -88,10 +97,10 @@ impl Receiver {
     /// Check z in [`RECEIVER_DEPTH_RANGE_M`] and Q (if any) in [`QUALITY_FACTOR_RANGE`].
     pub fn validate(&self) -> Result<()> {
         let [low, high] = RECEIVER_DEPTH_RANGE_M;
-        require_in_range("receiver depth (m)", self.depth_m, low, high)?;
+        require_in_range("receiver.depth_m", self.depth_m, low, high)?;
         if let Some(q) = self.quality_factor {
             let [low, high] = QUALITY_FACTOR_RANGE;
-            require_in_range("quality factor Q", q, low, high)?;
+            require_in_range("receiver.quality_factor", q, low, high)?;
         }
         Ok(())
     }

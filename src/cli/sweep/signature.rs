@@ -10,8 +10,8 @@ use clap::Args;
 use vibrocontact::dynamics::{LevelRun, Sweep};
 use vibrocontact::scenario::Scenario;
 use vibrocontact::signature::{
-    DEFAULT_RECEIVER_DEPTH_M, FarField, LevelSignature, QUALITY_FACTOR_RANGE,
-    RECEIVER_DEPTH_RANGE_M, Receiver, far_field_of, level_signature, signature_shifts,
+    FarField, LevelSignature, QUALITY_FACTOR_RANGE, RECEIVER_DEPTH_RANGE_M, Receiver, far_field_of,
+    level_signature, signature_shifts,
 };
 
 use vibrocontact::atomic_file::Overwrite;
@@ -26,12 +26,13 @@ pub struct SignatureArgs {
     /// vertical geophone below the plate, each correlated with the normed pilot, lags in ms
     #[arg(long, value_name = "FILE.csv")]
     pub signature: Option<PathBuf>,
-    /// --signature: the geophone's depth below the plate, in m (10 to 10000)
-    #[arg(long, allow_hyphen_values = true, value_name = "Z", default_value_t = DEFAULT_RECEIVER_DEPTH_M,
-          requires = "signature",
+    /// --signature: the geophone's depth below the plate, in m (10 to 10000) [default: the
+    /// scenario's receiver.depth_m, 850 m unless the preset says otherwise]
+    #[arg(long, allow_hyphen_values = true, value_name = "Z", requires = "signature",
           value_parser = number_in(RECEIVER_DEPTH_RANGE_M[0], RECEIVER_DEPTH_RANGE_M[1], "m"))]
-    pub receiver_depth_m: f64,
-    /// --signature: a constant quality factor Q of the P wave (5 to 1000) [default: elastic]
+    pub receiver_depth_m: Option<f64>,
+    /// --signature: a constant quality factor Q of the P wave (5 to 1000) [default: the
+    /// scenario's receiver.quality_factor, elastic unless the preset gives one]
     #[arg(long, allow_hyphen_values = true, value_name = "Q", requires = "signature",
           value_parser = number_in(QUALITY_FACTOR_RANGE[0], QUALITY_FACTOR_RANGE[1], ""))]
     pub quality_factor: Option<f64>,
@@ -72,8 +73,8 @@ impl SignatureArgs {
             return Ok(None);
         }
         let receiver = Receiver {
-            depth_m: self.receiver_depth_m,
-            quality_factor: self.quality_factor,
+            depth_m: self.receiver_depth_m.unwrap_or(scenario.receiver.depth_m),
+            quality_factor: self.quality_factor.or(scenario.receiver.quality_factor),
         };
         Ok(Some(far_field_of(scenario, &receiver)?))
     }
@@ -173,4 +174,37 @@ pub fn timing_signature(elapsed: Duration, levels: usize) {
         ),
         elapsed,
     );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn args(depth_m: Option<f64>, quality_factor: Option<f64>) -> SignatureArgs {
+        SignatureArgs {
+            signature: Some(PathBuf::from("sig.csv")),
+            receiver_depth_m: depth_m,
+            quality_factor,
+            signature_figures: None,
+        }
+    }
+
+    #[test]
+    fn the_receiver_comes_from_the_scenario_unless_an_option_overrides_it() {
+        let mut scenario = Scenario::paper_reference();
+        scenario.receiver = Receiver {
+            depth_m: 425.0,
+            quality_factor: Some(40.0),
+        };
+        let from_scenario = args(None, None).far_field(&scenario).unwrap().unwrap();
+        let v_p = from_scenario.p_wave_speed_m_per_s;
+        assert!((from_scenario.travel_time_s - 425.0 / v_p).abs() < 1e-12);
+        assert!((from_scenario.attenuation_time_s - 425.0 / (v_p * 40.0)).abs() < 1e-12);
+        let overridden = args(Some(850.0), Some(80.0))
+            .far_field(&scenario)
+            .unwrap()
+            .unwrap();
+        assert!((overridden.travel_time_s - 850.0 / v_p).abs() < 1e-12);
+        assert!((overridden.attenuation_time_s - 850.0 / (v_p * 80.0)).abs() < 1e-12);
+    }
 }

@@ -6,18 +6,20 @@
 //! The terminal explorer lists these as sliders; values are shown and typed in display units
 //! (mm, MPa, kN, Hz) and stored in SI.
 
+mod receiver_table;
 mod spec;
 mod table;
 mod vibrator_table;
 
 use std::sync::LazyLock;
 
+use receiver_table::RECEIVER_PARAMS;
 pub use spec::{GRID_SPACING_KEY, ParamKind, ParamSpec, format_number};
 use table::REGISTRY;
 use vibrator_table::{DAMPING_CHOICE_PARAMS, GROUND_PARAMS, VIBRATOR_PARAMS};
 
 /// The whole table: the paper's parameters with the ground's and the full vibrator's spliced
-/// in after the parameter each follows.
+/// in after the parameter each follows, and the receiver's at the end.
 static ALL: LazyLock<Vec<ParamSpec>> = LazyLock::new(|| {
     let mut all = Vec::with_capacity(REGISTRY.len() + 10);
     for p in REGISTRY {
@@ -30,6 +32,7 @@ static ALL: LazyLock<Vec<ParamSpec>> = LazyLock::new(|| {
         };
         all.extend_from_slice(after);
     }
+    all.extend_from_slice(RECEIVER_PARAMS);
     all
 });
 
