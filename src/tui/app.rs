@@ -8,8 +8,10 @@ use std::time::{Duration, Instant};
 use vibrocontact::scenario::registry::{ParamSpec, registry};
 use vibrocontact::scenario::{Scenario, validate_levels};
 
+use vibrocontact::figures::signature::SignatureTrace;
+
 use super::layout::ScreenLayout;
-use super::results::Results;
+use super::results::{FieldChannel, Results};
 
 mod input;
 
@@ -27,6 +29,12 @@ pub enum Tab {
     /// The true contact force, the force into the ground, the weighted sum and the drive of
     /// the selected level against frequency.
     Forces,
+    /// Fig. 11: the weighted-sum and geophone wavelets of the selected level against the
+    /// lowest.
+    Signature,
+    /// Fig. 8: one channel's amplitude spectrum per Hz over the level, the selected level
+    /// against the others.
+    FieldSpectra,
 }
 
 impl Tab {
@@ -38,6 +46,8 @@ impl Tab {
             Tab::TimeWindow => "Time",
             Tab::ContactMap => "Map",
             Tab::Forces => "Force",
+            Tab::Signature => "Sig",
+            Tab::FieldSpectra => "Fig8",
         }
     }
 
@@ -49,6 +59,8 @@ impl Tab {
             Tab::TimeWindow => "Time window",
             Tab::ContactMap => "Contact map",
             Tab::Forces => "Forces",
+            Tab::Signature => "Signature",
+            Tab::FieldSpectra => "Field spectra",
         }
     }
 }
@@ -200,6 +212,10 @@ pub struct App {
     pub tab: Tab,
     /// Phase instead of amplitude in the transfer pane.
     pub show_phase: bool,
+    /// The wavelet the Signature view shows when only one fits (`v` flips it).
+    pub signature_trace: SignatureTrace,
+    /// The channel the Field spectra view shows (`v` steps through them).
+    pub field_channel: FieldChannel,
     /// Index into the drive levels of the highlighted level.
     pub selected_level: usize,
     /// The results on screen.
@@ -285,6 +301,8 @@ impl App {
             mode: Mode::Normal,
             tab: Tab::Resonance,
             show_phase: false,
+            signature_trace: SignatureTrace::Geophone,
+            field_channel: FieldChannel::WeightedSum,
             selected_level,
             results: None,
             pins: Vec::new(),

@@ -23,7 +23,9 @@ use super::results::{
 };
 use super::worker::{self, Context, Job, Stamped};
 
+mod field_spectra;
 mod forces;
+mod signature;
 
 /// The explorer's worker.
 pub type Worker = worker::Worker<Explorer>;
@@ -37,9 +39,12 @@ pub const PREVIEW_SPACING_M: f64 = 0.02;
 /// Entries kept per kind: the preview and the full resolution of the current scenario, and
 /// a preset's variants.
 const RECENT_ENTRIES: usize = 12;
+/// Level runs kept whole: the last passes' (a preview's three and up to nine levels at full
+/// resolution), so that the Signature and Field spectra views of a changed receiver need no run
+/// again; a 13 s run of the full vibrator at 2 kHz holds about 3 MB.
+const RECENT_LEVEL_RUNS: usize = 12;
 /// Level summaries kept: every level of the preview, the full resolution and the variants
-/// (their time series are dropped, so cached levels cost kilobytes, not megabytes; the full
-/// runs are not kept).
+/// (their time series are dropped, so cached levels cost kilobytes, not megabytes).
 const RECENT_RUNS: usize = 80;
 /// Points per spectrum handed to the charts: groups of about 0.5 Hz over the 72 Hz sweep,
 /// finer than a chart column and coarse enough to calm the bin-to-bin scatter.
@@ -64,6 +69,7 @@ pub struct Cache {
     pipeline: Pipeline,
     flat_stiffness: Recent<CurveKey, f64>,
     maps: Recent<MapKey, Arc<ContactMap>>,
+    run_views: signature::RunViewCache,
 }
 
 impl Default for Cache {
@@ -71,11 +77,12 @@ impl Default for Cache {
         Cache {
             pipeline: Pipeline::with_capacity(Capacity {
                 models: RECENT_ENTRIES,
-                runs: 1,
+                runs: RECENT_LEVEL_RUNS,
                 summaries: RECENT_RUNS,
             }),
             flat_stiffness: Recent::with_capacity(RECENT_ENTRIES),
             maps: Recent::with_capacity(RECENT_ENTRIES),
+            run_views: Recent::with_capacity(RECENT_RUNS),
         }
     }
 }
@@ -340,7 +347,7 @@ impl RequestRun<'_> {
         })?;
         self.results.contact_map = Some((*map).clone());
         self.publish();
-        Ok(())
+        self.run_views_pass(&s, &levels, &label)
     }
 
     /// The curves and spectra of the scenario's variants, at full resolution, each sent as
@@ -580,6 +587,8 @@ impl Results {
             model_summary: String::new(),
             forces: Vec::new(),
             full_vibrator: scenario.vibrator.kind == VibratorKind::Full,
+            signatures: None,
+            field_spectra: Vec::new(),
             damping: None,
             timings: Vec::new(),
         }

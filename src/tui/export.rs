@@ -6,7 +6,9 @@ use std::time::{SystemTime, UNIX_EPOCH};
 use anyhow::{Context, Result, bail};
 use vibrocontact::atomic_file::Overwrite;
 use vibrocontact::figures::chart::Chart;
-use vibrocontact::figures::{Drawable, MapFigure};
+use vibrocontact::figures::signature::{SignatureTrace, signature_chart};
+use vibrocontact::figures::{Drawable, MapFigure, field_spectra_figures};
+use vibrocontact::records::LevelFieldSpectra;
 use vibrocontact::scenario::registry::format_number;
 
 use super::app::App;
@@ -72,6 +74,10 @@ pub fn charts(app: &App, r: &Results) -> Vec<(ChartPane, Chart)> {
     if let Some(chart) = view::forces::chart(app, r) {
         charts.push((ChartPane::Forces, chart));
     }
+    charts.extend(view::signature::charts(app, r));
+    if let Some(chart) = view::field_spectra::chart(app, r) {
+        charts.push((ChartPane::FieldSpectra, chart));
+    }
     charts
 }
 
@@ -110,9 +116,35 @@ pub fn export(app: &App, parent: &Path) -> Result<PathBuf> {
         )
         .write_all(&dir, "contact-pressure", o)?;
     }
+    field_figures(app, r, &dir)?;
     std::fs::write(dir.join("scenario.ron"), app.scenario.to_ron())
         .with_context(|| format!("writing {}", dir.display()))?;
     Ok(dir)
+}
+
+/// Fig. 11a, 11b and Fig. 8 over every level, as `vibrocontact sweep --signature-figures` and
+/// `analyze` draw them, when the results hold them.
+fn field_figures(app: &App, r: &Results, dir: &Path) -> Result<()> {
+    let o = Overwrite::Refuse;
+    let name = &app.scenario.name;
+    if let Some(s) = &r.signatures {
+        for (stem, trace) in [
+            ("fig11a-signature-weighted-sum", SignatureTrace::WeightedSum),
+            ("fig11b-signature-geophone", SignatureTrace::Geophone),
+        ] {
+            signature_chart(name, &s.levels, trace)
+                .to_figure()
+                .write_all(dir, stem, o)?;
+        }
+    }
+    if !r.field_spectra.is_empty() {
+        let spectra: Vec<LevelFieldSpectra> =
+            r.field_spectra.iter().map(|l| l.spectra.clone()).collect();
+        for (stem, figure) in field_spectra_figures(&spectra, &format!("model, {name}")) {
+            figure.write_all(dir, &stem, o)?;
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

@@ -18,6 +18,12 @@ pub enum ChartPane {
     TimeWindow,
     /// The forces of the selected level against frequency.
     Forces,
+    /// The weighted-sum wavelet of the selected level against the lowest (Fig. 11a).
+    SignatureWeightedSum,
+    /// The geophone wavelet of the selected level against the lowest (Fig. 11b).
+    SignatureGeophone,
+    /// One Fig. 8 channel, the selected level against the others.
+    FieldSpectra,
 }
 
 impl ChartPane {
@@ -29,6 +35,9 @@ impl ChartPane {
             ChartPane::Resonance => "resonance-vs-drive-level",
             ChartPane::TimeWindow => "time-window",
             ChartPane::Forces => "forces",
+            ChartPane::SignatureWeightedSum => "signature-weighted-sum",
+            ChartPane::SignatureGeophone => "signature-geophone",
+            ChartPane::FieldSpectra => "field-spectra",
         }
     }
 }

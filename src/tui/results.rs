@@ -5,6 +5,8 @@ use std::time::Duration;
 
 use vibrocontact::dynamics::LevelForces;
 use vibrocontact::pipeline::DampingReport;
+use vibrocontact::records::LevelFieldSpectra;
+use vibrocontact::signature::{FarField, LevelSignature, Receiver};
 
 /// How the results are looked at, beyond the scenario itself: where the Fig. 5 window sits
 /// and at which load the contact map is drawn.
@@ -105,6 +107,62 @@ pub struct LevelForceSpectra {
     pub report: LevelForces,
 }
 
+/// The signature at depth of the run's levels (docs/model.md#the-signature-at-depth).
+#[derive(Debug, Clone, PartialEq)]
+pub struct Signatures {
+    /// The receiver the geophone stands for.
+    pub receiver: Receiver,
+    /// Its far-field response (V_p, the travel time z/V_p, t*).
+    pub far_field: FarField,
+    /// One signature per level of the pass that made them.
+    pub levels: Vec<LevelSignature>,
+}
+
+/// Fig. 8 of one drive level (docs/model.md#field-records): the spectra as the run's record
+/// would show them, and the same thinned for the chart.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LevelFieldView {
+    /// |A_rm|, |A_bp| and |F_ws| per Hz over the level, every bin of the swept band.
+    pub spectra: LevelFieldSpectra,
+    /// (frequency Hz, amplitude) of each channel in the order of
+    /// [`FIELD_CHANNELS`]: (m/s²)/Hz, (m/s²)/Hz and kN/Hz, zeros left out.
+    pub points: [Vec<(f64, f64)>; 3],
+}
+
+/// The channels of Fig. 8, in the order of [`LevelFieldView::points`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum FieldChannel {
+    /// The reaction-mass acceleration a_rm (Fig. 8a).
+    ReactionMass,
+    /// The base-plate acceleration a_bp (Fig. 8b).
+    BasePlate,
+    /// The weighted-sum ground force F_ws = −(M_rm a_rm + M_bp a_bp) (Fig. 8c).
+    WeightedSum,
+}
+
+/// Fig. 8's channels in panel order.
+pub const FIELD_CHANNELS: [FieldChannel; 3] = [
+    FieldChannel::ReactionMass,
+    FieldChannel::BasePlate,
+    FieldChannel::WeightedSum,
+];
+
+impl FieldChannel {
+    /// Its index in [`FIELD_CHANNELS`].
+    pub fn index(self) -> usize {
+        match self {
+            FieldChannel::ReactionMass => 0,
+            FieldChannel::BasePlate => 1,
+            FieldChannel::WeightedSum => 2,
+        }
+    }
+
+    /// The next channel, after the last the first.
+    pub fn next(self) -> Self {
+        FIELD_CHANNELS[(self.index() + 1) % FIELD_CHANNELS.len()]
+    }
+}
+
 /// A preset variant's results, drawn as comparison curves.
 #[derive(Debug, Clone, PartialEq)]
 pub struct VariantResults {
@@ -153,6 +211,11 @@ pub struct Results {
     pub forces: Vec<LevelForceSpectra>,
     /// The full vibrator (reaction mass, hold-down) rather than the plate alone.
     pub full_vibrator: bool,
+    /// The signature at depth per level (None until computed).
+    pub signatures: Option<Signatures>,
+    /// Fig. 8 per level of the pass that made them (a preview's until the full pass has its
+    /// own; empty until computed).
+    pub field_spectra: Vec<LevelFieldView>,
     /// The damping the model ran with and what it implies (None until computed).
     pub damping: Option<DampingReport>,
     /// Wall time per stage.

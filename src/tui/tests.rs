@@ -22,6 +22,7 @@ use vibrocontact::pipeline::DampingReport;
 mod forces;
 mod screen;
 mod screenshot;
+mod signature;
 mod worker;
 
 fn key(code: KeyCode) -> KeyEvent {
@@ -122,6 +123,12 @@ fn synthetic_results(generation: u64) -> Results {
         model_summary: "49 units".to_string(),
         forces,
         full_vibrator: true,
+        signatures: Some(signature::synthetic_signatures(&levels)),
+        field_spectra: levels
+            .iter()
+            .enumerate()
+            .map(|(k, &level)| signature::synthetic_field_view(level, k))
+            .collect(),
         damping: Some(synthetic_damping()),
         timings: Vec::new(),
     }

@@ -1,6 +1,7 @@
 //! What every key and mouse event does to the explorer's state, mode by mode.
 
 use crossterm::event::{KeyCode, KeyEvent, KeyEventKind, KeyModifiers, MouseEvent, MouseEventKind};
+use vibrocontact::figures::signature::SignatureTrace;
 use vibrocontact::scenario::Scenario;
 use vibrocontact::scenario::registry::ParamKind;
 
@@ -103,14 +104,20 @@ impl App {
                 self.tab = next_tab(self.tab, -1);
                 Effect::None
             }
-            KeyCode::Char(c @ '1'..='5') => {
+            KeyCode::Char(c @ '1'..='7') => {
                 self.tab = [
                     Tab::Resonance,
                     Tab::TimeWindow,
                     Tab::ContactMap,
                     Tab::Transfer,
                     Tab::Forces,
+                    Tab::Signature,
+                    Tab::FieldSpectra,
                 ][(c as u8 - b'1') as usize];
+                Effect::None
+            }
+            KeyCode::Char('v') => {
+                self.flip_view_trace();
                 Effect::None
             }
             KeyCode::Char('d') => {
@@ -142,6 +149,21 @@ impl App {
             }
             KeyCode::Char('e') => Effect::Export,
             _ => Effect::None,
+        }
+    }
+
+    /// `v`: the Signature view's other wavelet, the Field spectra view's next channel; the
+    /// other views have nothing to flip.
+    fn flip_view_trace(&mut self) {
+        match self.tab {
+            Tab::Signature => {
+                self.signature_trace = match self.signature_trace {
+                    SignatureTrace::WeightedSum => SignatureTrace::Geophone,
+                    SignatureTrace::Geophone => SignatureTrace::WeightedSum,
+                }
+            }
+            Tab::FieldSpectra => self.field_channel = self.field_channel.next(),
+            _ => {}
         }
     }
 
@@ -429,11 +451,13 @@ impl App {
 }
 
 fn next_tab(tab: Tab, by: i64) -> Tab {
-    const ORDER: [Tab; 5] = [
+    const ORDER: [Tab; 7] = [
         Tab::Resonance,
         Tab::TimeWindow,
         Tab::ContactMap,
         Tab::Forces,
+        Tab::Signature,
+        Tab::FieldSpectra,
         Tab::Transfer,
     ];
     let k = ORDER.iter().position(|t| *t == tab).unwrap_or(0) as i64;

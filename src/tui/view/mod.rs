@@ -6,10 +6,12 @@
 mod chart;
 mod contact_map;
 pub mod curve;
+pub mod field_spectra;
 pub mod forces;
 mod overlays;
 mod parameters;
 pub mod resonance;
+pub mod signature;
 mod status;
 mod tabs;
 pub mod time_window;

@@ -7,7 +7,7 @@ use ratatui::text::{Line, Span};
 use ratatui::widgets::{Clear, Paragraph, Wrap};
 
 use super::pane_block;
-use crate::tui::app::{App, Mode, Row};
+use crate::tui::app::{App, Mode, Row, Tab};
 use crate::tui::report::{damping_lines, forces_lines};
 use crate::tui::theme::Theme;
 
@@ -138,7 +138,8 @@ const KEYS: &[(&str, &str)] = &[
     ("Enter", "type an exact value (Esc cancels)"),
     ("r / R", "reset this parameter / all to the preset"),
     ("[ / ]", "select the previous / next drive level"),
-    ("Tab, 1-5", "switch the lower view (5: Forces)"),
+    ("Tab, 1-7", "lower view (5 Forces, 6 Signature, 7 Fig. 8)"),
+    ("v", "Signature: other wavelet; Fig. 8: next channel"),
     ("d", "damping and forces report of this run"),
     ("t", "transfer amplitude / phase"),
     ("c / C", "pin results for comparison / clear pins"),
@@ -147,6 +148,21 @@ const KEYS: &[(&str, &str)] = &[
     ("? Esc", "this help / close it"),
     ("q Ctrl-C", "quit"),
 ];
+
+/// What the lower view shows and what to look at, for the views that need it said.
+fn view_help(tab: Tab) -> Option<(&'static str, &'static str)> {
+    match tab {
+        Tab::Signature => Some((
+            "Signature view (Fig. 11)",
+            "The weighted-sum ground force -(Mr ar + Mb ab) and a geophone below the plate (receiver depth, Q in the Receiver group), each correlated with the pilot: the selected level bright, the lowest faded. The weighted sum peaks near lag 0, the geophone near the travel time z/V_p; its amplitude falls as 1/z. The titles give each peak's time and its shift from the lowest level. Watch the geophone's shift: in the paper's field test the borehole arrival moved by a few ms between 5 and 90 % drive while the ground-force wavelet stayed put. Both charts show from 100 x 30; below that one, and v flips it.",
+        )),
+        Tab::FieldSpectra => Some((
+            "Field spectra view (Fig. 8)",
+            "Amplitude spectra per Hz divided by the drive level, as the run's field record would give them: the reaction-mass acceleration, the base-plate acceleration or the weighted sum (v steps through them), the selected level bright over the others. For a linear vibrator on a linear ground every level draws the same curve; where they part, the contact is nonlinear. The full vibrator's reaction mass moves by itself; with the plate alone the record takes a_rm = -F_d / M_rm.",
+        )),
+        _ => None,
+    }
+}
 
 fn draw_help(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     let rect = centered(area, 76, area.height.saturating_sub(2));
@@ -160,6 +176,11 @@ fn draw_help(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
         })
         .collect();
     lines.push(Line::raw(""));
+    if let Some((title, text)) = view_help(app.tab) {
+        lines.push(Line::styled(title, theme.heading()));
+        lines.push(Line::from(text));
+        lines.push(Line::raw(""));
+    }
     let row = app.selected_row();
     let (title, help) = match row {
         Row::Param(p) => (
