@@ -61,6 +61,8 @@ struct TimingLog {
     preview_generation: u64,
     full_result: Vec<Duration>,
     done: Vec<Duration>,
+    /// The last pass's signature and Fig. 8 stage over its level count, per finished request.
+    signature_per_level: Vec<Duration>,
 }
 
 impl TimingLog {
@@ -100,6 +102,27 @@ impl TimingLog {
             summarise("change -> full-resolution spectra", &self.full_result)
         );
         eprintln!("  {}", summarise("change -> all done", &self.done));
+        eprintln!(
+            "  {}",
+            summarise(
+                "signature and Fig. 8 per level, after its run",
+                &self.signature_per_level
+            )
+        );
+    }
+
+    /// The signature stage of `results`' last pass, per level (none before it ran).
+    fn signature_done(&mut self, results: Option<&results::Results>) {
+        let Some(r) = results else { return };
+        let levels = r.signatures.as_ref().map_or(0, |s| s.levels.len());
+        let last = r
+            .timings
+            .iter()
+            .rev()
+            .find(|(stage, _)| stage.starts_with("signature ("));
+        if let (Some((_, elapsed)), true) = (last, levels > 0) {
+            self.signature_per_level.push(*elapsed / levels as u32);
+        }
     }
 }
 
@@ -412,6 +435,7 @@ fn on_update(
             app.status.busy = false;
             app.status.last_elapsed = Some(elapsed);
             log.done.push(submitted.elapsed());
+            log.signature_done(app.results.as_ref());
             true
         }
         _ => false,

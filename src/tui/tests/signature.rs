@@ -118,7 +118,7 @@ pub(super) fn synthetic_field_view(level_pct: f64, k: usize) -> LevelFieldView {
 }
 
 #[test]
-fn signature_tab_at_100_by_30_stacks_both_wavelets() {
+fn signature_tab_at_100_by_30_shows_both_wavelets_side_by_side() {
     let mut app = app_with_results();
     press(&mut app, KeyCode::Char('6'));
     assert_eq!(app.tab, Tab::Signature);
@@ -205,7 +205,7 @@ fn the_help_says_what_the_signature_view_shows() {
     press(&mut app, KeyCode::Char('6'));
     press(&mut app, KeyCode::Char('?'));
     let screen = render(&mut app, 100, 30);
-    for text in ["Signature view (Fig. 11)", "between 5 and 90 %"] {
+    for text in ["Signature view (Fig. 11)", "5 and 90 % drive"] {
         assert!(screen.contains(text), "{text} missing:\n{screen}");
     }
 }

@@ -154,11 +154,11 @@ fn view_help(tab: Tab) -> Option<(&'static str, &'static str)> {
     match tab {
         Tab::Signature => Some((
             "Signature view (Fig. 11)",
-            "The weighted-sum ground force -(Mr ar + Mb ab) and a geophone below the plate (receiver depth, Q in the Receiver group), each correlated with the pilot: the selected level bright, the lowest faded. The weighted sum peaks near lag 0, the geophone near the travel time z/V_p; its amplitude falls as 1/z. The titles give each peak's time and its shift from the lowest level. Watch the geophone's shift: in the paper's field test the borehole arrival moved by a few ms between 5 and 90 % drive while the ground-force wavelet stayed put. Both charts show from 100 x 30; below that one, and v flips it.",
+            "The weighted sum -(Mr ar + Mb ab) and a geophone at the receiver's depth (Receiver group), each correlated with the pilot; the selected level bright, the lowest faded. The weighted sum peaks near lag 0, the geophone near z/V_p, its amplitude falling as 1/z; the titles give each shift from the lowest level. In the paper's field test the borehole arrival moved by a few ms between 5 and 90 % drive while the ground-force wavelet did not. Below 100 x 30 one chart shows: v flips it.",
         )),
         Tab::FieldSpectra => Some((
             "Field spectra view (Fig. 8)",
-            "Amplitude spectra per Hz divided by the drive level, as the run's field record would give them: the reaction-mass acceleration, the base-plate acceleration or the weighted sum (v steps through them), the selected level bright over the others. For a linear vibrator on a linear ground every level draws the same curve; where they part, the contact is nonlinear. The full vibrator's reaction mass moves by itself; with the plate alone the record takes a_rm = -F_d / M_rm.",
+            "Spectra per Hz over the drive level, as the run's field record gives them: the reaction-mass or base-plate acceleration or the weighted sum (v steps), the selected level bright. A linear vibrator on a linear ground draws one curve at every level; where they part, the contact is nonlinear. The full vibrator's reaction mass moves by itself; the plate alone records a_rm = -F_d / M_rm.",
         )),
         _ => None,
     }

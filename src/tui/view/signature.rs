@@ -83,7 +83,7 @@ fn wavelet_of(level: &LevelSignature, trace: SignatureTrace) -> &Wavelet {
     }
 }
 
-/// How a trace is drawn: its unit, the factor from SI, the reference time in ms.
+/// How a trace is drawn: its unit, the factor from SI, the time in ms the shown lags centre on.
 struct Scale {
     unit: &'static str,
     factor: f64,
@@ -106,7 +106,8 @@ fn scale_of(shown: &Shown, trace: SignatureTrace) -> Scale {
             Scale {
                 unit,
                 factor,
-                reference_ms: shown.signatures.far_field.travel_time_s * 1e3,
+                // Whole milliseconds, so that the axis labels are.
+                reference_ms: (shown.signatures.far_field.travel_time_s * 1e3).round(),
             }
         }
     }
@@ -281,9 +282,9 @@ fn receiver_texts(shown: &Shown) -> Vec<String> {
         .quality_factor
         .map_or_else(|| "none".to_string(), format_number);
     vec![
-        format!(" depth {z} m, V_p {v_p:.0} m/s, z/V_p {t:.1} ms, Q {q} "),
-        format!(" z {z} m, z/V_p {t:.1} ms, Q {q} "),
-        format!(" z/V_p {t:.1} ms, Q {q} "),
+        format!(" depth {z} m, V_p {v_p:.0} m/s, z/V_p {t:.1} ms, Q {q}"),
+        format!(" z {z} m, z/V_p {t:.1} ms, Q {q}"),
+        format!(" z/V_p {t:.1} ms, Q {q}"),
     ]
 }
 
@@ -387,8 +388,8 @@ pub(super) fn draw(
         return;
     }
     let flip = match app.signature_trace {
-        SignatureTrace::WeightedSum => " v: geophone ",
-        SignatureTrace::Geophone => " v: w. sum ",
+        SignatureTrace::WeightedSum => " v: geophone",
+        SignatureTrace::Geophone => " v: w. sum",
     };
     let width = usize::from(area.width.saturating_sub(2));
     let extras = [vec![flip.to_string()], receiver_texts(&shown)];
