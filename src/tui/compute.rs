@@ -41,7 +41,7 @@ pub const PREVIEW_SPACING_M: f64 = 0.02;
 const RECENT_ENTRIES: usize = 12;
 /// Level runs kept whole: the last passes' (a preview's three and up to nine levels at full
 /// resolution), so that the Signature and Field spectra views of a changed receiver need no run
-/// again; a 13 s run of the full vibrator at 2 kHz holds about 3 MB.
+/// again; a 13 s run at 2 kHz holds about 2 MB (ten series of 26 000 samples), so 25 MB in all.
 const RECENT_LEVEL_RUNS: usize = 12;
 /// Level summaries kept: every level of the preview, the full resolution and the variants
 /// (their time series are dropped, so cached levels cost kilobytes, not megabytes).

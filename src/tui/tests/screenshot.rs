@@ -164,7 +164,8 @@ fn shoot(app: &App, file: &str) {
 
 /// Not a check: renders the explorer on the real paper-reference results into
 /// `assets/screenshot.png` and `assets/screenshot-contact-map.png`, and its Forces view on
-/// `full-vibrator-reference` into `assets/screenshot-forces.png`, for the README
+/// `full-vibrator-reference` into `assets/screenshot-forces.png` and its Signature view on
+/// `fig11-signature` into `assets/screenshot-signature.png`, for the README
 /// (`cargo test --release -- --ignored screenshot`).
 #[test]
 #[ignore]
@@ -185,4 +186,11 @@ fn screenshot_for_the_readme() {
     app.status.last_elapsed = Some(Duration::from_millis(2400));
     app.tab = Tab::Forces;
     shoot(&app, "screenshot-forces.png");
+    let fig11 = vibrocontact::presets::shipped("fig11-signature").expect("shipped");
+    let results = computed(&fig11);
+    let mut app = App::new(fig11, None);
+    app.results = results;
+    app.status.last_elapsed = Some(Duration::from_millis(2500));
+    app.tab = Tab::Signature;
+    shoot(&app, "screenshot-signature.png");
 }

@@ -211,6 +211,46 @@ fn the_help_says_what_the_signature_view_shows() {
 }
 
 #[test]
+fn a_long_choice_value_and_a_long_help_fit_at_80_by_24() {
+    let mut app = app_with_results();
+    app.selected = app
+        .rows
+        .iter()
+        .position(|r| matches!(r, Row::Param(p) if p.key == "ground.damping"))
+        .expect("ground.damping");
+    press(&mut app, KeyCode::Right);
+    press(&mut app, KeyCode::Right);
+    assert_eq!(app.row_value(app.selected_row()), "radiation + cone");
+    let screen = render(&mut app, 80, 24);
+    let row = screen
+        .lines()
+        .find(|l| l.contains("*damping"))
+        .unwrap_or_else(|| panic!("the row is shown:\n{screen}"));
+    assert!(row.contains("radiation + cone│"), "the value whole: {row}");
+    // On the Signature tab the help says what the view shows and the whole parameter help,
+    // the keys giving way.
+    press(&mut app, KeyCode::Char('6'));
+    press(&mut app, KeyCode::Char('?'));
+    let help = render(&mut app, 80, 24);
+    let last_word = match app.selected_row() {
+        Row::Param(p) => p
+            .help
+            .split_whitespace()
+            .last()
+            .unwrap_or_default()
+            .to_string(),
+        _ => unreachable!("a parameter is selected"),
+    };
+    for text in [
+        "Signature view (Fig. 11)",
+        "more keys on a taller terminal",
+        last_word.as_str(),
+    ] {
+        assert!(help.contains(text), "{text} missing:\n{help}");
+    }
+}
+
+#[test]
 fn export_writes_both_views_and_the_figures_over_every_level() {
     let mut app = app_with_results();
     let parent = tempfile::tempdir().unwrap();

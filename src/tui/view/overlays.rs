@@ -164,22 +164,32 @@ fn view_help(tab: Tab) -> Option<(&'static str, &'static str)> {
     }
 }
 
+/// Lines `text` takes wrapped at word boundaries into `width` cells, as the paragraph wraps
+/// it (ratatui tells a paragraph's line count only behind an unstable feature).
+fn wrapped_lines(text: &str, width: usize) -> usize {
+    let (mut lines, mut used) = (1, 0);
+    for word in text.split_whitespace() {
+        let n = word.chars().count();
+        if used > 0 && used + 1 + n > width {
+            lines += 1 + n.saturating_sub(1) / width.max(1);
+            used = n % width.max(1);
+        } else {
+            used += n + usize::from(used > 0);
+        }
+    }
+    lines
+}
+
 fn draw_help(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     let rect = centered(area, 76, area.height.saturating_sub(2));
-    let mut lines: Vec<Line> = KEYS
-        .iter()
-        .map(|(k, what)| {
-            Line::from(vec![
-                Span::styled(format!("{k:>10}  "), theme.heading()),
-                Span::raw(*what),
-            ])
-        })
-        .collect();
-    lines.push(Line::raw(""));
+    let mut texts: Vec<Line> = Vec::new();
+    let width = usize::from(rect.width.saturating_sub(2));
+    let mut text_lines = 0;
     if let Some((title, text)) = view_help(app.tab) {
-        lines.push(Line::styled(title, theme.heading()));
-        lines.push(Line::from(text));
-        lines.push(Line::raw(""));
+        texts.push(Line::styled(title, theme.heading()));
+        texts.push(Line::from(text));
+        texts.push(Line::raw(""));
+        text_lines += 2 + wrapped_lines(text, width);
     }
     let row = app.selected_row();
     let (title, help) = match row {
@@ -204,9 +214,39 @@ fn draw_help(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
             "The total force the Contact map view shows the pressure at (the static load until changed). Raise it and watch the contact spots grow and merge; lower it and only the highest asperities carry the plate.".to_string(),
         ),
     };
-    lines.push(Line::styled(title, theme.heading()));
-    lines.push(Line::from(format!("range: {}", app.row_range(row))));
-    lines.push(Line::from(help));
+    let range = format!("range: {}", app.row_range(row));
+    text_lines += 1 + wrapped_lines(&range, width) + wrapped_lines(&help, width);
+    texts.push(Line::styled(title, theme.heading()));
+    texts.push(Line::from(range));
+    texts.push(Line::from(help));
+    // The keys that fit above the texts (a blank line between): all but on a short terminal,
+    // where the last shown says what is left out.
+    let room = usize::from(rect.height.saturating_sub(2)).saturating_sub(text_lines + 1);
+    let shown = if room >= KEYS.len() {
+        KEYS.len()
+    } else {
+        room.saturating_sub(1)
+    };
+    let mut lines: Vec<Line> = KEYS[..shown]
+        .iter()
+        .map(|(k, what)| {
+            Line::from(vec![
+                Span::styled(format!("{k:>10}  "), theme.heading()),
+                Span::raw(*what),
+            ])
+        })
+        .collect();
+    if shown < KEYS.len() {
+        lines.push(Line::styled(
+            format!(
+                "{} more keys on a taller terminal (README: the explorer's keys)",
+                KEYS.len() - shown
+            ),
+            theme.dim(),
+        ));
+    }
+    lines.push(Line::raw(""));
+    lines.extend(texts);
     frame.render_widget(Clear, rect);
     frame.render_widget(
         Paragraph::new(lines)

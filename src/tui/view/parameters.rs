@@ -103,7 +103,12 @@ fn param_lines(
             _ => app.row_value(*row),
         };
         let mark = if changed { "*" } else { " " };
-        let label = format!("{mark}{:<label_width$}", app.row_label(*row));
+        // The value whole where the row holds it and a space: a long label gives way first.
+        let value = shortened(&value, width.saturating_sub(2));
+        let label_room = width.saturating_sub(value.chars().count() + 2);
+        let name = shortened(app.row_label(*row), label_room);
+        let pad = label_width.min(label_room);
+        let label = format!("{mark}{name:<pad$}");
         let value_width = width.saturating_sub(label.chars().count());
         let value = format!("{value:>value_width$}");
         let style = if k == app.selected {
@@ -122,6 +127,18 @@ fn param_lines(
         ]));
     }
     (lines, row_lines)
+}
+
+/// `text` in at most `cells` characters, cut with an ellipsis when longer.
+fn shortened(text: &str, cells: usize) -> String {
+    if cells == 0 {
+        String::new()
+    } else if text.chars().count() <= cells {
+        text.to_string()
+    } else {
+        let kept: String = text.chars().take(cells.saturating_sub(1)).collect();
+        format!("{kept}…")
+    }
 }
 
 /// Under the list: the selected row's range, or the edit error.
@@ -156,7 +173,14 @@ fn param_footer(app: &App, theme: &Theme, width: u16) -> Vec<Line<'static>> {
 
 #[cfg(test)]
 mod tests {
-    use super::first_visible_line;
+    use super::{first_visible_line, shortened};
+
+    #[test]
+    fn a_long_text_is_cut_with_an_ellipsis() {
+        assert_eq!(shortened("damping from", 12), "damping from");
+        assert_eq!(shortened("damping from", 8), "damping…");
+        assert_eq!(shortened("x", 0), "");
+    }
 
     #[test]
     fn the_list_scrolls_just_enough_to_show_the_selection_and_the_line_above() {
