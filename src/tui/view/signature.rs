@@ -271,7 +271,8 @@ fn peak_text(shown: &Shown, trace: SignatureTrace, width: usize) -> String {
     )
 }
 
-/// The receiver: its depth, V_p, the travel time z/V_p and Q, as short as `width` needs.
+/// The receiver: its depth, V_p, the travel time z/V_p and Q, from the longest text to the
+/// shortest.
 fn receiver_texts(shown: &Shown) -> Vec<String> {
     let sig = shown.signatures;
     let z = format_number(sig.receiver.depth_m);
