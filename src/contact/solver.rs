@@ -117,12 +117,15 @@ pub struct ContactSolver {
     operator: HalfSpaceOperator,
     stencil: [f64; 9],
     deflection: Vec<f64>,
-    /// Cells in contact or overlapping: the set the iteration works on. Every per-cell array
-    /// below except the deflection is zero outside it, so most passes visit only these cells.
+    /// Cells in contact or overlapping: the set the iteration works on, the first
+    /// `free_cells` entries of `free` (kept at one entry per cell, so the gap pass can append
+    /// without a branch). Every per-cell array below except the deflection is zero outside
+    /// it, so all passes but the gap pass visit only these cells.
     free: Vec<usize>,
+    free_cells: usize,
     previous_free: Vec<usize>,
+    previous_free_cells: usize,
     is_free: Vec<bool>,
-    gap: Vec<f64>,
     residual: Vec<f64>,
     previous_residual: Vec<f64>,
     preconditioned: Vec<f64>,
@@ -153,10 +156,11 @@ impl ContactSolver {
             operator: HalfSpaceOperator::new(kernel, threads),
             stencil,
             deflection: vec![0.0; n],
-            free: Vec::new(),
-            previous_free: Vec::new(),
+            free: vec![0; n],
+            free_cells: 0,
+            previous_free: vec![0; n],
+            previous_free_cells: 0,
             is_free: vec![false; n],
-            gap: vec![0.0; n],
             residual: vec![0.0; n],
             previous_residual: vec![0.0; n],
             preconditioned: vec![0.0; n],
@@ -221,12 +225,15 @@ impl ContactSolver {
         self.operator.apply(p, &mut self.deflection);
         convolutions += 1;
         let (mut exact, mut since_exact) = (true, 0);
+        // Step τ of the incremental update u ← u − τ K t still to be applied (by the next gap
+        // pass, which reads u anyway).
+        let mut pending_step = None;
         let mut rz_old = 0.0;
         let mut change = f64::INFINITY;
         let mut gap_residual = f64::INFINITY;
         for iteration in 0..=tolerance.max_iterations {
             monitor.check()?;
-            let state = self.gap_and_residual(d_m, p);
+            let state = self.gap_and_residual(d_m, p, pending_step.take());
             gap_residual = state.rms_contact_gap / d_m;
             let converged = change <= tolerance.pressure_change
                 && gap_residual <= tolerance.gap
@@ -250,8 +257,7 @@ impl ContactSolver {
             if iteration == tolerance.max_iterations {
                 break;
             }
-            self.precondition(tolerance.preconditioner);
-            let rz = self.search_direction(p, &mut rz_old);
+            let rz = self.search_direction(p, &mut rz_old, tolerance.preconditioner);
             if tolerance.single_precision_search {
                 self.operator
                     .apply_single_precision(&self.direction, &mut self.response);
@@ -259,8 +265,7 @@ impl ContactSolver {
                 self.operator.apply(&self.direction, &mut self.response);
             }
             convolutions += 1;
-            let qt: f64 = self
-                .free
+            let qt: f64 = self.free[..self.free_cells]
                 .iter()
                 .map(|&k| self.response[k] * self.direction[k])
                 .sum();
@@ -274,10 +279,8 @@ impl ContactSolver {
                 convolutions += 1;
                 (exact, since_exact) = (true, 0);
             } else {
-                for (u, q) in self.deflection.iter_mut().zip(&self.response) {
-                    *u -= step * q;
-                }
                 self.add_truncation_corrections();
+                pending_step = Some(step);
                 exact = false;
             }
         }
@@ -308,40 +311,51 @@ impl ContactSolver {
         1
     }
 
-    /// Gap g = g0 − d + u over the whole grid; free set = contact or overlap; residual r = g
-    /// on the free set (and zero where the previous-but-one free set left values behind).
-    fn gap_and_residual(&mut self, d_m: f64, p: &[f64]) -> GapState {
+    /// Gap g = g0 − d + u over the whole grid, after the pending update u ← u − τ K t if
+    /// `step` is given; free set = contact or overlap; residual r = g on the free set (and
+    /// zero where the previous-but-one free set left values behind).
+    ///
+    /// The one pass over every cell is written without branches (the free test is
+    /// unpredictable on rough surfaces) and without a running minimum (a loop-carried
+    /// dependency); everything else is summed over the free set afterwards, where the overlap
+    /// outside the contact is exactly the free cells at p = 0.
+    fn gap_and_residual(&mut self, d_m: f64, p: &[f64], step: Option<f64>) -> GapState {
         std::mem::swap(&mut self.residual, &mut self.previous_residual);
         std::mem::swap(&mut self.free, &mut self.previous_free);
-        for &k in &self.free {
+        std::mem::swap(&mut self.free_cells, &mut self.previous_free_cells);
+        for &k in &self.free[..self.free_cells] {
             self.residual[k] = 0.0;
         }
-        self.free.clear();
-        let (mut contact_norm, mut contact_cells) = (0.0, 0usize);
-        let mut worst_overlap = 0.0f64;
-        for (k, ((g, &g0), &u)) in self
-            .gap
+        let step = step.unwrap_or(0.0);
+        let mut count = 0;
+        let free = &mut self.free;
+        for (k, ((((u, &q), &g0), &p), is_free)) in self
+            .deflection
             .iter_mut()
+            .zip(&self.response)
             .zip(&self.gap0_m)
-            .zip(&self.deflection)
+            .zip(p)
+            .zip(&mut self.is_free)
             .enumerate()
         {
-            *g = g0 - d_m + u;
-            let free = if p[k] > 0.0 {
-                contact_norm += *g * *g;
-                contact_cells += 1;
-                true
-            } else {
-                worst_overlap = worst_overlap.min(*g);
-                *g < 0.0
-            };
-            self.is_free[k] = free;
-            if free {
-                self.free.push(k);
-            }
+            *u -= step * q;
+            let in_free_set = (p > 0.0) | (g0 - d_m + *u < 0.0);
+            *is_free = in_free_set;
+            free[count] = k;
+            count += usize::from(in_free_set);
         }
-        for &k in &self.free {
-            self.residual[k] = self.gap[k];
+        self.free_cells = count;
+        let (mut contact_norm, mut contact_cells) = (0.0, 0usize);
+        let mut worst_overlap = 0.0f64;
+        for &k in &self.free[..count] {
+            let g = self.gap0_m[k] - d_m + self.deflection[k];
+            self.residual[k] = g;
+            if p[k] > 0.0 {
+                contact_norm += g * g;
+                contact_cells += 1;
+            } else {
+                worst_overlap = worst_overlap.min(g);
+            }
         }
         GapState {
             rms_contact_gap: if contact_cells > 0 {
@@ -350,64 +364,19 @@ impl ContactSolver {
                 0.0
             },
             worst_overlap,
-            free_cells: self.free.len(),
-        }
-    }
-
-    /// z = M r on the free set.
-    fn precondition(&mut self, kind: Preconditioner) {
-        if kind == Preconditioner::None {
-            for &k in &self.free {
-                self.preconditioned[k] = self.residual[k];
-            }
-            return;
-        }
-        let (rows, cols) = (self.rows(), self.cols());
-        let s = &self.stencil;
-        let r = &self.residual;
-        for &k in &self.free {
-            let (i, j) = (k / cols, k % cols);
-            self.preconditioned[k] = if i > 0 && j > 0 && i + 1 < rows && j + 1 < cols {
-                let (up, down) = (k - cols, k + cols);
-                s[0] * r[up - 1]
-                    + s[1] * r[up]
-                    + s[2] * r[up + 1]
-                    + s[3] * r[k - 1]
-                    + s[4] * r[k]
-                    + s[5] * r[k + 1]
-                    + s[6] * r[down - 1]
-                    + s[7] * r[down]
-                    + s[8] * r[down + 1]
-            } else {
-                let mut acc = 0.0;
-                for (t, w) in s.iter().enumerate() {
-                    let (ii, jj) = ((i + t / 3).checked_sub(1), (j + t % 3).checked_sub(1));
-                    if let (Some(ii), Some(jj)) = (ii, jj)
-                        && ii < rows
-                        && jj < cols
-                    {
-                        acc += w * r[ii * cols + jj];
-                    }
-                }
-                acc
-            };
+            free_cells: count,
         }
     }
 
     /// t = z + β t with the Polak–Ribière β ≥ 0, projected so that no cell at p = 0 is pushed
     /// below zero; falls back to steepest descent if t is not a descent direction. Returns r·t.
-    fn search_direction(&mut self, p: &[f64], rz_old: &mut f64) -> f64 {
-        for &k in &self.previous_free {
+    fn search_direction(&mut self, p: &[f64], rz_old: &mut f64, kind: Preconditioner) -> f64 {
+        for &k in &self.previous_free[..self.previous_free_cells] {
             if !self.is_free[k] {
                 self.direction[k] = 0.0;
             }
         }
-        let (mut rz, mut z_rold) = (0.0, 0.0);
-        for &k in &self.free {
-            let z = self.preconditioned[k];
-            rz += z * self.residual[k];
-            z_rold += z * self.previous_residual[k];
-        }
+        let (rz, z_rold) = self.precondition(kind);
         let beta = if *rz_old > 0.0 {
             ((rz - z_rold) / *rz_old).max(0.0)
         } else {
@@ -421,14 +390,31 @@ impl ContactSolver {
         rt
     }
 
+    /// z = M r on the free set, in the same pass as the sums z·r and z·r_old of the
+    /// Polak–Ribière β. Returns them.
+    fn precondition(&mut self, kind: Preconditioner) -> (f64, f64) {
+        let (rows, cols) = (self.rows(), self.cols());
+        let s = &self.stencil;
+        let r = &self.residual;
+        let (mut rz, mut z_rold) = (0.0, 0.0);
+        for &k in &self.free[..self.free_cells] {
+            let z = match kind {
+                Preconditioner::None => r[k],
+                Preconditioner::InverseStencil => stencil_at(s, r, (rows, cols), k),
+            };
+            self.preconditioned[k] = z;
+            rz += z * r[k];
+            z_rold += z * self.previous_residual[k];
+        }
+        (rz, z_rold)
+    }
+
     /// t = z + β t on the free set, zero where p = 0 and t > 0. Returns r·t.
     fn combine_direction(&mut self, p: &[f64], beta: f64) -> f64 {
         let mut rt = 0.0;
-        for &k in &self.free {
-            let mut t = self.preconditioned[k] + beta * self.direction[k];
-            if p[k] == 0.0 && t > 0.0 {
-                t = 0.0;
-            }
+        for &k in &self.free[..self.free_cells] {
+            let t = self.preconditioned[k] + beta * self.direction[k];
+            let t = if p[k] == 0.0 && t > 0.0 { 0.0 } else { t };
             self.direction[k] = t;
             rt += self.residual[k] * t;
         }
@@ -439,23 +425,17 @@ impl ContactSolver {
     /// rms(Δp)/rms(p).
     fn update_pressure(&mut self, p: &mut [f64], step: f64) -> f64 {
         self.truncated.clear();
-        let mut change2 = 0.0;
-        for &k in &self.free {
-            let t = self.direction[k];
-            if t == 0.0 {
-                continue;
-            }
-            let target = p[k] - step * t;
-            let new = if target < 0.0 {
+        let (mut change2, mut norm2) = (0.0, 0.0);
+        for &k in &self.free[..self.free_cells] {
+            let target = p[k] - step * self.direction[k];
+            if target < 0.0 {
                 self.truncated.push((k, -target));
-                0.0
-            } else {
-                target
-            };
+            }
+            let new = target.max(0.0);
             change2 += (new - p[k]) * (new - p[k]);
+            norm2 += new * new;
             p[k] = new;
         }
-        let norm2: f64 = self.free.iter().map(|&k| p[k] * p[k]).sum();
         if norm2 > 0.0 {
             (change2 / norm2).sqrt()
         } else {
@@ -528,6 +508,34 @@ impl ContactSolver {
             .map(|(g0, u)| g0 - d_m + u)
             .collect()
     }
+}
+
+/// (M r)_k: the 3 × 3 stencil `s` at cell k of a `rows × cols` grid, zero outside it.
+fn stencil_at(s: &[f64; 9], r: &[f64], (rows, cols): (usize, usize), k: usize) -> f64 {
+    let (i, j) = (k / cols, k % cols);
+    if i > 0 && j > 0 && i + 1 < rows && j + 1 < cols {
+        let (up, down) = (k - cols, k + cols);
+        return s[0] * r[up - 1]
+            + s[1] * r[up]
+            + s[2] * r[up + 1]
+            + s[3] * r[k - 1]
+            + s[4] * r[k]
+            + s[5] * r[k + 1]
+            + s[6] * r[down - 1]
+            + s[7] * r[down]
+            + s[8] * r[down + 1];
+    }
+    let mut acc = 0.0;
+    for (t, w) in s.iter().enumerate() {
+        let (ii, jj) = ((i + t / 3).checked_sub(1), (j + t % 3).checked_sub(1));
+        if let (Some(ii), Some(jj)) = (ii, jj)
+            && ii < rows
+            && jj < cols
+        {
+            acc += w * r[ii * cols + jj];
+        }
+    }
+    acc
 }
 
 struct GapState {
