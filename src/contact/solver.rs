@@ -49,9 +49,10 @@ pub struct Tolerance {
     pub max_iterations: usize,
     /// Preconditioner.
     pub preconditioner: Preconditioner,
-    /// Compute the response K t of each search direction with single-precision transforms
-    /// (the curves' default, off for single solves). Every deflection that convergence is
-    /// judged on is still an f64 convolution, so this changes the path, not the criterion:
+    /// Compute the response K t of each search direction, and the deflections that only
+    /// guide the iteration (at the start and the refreshes after many truncations), with
+    /// single-precision transforms (the curves' default, off for single solves). Every
+    /// deflection that convergence is judged on is still an f64 convolution, so this changes the path, not the criterion:
     /// forces agree with the all-f64 solve to about 1e-7 (`tests/contact_speed.rs`), but the
     /// f32 rounding is not translation invariant, so two solves of shifted copies of a
     /// problem no longer agree to rounding.
@@ -222,9 +223,11 @@ impl ContactSolver {
         if p.iter().all(|&v| v == 0.0) {
             convolutions += self.cold_start(d_m, p);
         }
-        self.operator.apply(p, &mut self.deflection);
+        // The start's deflection only guides the iteration: with single-precision search it
+        // is an f32 convolution too (convergence is still judged on an exact one).
+        let mut exact = self.apply_to_deflection(p, tolerance.single_precision_search);
         convolutions += 1;
-        let (mut exact, mut since_exact) = (true, 0);
+        let mut since_exact = 0;
         // Step τ of the incremental update u ← u − τ K t still to be applied (by the next gap
         // pass, which reads u anyway).
         let mut pending_step = None;
@@ -275,9 +278,9 @@ impl ContactSolver {
             if self.truncated.len() > MAX_DIRECT_CORRECTIONS
                 || since_exact >= EXACT_DEFLECTION_EVERY
             {
-                self.operator.apply(p, &mut self.deflection);
+                exact = self.apply_to_deflection(p, tolerance.single_precision_search);
                 convolutions += 1;
-                (exact, since_exact) = (true, 0);
+                since_exact = 0;
             } else {
                 self.add_truncation_corrections();
                 pending_step = Some(step);
@@ -291,6 +294,18 @@ impl ContactSolver {
             tolerance: tolerance.gap.min(tolerance.pressure_change),
             context: format!(" at displacement {d_m:.6e} m"),
         })
+    }
+
+    /// u = K p, in single precision if `single` (the search path) else exactly. Returns
+    /// whether u is exact.
+    fn apply_to_deflection(&mut self, p: &[f64], single: bool) -> bool {
+        if single {
+            self.operator
+                .apply_single_precision(p, &mut self.deflection);
+        } else {
+            self.operator.apply(p, &mut self.deflection);
+        }
+        !single
     }
 
     /// Start from the rigid overlap w = max(0, d − g0), scaled by s = (w·w)/(w·Kw) so that it

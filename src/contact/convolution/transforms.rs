@@ -165,6 +165,10 @@ impl<T: Sample> ConvolutionBuffers<T> {
             .zip(self.scratch.par_iter_mut())
             .for_each(|((spectra, rows_in), s)| {
                 for (spectrum, row) in spectra.chunks_mut(sc).zip(rows_in.chunks(cols)) {
+                    if row.iter().all(|&v| v == 0.0) {
+                        spectrum.fill(Complex::default());
+                        continue;
+                    }
                     for (r, &v) in s.real.iter_mut().zip(row) {
                         *r = T::from_double(v);
                     }
@@ -186,23 +190,22 @@ impl<T: Sample> ConvolutionBuffers<T> {
             .zip(self.scratch.par_iter_mut())
             .for_each(|((chunk_index, columns), s)| {
                 let c0 = chunk_index * cols_per_chunk;
-                let width = columns.len() / pr;
-                for r0 in (0..rows).step_by(TILE) {
-                    for k in 0..width {
-                        let column = &mut columns[k * pr..];
-                        for r in r0..(r0 + TILE).min(rows) {
-                            column[r] = row_spectra[r * sc + c0 + k];
-                        }
+                for (k, (column, kernel)) in columns
+                    .chunks_mut(pr)
+                    .zip(spectrum[c0 * pr..].chunks(pr))
+                    .enumerate()
+                {
+                    let (head, padding) = column.split_at_mut(rows);
+                    for (v, row) in head.iter_mut().zip(row_spectra.chunks(sc)) {
+                        *v = row[c0 + k];
                     }
+                    padding.fill(Complex::default());
+                    fwd.process_with_scratch(column, &mut s.fft);
+                    for (v, &k) in column.iter_mut().zip(kernel) {
+                        *v = *v * k;
+                    }
+                    inv.process_with_scratch(column, &mut s.fft);
                 }
-                for column in columns.chunks_mut(pr) {
-                    column[rows..].fill(Complex::default());
-                }
-                fwd.process_with_scratch(columns, &mut s.fft);
-                for (v, k) in columns.iter_mut().zip(&spectrum[c0 * pr..]) {
-                    *v = *v * *k;
-                }
-                inv.process_with_scratch(columns, &mut s.fft);
             });
     }
 
