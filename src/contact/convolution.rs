@@ -414,6 +414,39 @@ mod tests {
         );
     }
 
+    /// Pressure on a few small spots, most rows empty (the start of a curve), applied after a
+    /// dense one on the same operator: the skipped empty rows must not keep the dense
+    /// pressure's spectra.
+    #[test]
+    fn sparse_rows_after_a_dense_pressure_equal_the_direct_sum() {
+        let (rows, cols, spacing) = (30, 41, 0.003);
+        let mut op =
+            HalfSpaceOperator::new(HalfSpaceKernel::new(rows, cols, spacing), Threads::Auto);
+        let mut sparse = vec![0.0; rows * cols];
+        for (i, j, p) in [(3, 5, 1.0), (3, 6, 0.5), (17, 40, 2.0), (29, 0, 0.25)] {
+            sparse[i * cols + j] = p;
+        }
+        let reference = direct(&sparse, rows, cols, spacing);
+        let scale = reference.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let mut u = vec![0.0; rows * cols];
+        for (tolerance, single) in [(1e-12, false), (1e-6, true)] {
+            let dense = pseudo_random_pressure(rows, cols);
+            if single {
+                op.apply_single_precision(&dense, &mut u);
+                op.apply_single_precision(&sparse, &mut u);
+            } else {
+                op.apply(&dense, &mut u);
+                op.apply(&sparse, &mut u);
+            }
+            for (a, b) in u.iter().zip(&reference) {
+                assert!(
+                    (a - b).abs() < tolerance * scale,
+                    "{a} vs {b} (f32: {single})"
+                );
+            }
+        }
+    }
+
     #[test]
     fn fast_lengths_are_smooth_and_even() {
         assert_eq!(fast_fft_length(910), 960);

@@ -190,21 +190,24 @@ impl<T: Sample> ConvolutionBuffers<T> {
             .zip(self.scratch.par_iter_mut())
             .for_each(|((chunk_index, columns), s)| {
                 let c0 = chunk_index * cols_per_chunk;
-                for (k, (column, kernel)) in columns
-                    .chunks_mut(pr)
-                    .zip(spectrum[c0 * pr..].chunks(pr))
-                    .enumerate()
-                {
-                    let (head, padding) = column.split_at_mut(rows);
-                    for (v, row) in head.iter_mut().zip(row_spectra.chunks(sc)) {
-                        *v = row[c0 + k];
+                // TILE columns at a time: each row's TILE bins are one cache line, read once;
+                // then each column is transformed, multiplied and transformed back in L1.
+                for (tile_index, tile) in columns.chunks_mut(pr * TILE).enumerate() {
+                    let c = c0 + tile_index * TILE;
+                    let width = tile.len() / pr;
+                    for (r, row) in row_spectra.chunks(sc).enumerate() {
+                        for (k, &v) in row[c..c + width].iter().enumerate() {
+                            tile[k * pr + r] = v;
+                        }
                     }
-                    padding.fill(Complex::default());
-                    fwd.process_with_scratch(column, &mut s.fft);
-                    for (v, &k) in column.iter_mut().zip(kernel) {
-                        *v = *v * k;
+                    for (column, kernel) in tile.chunks_mut(pr).zip(spectrum[c * pr..].chunks(pr)) {
+                        column[rows..].fill(Complex::default());
+                        fwd.process_with_scratch(column, &mut s.fft);
+                        for (v, &k) in column.iter_mut().zip(kernel) {
+                            *v = *v * k;
+                        }
+                        inv.process_with_scratch(column, &mut s.fft);
                     }
-                    inv.process_with_scratch(column, &mut s.fft);
                 }
             });
     }
