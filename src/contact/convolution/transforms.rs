@@ -1,9 +1,11 @@
 //! The padded FFT convolution pipeline, generic over the sample type: f64 for every exact
-//! deflection, f32 for the search directions of the contact iteration (half the memory traffic
-//! and twice the SIMD width; see `ContactSolver::solve` for why that keeps the f64 accuracy).
+//! deflection, f32 for the search directions and guide deflections of the contact iteration
+//! (half the memory traffic and twice the SIMD width; see `Tolerance::single_precision_search`
+//! for why that keeps the f64 accuracy).
 //!
-//! Rows are transformed (real to complex) skipping the padding rows, columns (complex) in
-//! tiles, multiplied by the kernel's real spectrum and transformed back; the inverse row
+//! Rows are transformed (real to complex) skipping the padding rows and the rows that are all
+//! zero; columns (complex) are gathered in tiles and each is transformed, multiplied by the
+//! kernel's real spectrum and transformed back while it is in L1; the inverse row
 //! transforms skip the rows that are not needed. Rows and column groups are split across
 //! rayon's threads, one scratch set per thread, allocated once.
 
