@@ -1,9 +1,11 @@
 //! The padded FFT convolution pipeline, generic over the sample type: f64 for every exact
-//! deflection, f32 for the search directions of the contact iteration (half the memory traffic
-//! and twice the SIMD width; see `ContactSolver::solve` for why that keeps the f64 accuracy).
+//! deflection, f32 for the search directions and guide deflections of the contact iteration
+//! (half the memory traffic and twice the SIMD width; see `Tolerance::single_precision_search`
+//! for why that keeps the f64 accuracy).
 //!
-//! Rows are transformed (real to complex) skipping the padding rows, columns (complex) in
-//! tiles, multiplied by the kernel's real spectrum and transformed back; the inverse row
+//! Rows are transformed (real to complex) skipping the padding rows and the rows that are all
+//! zero; columns (complex) are gathered in tiles and each is transformed, multiplied by the
+//! kernel's real spectrum and transformed back while it is in L1; the inverse row
 //! transforms skip the rows that are not needed. Rows and column groups are split across
 //! rayon's threads, one scratch set per thread, allocated once.
 
@@ -165,6 +167,10 @@ impl<T: Sample> ConvolutionBuffers<T> {
             .zip(self.scratch.par_iter_mut())
             .for_each(|((spectra, rows_in), s)| {
                 for (spectrum, row) in spectra.chunks_mut(sc).zip(rows_in.chunks(cols)) {
+                    if row.iter().all(|&v| v == 0.0) {
+                        spectrum.fill(Complex::default());
+                        continue;
+                    }
                     for (r, &v) in s.real.iter_mut().zip(row) {
                         *r = T::from_double(v);
                     }
@@ -186,23 +192,25 @@ impl<T: Sample> ConvolutionBuffers<T> {
             .zip(self.scratch.par_iter_mut())
             .for_each(|((chunk_index, columns), s)| {
                 let c0 = chunk_index * cols_per_chunk;
-                let width = columns.len() / pr;
-                for r0 in (0..rows).step_by(TILE) {
-                    for k in 0..width {
-                        let column = &mut columns[k * pr..];
-                        for r in r0..(r0 + TILE).min(rows) {
-                            column[r] = row_spectra[r * sc + c0 + k];
+                // TILE columns at a time: each row's TILE bins are one cache line, read once;
+                // then each column is transformed, multiplied and transformed back in L1.
+                for (tile_index, tile) in columns.chunks_mut(pr * TILE).enumerate() {
+                    let c = c0 + tile_index * TILE;
+                    let width = tile.len() / pr;
+                    for (r, row) in row_spectra.chunks(sc).enumerate() {
+                        for (k, &v) in row[c..c + width].iter().enumerate() {
+                            tile[k * pr + r] = v;
                         }
                     }
+                    for (column, kernel) in tile.chunks_mut(pr).zip(spectrum[c * pr..].chunks(pr)) {
+                        column[rows..].fill(Complex::default());
+                        fwd.process_with_scratch(column, &mut s.fft);
+                        for (v, &k) in column.iter_mut().zip(kernel) {
+                            *v = *v * k;
+                        }
+                        inv.process_with_scratch(column, &mut s.fft);
+                    }
                 }
-                for column in columns.chunks_mut(pr) {
-                    column[rows..].fill(Complex::default());
-                }
-                fwd.process_with_scratch(columns, &mut s.fft);
-                for (v, k) in columns.iter_mut().zip(&spectrum[c0 * pr..]) {
-                    *v = *v * *k;
-                }
-                inv.process_with_scratch(columns, &mut s.fft);
             });
     }
 
