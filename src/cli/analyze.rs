@@ -1,9 +1,11 @@
 //! `vibrocontact analyze`: the field-record processing of docs/model.md#field-records applied
 //! to a user's own record (or a synthetic one written by `sweep --record-out`): per sweep the
 //! transfer force → displacement, its resonance, the correlation of the ground force with the
-//! pilot, the derived time series and the figures. A record is CSV or SEG-Y (`segy.rs`).
+//! pilot, the derived time series and the figures; with a geophone, the signature at depth
+//! (`signature.rs`). A record is CSV or SEG-Y (`segy.rs`).
 
 mod segy;
+mod signature;
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -18,6 +20,7 @@ use vibrocontact::records::{
     AnalysisOptions, LevelFieldSpectra, Record, RecordAnalysis, SplitBy, SweepAnalysis,
     analyze_record, field_spectra, write_field_spectra_csv,
 };
+use vibrocontact::signature::signature_shifts;
 use vibrocontact::spectra::wrapped_phase_deg;
 
 use super::common::{number_in, registry_value, write_output};
@@ -81,6 +84,9 @@ struct SweepSummary {
     peak_displacement_m: f64,
     pilot_correlation_peak: Option<f64>,
     pilot_correlation_lag_s: Option<f64>,
+    /// With a pilot and a geophone: the wavelets' peaks (docs/model.md#the-signature-at-depth).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    signature: Option<signature::SweepSignature>,
 }
 
 /// The JSON summary of an analysis.
@@ -136,6 +142,8 @@ pub fn run(args: &AnalyzeArgs, force: bool) -> Result<()> {
     let mut targets: Vec<String> = ["transfer.csv", "summary.json", "timeseries.csv"]
         .map(String::from)
         .to_vec();
+    let signatures = signature::record_signatures(&analysis);
+    targets.extend(signature::targets(&signatures));
     let fig8 = fig8(&record, &options)?;
     if let Some(spectra) = &fig8 {
         figures.extend(field_spectra_figures(spectra, &file_name(&record)));
@@ -153,6 +161,7 @@ pub fn run(args: &AnalyzeArgs, force: bool) -> Result<()> {
             write_field_spectra_csv(spectra, w)
         })?;
     }
+    signature::write(&args.out, force, &file_name(&record), &signatures)?;
     let summary = summary(&record, &analysis, &options);
     write_output(Some(&path("summary.json")), force, |w: &mut dyn Write| {
         serde_json::to_writer_pretty(&mut *w, &summary).map_err(std::io::Error::other)?;
@@ -167,6 +176,7 @@ pub fn run(args: &AnalyzeArgs, force: bool) -> Result<()> {
         figure.write_all(&args.out, stem, overwrite)?;
     }
     print_table(&record, &analysis);
+    signature::print_table(&record, &signatures);
     if !record.ignored_columns.is_empty() {
         let what = if record.split_by == SplitBy::FieldRecord {
             "traces"
@@ -294,6 +304,7 @@ fn summary<'a>(
     options: &AnalysisOptions,
 ) -> Summary<'a> {
     let by_level = analysis.split_by == SplitBy::DriveLevel;
+    let shifts = signature_shifts(&signature::record_signatures(analysis));
     let sweeps = analysis
         .sweeps
         .iter()
@@ -313,6 +324,7 @@ fn summary<'a>(
             peak_displacement_m: peak(&s.displacement_m),
             pilot_correlation_peak: s.pilot_correlation.as_ref().map(|c| c.peak),
             pilot_correlation_lag_s: s.pilot_correlation.as_ref().map(|c| c.lag_s),
+            signature: signature::sweep_signature(&shifts, s.label),
         })
         .collect();
     Summary {

@@ -17,13 +17,15 @@ use vibrocontact::pipeline::{
 };
 use vibrocontact::records::{
     DEFAULT_NOISE_RMS_M_S2, MeasurementNoise, NOISE_RMS_RANGE_M_S2, SyntheticRecordSpec,
-    check_decimation, synthetic_record,
+    check_decimation, synthetic_record_with_geophone,
 };
 use vibrocontact::scenario::{ModelKind, Scenario};
 use vibrocontact::spectra::SpectraOptions;
 
 use super::common::{number_in, refuse_existing, timing_line, whole_in, write_output};
-use super::sweep::{DynamicsArgs, ModelArg, command_line, record_option_names, validated};
+use super::sweep::{
+    DynamicsArgs, GeophoneArgs, ModelArg, command_line, record_option_names, validated,
+};
 
 /// Most takes of one experiment (the Devine test had 200 sweeps over its levels).
 const MAX_REPEATS: usize = 1000;
@@ -55,6 +57,8 @@ pub struct ExperimentArgs {
     #[arg(long, allow_hyphen_values = true, value_name = "N", default_value_t = 1,
           value_parser = whole_in(1usize, 1000))]
     record_decimate: usize,
+    #[command(flatten)]
+    geophone: GeophoneArgs,
     /// Folder for the records take-001.csv, take-002.csv, ... (created when missing)
     #[arg(long, value_name = "DIR")]
     out: PathBuf,
@@ -86,6 +90,7 @@ pub fn run(args: &ExperimentArgs, force: bool) -> Result<()> {
     let scenario = scenario(args)?;
     let settings = DriveSettings::of(&scenario)?;
     check_decimation(&settings.sweep, args.record_decimate).map_err(record_option_names)?;
+    let geophone = args.geophone.far_field(&scenario)?;
     let noise = MeasurementNoise {
         rms_m_s2: args.noise_rms_m_s2,
         seed: args.seed,
@@ -120,7 +125,8 @@ pub fn run(args: &ExperimentArgs, force: bool) -> Result<()> {
             .is_some_and(|b| b.reaction.is_some()),
         decimation: args.record_decimate,
     };
-    let mut clean = synthetic_record(&run.runs, &spec).map_err(record_option_names)?;
+    let mut clean = synthetic_record_with_geophone(&run.runs, &spec, geophone.as_ref())
+        .map_err(record_option_names)?;
     clean.comments.push(format!(
         "measurement noise: white Gaussian, rms {} m/s2 on each accelerometer channel, ChaCha8 seed {} (the pilot is clean)",
         noise.rms_m_s2, noise.seed

@@ -18,9 +18,10 @@ use vibrocontact::pipeline::{
     FittedModel, run_dynamics_once, stage,
 };
 use vibrocontact::records::{
-    SyntheticRecord, SyntheticRecordSpec, check_decimation, synthetic_record,
+    SyntheticRecord, SyntheticRecordSpec, check_decimation, synthetic_record_with_geophone,
 };
 use vibrocontact::scenario::{GroundDamping, ModelKind, Scenario};
+use vibrocontact::signature::FarField;
 use vibrocontact::spectra::{LevelSpectra, SpectraOptions};
 
 use super::common::{
@@ -31,7 +32,8 @@ use super::common::{
 mod signature;
 mod vibrator;
 
-use signature::SignatureArgs;
+pub(super) use signature::GeophoneArgs;
+use signature::{SignatureArgs, SignatureSummary};
 use vibrator::{OPTION_NAMES, VibratorArgs, write_forces};
 
 /// The dynamic models, as the command line names them.
@@ -263,6 +265,9 @@ struct Summary<'a> {
     vibrator: Option<Bodies>,
     fit: Option<FitSummary>,
     levels: Vec<LevelSummary>,
+    /// With `--signature`: the receiver and each level's wavelet peaks.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    signature: Option<SignatureSummary>,
     timings: Timings,
 }
 
@@ -347,11 +352,11 @@ pub fn run(args: &SweepArgs, force: bool) -> Result<()> {
     let record = match &args.record_out {
         Some(path) => Some((
             path,
-            field_record(args, &scenario, &damped, &settings, &runs)?,
+            field_record(args, &scenario, &damped, &settings, &runs, &far_field)?,
         )),
         None => None,
     };
-    let signatures = match &far_field {
+    let signatures = match args.signature.for_signature(&far_field) {
         Some(far) => Some(signature::signatures(&runs, &settings.sweep, far)?),
         None => None,
     };
@@ -388,7 +393,7 @@ pub fn run(args: &SweepArgs, force: bool) -> Result<()> {
         }
     }
     if let Some(path) = &args.summary {
-        let summary = summary(
+        let mut summary = summary(
             &scenario,
             &fitted,
             &damped,
@@ -396,6 +401,9 @@ pub fn run(args: &SweepArgs, force: bool) -> Result<()> {
             (&runs, &spectra, &forces),
             timings,
         );
+        if let (Some(far), Some((levels, _))) = (&far_field, &signatures) {
+            summary.signature = Some(SignatureSummary::of(levels, far));
+        }
         write_output(Some(path), force, |w: &mut dyn Write| {
             serde_json::to_writer_pretty(&mut *w, &summary).map_err(std::io::Error::other)?;
             writeln!(w)
@@ -448,6 +456,7 @@ fn summary<'a>(
         vibrator: damped.model.bodies().copied(),
         fit,
         levels,
+        signature: None,
         timings,
     }
 }
@@ -459,6 +468,7 @@ fn field_record(
     damped: &DampedModel,
     settings: &DriveSettings,
     runs: &[LevelRun],
+    far_field: &Option<FarField>,
 ) -> Result<SyntheticRecord> {
     let origin = command_line();
     let spec = SyntheticRecordSpec {
@@ -471,7 +481,8 @@ fn field_record(
         full_vibrator: damped.model.bodies().is_some_and(|b| b.reaction.is_some()),
         decimation: args.record_decimate,
     };
-    synthetic_record(runs, &spec).map_err(record_option_names)
+    synthetic_record_with_geophone(runs, &spec, args.signature.for_record(far_field))
+        .map_err(record_option_names)
 }
 
 /// A record error with the option that sets the decimation named.

@@ -1,6 +1,7 @@
 //! The analysis of a field record's sweeps (docs/model.md#field-records): ground and drive
 //! forces, the plate displacement by double integration, the transfer and its resonance, and
-//! the correlation of the ground force with the pilot.
+//! the correlation of the ground force with the pilot, and with a geophone column the
+//! signature (docs/model.md#the-signature-at-depth): both traces correlated with the pilot.
 
 use rayon::prelude::*;
 
@@ -10,6 +11,7 @@ use super::format::{
 };
 use crate::dynamics::{PLATE_MASS_RANGE_KG, REACTION_MASS_RANGE_KG, Sweep, SweepSpec};
 use crate::error::{Error, Result, require_in_range};
+use crate::signature::{LevelSignature, pilot_wavelet};
 use crate::spectra::{
     PilotCorrelation, Resonance, SpectraOptions, Transfer, double_integrate, inverse_spectrum,
     pick_resonance, pilot_correlation, spectrum, transfer_of_spectra, without_mean,
@@ -96,6 +98,9 @@ pub struct SweepAnalysis {
     pub resonance: Resonance,
     /// Correlation of F_ws with the pilot, when the record has one.
     pub pilot_correlation: Option<PilotCorrelation>,
+    /// With a pilot and a geophone: F_ws and the geophone correlated with the normed pilot
+    /// (Fig. 11a, b from the record), labelled with the sweep's label.
+    pub signature: Option<LevelSignature>,
 }
 
 impl SweepAnalysis {
@@ -190,6 +195,19 @@ fn analyze_segment(
     );
     let resonance = pick_resonance(&transfer, &options.spectra)?;
     let pilot_correlation = segment_correlation(record, segment, &weighted_sum_force_n)?;
+    let signature = match (&segment.pilot, &segment.geophone_m_per_s) {
+        (Some(pilot), Some(geophone)) => {
+            let correlated = |trace: &[f64]| pilot_wavelet(trace, pilot, segment.sample_rate_hz);
+            correlated(&weighted_sum_force_n)
+                .zip(correlated(geophone))
+                .map(|(weighted_sum, geophone)| LevelSignature {
+                    level_pct: segment.label,
+                    weighted_sum,
+                    geophone,
+                })
+        }
+        _ => None,
+    };
     Ok(SweepAnalysis {
         label: segment.label,
         lines: [segment.first_line, segment.last_line],
@@ -201,6 +219,7 @@ fn analyze_segment(
         transfer,
         resonance,
         pilot_correlation,
+        signature,
     })
 }
 

@@ -19,7 +19,8 @@ pub enum Channel {
     BasePlate,
     /// The pilot sweep (its own unit).
     Pilot,
-    /// A geophone near the plate (read and checked; not used by the analysis).
+    /// A vertical geophone (m/s after scaling), e.g. in a borehole below the plate: correlated
+    /// with the pilot like the weighted sum (docs/model.md#the-signature-at-depth).
     Geophone,
 }
 

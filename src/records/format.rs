@@ -15,6 +15,8 @@ pub const SWEEP_COLUMN: &str = "sweep";
 pub const LEVEL_COLUMN: &str = "drive_level_pct";
 /// The pilot column a synthetic record has, and the one read when the caller names none.
 pub const DEFAULT_PILOT_COLUMN: &str = "pilot";
+/// The optional column of a vertical geophone (at depth, or wherever it stands), in m/s.
+pub const GEOPHONE_COLUMN: &str = "geophone_m_per_s";
 /// The required columns, in the order written.
 pub const REQUIRED_COLUMNS: [&str; 3] = [TIME_COLUMN, REACTION_MASS_COLUMN, BASE_PLATE_COLUMN];
 
@@ -98,6 +100,8 @@ pub struct Segment {
     pub base_plate_accel_m_s2: Vec<f64>,
     /// The pilot, when the record has one.
     pub pilot: Option<Vec<f64>>,
+    /// A vertical geophone's velocity in m/s, when the record has one.
+    pub geophone_m_per_s: Option<Vec<f64>>,
 }
 
 impl Segment {

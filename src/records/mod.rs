@@ -2,7 +2,8 @@
 //! base-plate accelerations (and optionally the pilot) is read, split into its sweeps, and each
 //! sweep gives the weighted-sum ground force, the driving force, the plate displacement by
 //! frequency-domain double integration, the transfer force → displacement with the resonance
-//! pick of the spectra, and the correlation of the ground force with the pilot. A model run is
+//! pick of the spectra, and the correlation of the ground force with the pilot (with a geophone
+//! column, of the geophone too: the signature at depth from a record). A model run is
 //! written as a synthetic record in the same format, so the two paths can be checked against
 //! each other.
 //!
@@ -36,7 +37,7 @@ pub use fig8::{
     model_field_spectra, write_field_spectra_csv,
 };
 pub use format::{
-    BASE_PLATE_COLUMN, CORRELATION_WINDOW_S, DEFAULT_PILOT_COLUMN, LEVEL_COLUMN,
+    BASE_PLATE_COLUMN, CORRELATION_WINDOW_S, DEFAULT_PILOT_COLUMN, GEOPHONE_COLUMN, LEVEL_COLUMN,
     LOW_CUT_START_FRACTION, MAX_CHANNEL_MAGNITUDE, MAX_TIME_S, MIN_SAMPLES_PER_END_PERIOD,
     PilotColumn, REACTION_MASS_COLUMN, REQUIRED_COLUMNS, Record, SWEEP_COLUMN, Segment, SplitBy,
     TIME_COLUMN, TIME_STEP_TOLERANCE,
@@ -46,4 +47,5 @@ pub use read::{parse_record, read_record, record_memory_estimate_bytes};
 pub use segy::{ByteOrder, SampleFormat, ibm_to_f64, parse_segy_record, read_segy_record};
 pub use synthetic::{
     SyntheticRecord, SyntheticRecordSpec, SyntheticSweep, check_decimation, synthetic_record,
+    synthetic_record_with_geophone,
 };

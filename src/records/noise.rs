@@ -1,6 +1,7 @@
 //! Measurement noise on a synthetic record (docs/model.md#field-records): white Gaussian noise
 //! of a stated rms, in m/s², added to each accelerometer channel, seeded so that a run is
-//! reproducible. The pilot is the controller's own electrical signal and stays clean.
+//! reproducible. The pilot is the controller's own electrical signal and stays clean; so does
+//! a geophone column (its noise would be in m/s, a different sensor).
 
 use std::f64::consts::TAU;
 
@@ -81,6 +82,7 @@ mod tests {
             reaction_mass_accel_m_s2: vec![0.0; samples],
             base_plate_accel_m_s2: vec![0.0; samples],
             pilot: vec![0.0; samples],
+            geophone_m_per_s: None,
         };
         SyntheticRecord {
             comments: Vec::new(),

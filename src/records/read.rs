@@ -5,9 +5,9 @@ use std::io::Read;
 use std::path::Path;
 
 use super::format::{
-    BASE_PLATE_COLUMN, LEVEL_COLUMN, MAX_CHANNEL_MAGNITUDE, MAX_TIME_S, PilotColumn,
-    REACTION_MASS_COLUMN, REQUIRED_COLUMNS, Record, SWEEP_COLUMN, Segment, SplitBy, TIME_COLUMN,
-    TIME_STEP_TOLERANCE, describe,
+    BASE_PLATE_COLUMN, GEOPHONE_COLUMN, LEVEL_COLUMN, MAX_CHANNEL_MAGNITUDE, MAX_TIME_S,
+    PilotColumn, REACTION_MASS_COLUMN, REQUIRED_COLUMNS, Record, SWEEP_COLUMN, Segment, SplitBy,
+    TIME_COLUMN, TIME_STEP_TOLERANCE, describe,
 };
 use crate::csv_cells::{csv_error, header_line, parse_number_cell_within, reader_builder};
 use crate::error::{Error, Result, number_text};
@@ -26,6 +26,7 @@ struct Columns {
     reaction_mass: usize,
     base_plate: usize,
     pilot: Option<(usize, String)>,
+    geophone: Option<usize>,
     split: Option<usize>,
     split_by: SplitBy,
     ignored: Vec<String>,
@@ -65,7 +66,7 @@ fn ensure_record_fits(path: &Path) -> Result<()> {
 
 fn header_form() -> String {
     format!(
-        "{} [,pilot column] [,{SWEEP_COLUMN} or {LEVEL_COLUMN}]",
+        "{} [,pilot column] [,{GEOPHONE_COLUMN}] [,{SWEEP_COLUMN} or {LEVEL_COLUMN}]",
         REQUIRED_COLUMNS.join(",")
     )
 }
@@ -86,12 +87,14 @@ fn columns(
         let k = names.iter().position(|&n| n == name)?;
         Some((k, name.to_string()))
     });
+    let geophone = names.iter().position(|&n| n == GEOPHONE_COLUMN);
     let used = [
         Some(time),
         Some(reaction_mass),
         Some(base_plate),
         split,
         pilot.as_ref().map(|p| p.0),
+        geophone,
     ];
     let ignored = (0..names.len())
         .filter(|k| !used.contains(&Some(*k)))
@@ -102,6 +105,7 @@ fn columns(
         reaction_mass,
         base_plate,
         pilot,
+        geophone,
         split,
         split_by,
         ignored,
@@ -126,11 +130,13 @@ fn pilot_name(pilot: &PilotColumn) -> Result<Option<&str>> {
         PilotColumn::None => return Ok(None),
         PilotColumn::IfPresent(name) | PilotColumn::Required(name) => name.as_str(),
     };
-    if REQUIRED_COLUMNS.contains(&name) || name == SWEEP_COLUMN || name == LEVEL_COLUMN {
+    if REQUIRED_COLUMNS.contains(&name)
+        || [SWEEP_COLUMN, LEVEL_COLUMN, GEOPHONE_COLUMN].contains(&name)
+    {
         return Err(Error::invalid(
             "pilot column",
             name,
-            "a column other than the record's time, acceleration and split columns",
+            "a column other than the record's time, acceleration, geophone and split columns",
         ));
     }
     Ok(Some(name))
@@ -223,7 +229,7 @@ struct SegmentBuilder {
 }
 
 impl SegmentBuilder {
-    fn new(label: f64, line: usize, time_s: f64, with_pilot: bool) -> Self {
+    fn new(label: f64, line: usize, time_s: f64, [with_pilot, with_geophone]: [bool; 2]) -> Self {
         SegmentBuilder {
             segment: Segment {
                 label,
@@ -234,6 +240,7 @@ impl SegmentBuilder {
                 reaction_mass_accel_m_s2: Vec::new(),
                 base_plate_accel_m_s2: Vec::new(),
                 pilot: with_pilot.then(Vec::new),
+                geophone_m_per_s: with_geophone.then(Vec::new),
             },
             first_time_s: time_s,
             last_time_s: time_s,
@@ -280,13 +287,19 @@ impl SegmentBuilder {
         Ok(())
     }
 
-    fn push(&mut self, line: usize, a_rm: f64, a_bp: f64, pilot: Option<f64>) {
+    fn push(&mut self, row: &Row) {
         let s = &mut self.segment;
-        s.last_line = line;
-        s.reaction_mass_accel_m_s2.push(a_rm);
-        s.base_plate_accel_m_s2.push(a_bp);
-        if let (Some(p), Some(values)) = (pilot, s.pilot.as_mut()) {
-            values.push(p);
+        s.last_line = row.line;
+        s.reaction_mass_accel_m_s2
+            .push(row.reaction_mass_accel_m_s2);
+        s.base_plate_accel_m_s2.push(row.base_plate_accel_m_s2);
+        for (value, values) in [
+            (row.pilot, s.pilot.as_mut()),
+            (row.geophone_m_per_s, s.geophone_m_per_s.as_mut()),
+        ] {
+            if let (Some(v), Some(values)) = (value, values) {
+                values.push(v);
+            }
         }
     }
 
@@ -322,7 +335,7 @@ impl SegmentBuilder {
 }
 
 /// Read a field record (docs/model.md#field-records): a CSV with the header [`REQUIRED_COLUMNS`], perhaps the
-/// pilot column and one split column (`sweep` or `drive_level_pct`: consecutive rows with one
+/// pilot column, a [`GEOPHONE_COLUMN`] and one split column (`sweep` or `drive_level_pct`: consecutive rows with one
 /// value are one sweep); `#` lines are comments, other columns are ignored. Every sweep must
 /// have uniform, increasing times; errors name the file, the line and the column. A record
 /// that would not fit in memory is refused before it is read.
@@ -347,7 +360,7 @@ pub fn parse_record(bytes: &[u8], origin: &Path, pilot: &PilotColumn) -> Result<
     let cols = columns(origin, &header, header_line, pilot)?;
     let mut splitter = Splitter {
         split_by: cols.split_by,
-        with_pilot: cols.pilot.is_some(),
+        channels: [cols.pilot.is_some(), cols.geophone.is_some()],
         done: Vec::new(),
         current: None,
     };
@@ -371,6 +384,7 @@ struct Row {
     reaction_mass_accel_m_s2: f64,
     base_plate_accel_m_s2: f64,
     pilot: Option<f64>,
+    geophone_m_per_s: Option<f64>,
     label: f64,
 }
 
@@ -383,6 +397,10 @@ impl Columns {
             Some((k, name)) => Some(channel((*k, name))?),
             None => None,
         };
+        let geophone_m_per_s = match self.geophone {
+            Some(k) => Some(channel((k, GEOPHONE_COLUMN))?),
+            None => None,
+        };
         let label = match (self.split, self.split_by.record_column()) {
             (Some(k), Some(name)) => number(path, row, (k, name), line, f64::MAX)?,
             _ => 1.0,
@@ -393,6 +411,7 @@ impl Columns {
             reaction_mass_accel_m_s2: channel((self.reaction_mass, REACTION_MASS_COLUMN))?,
             base_plate_accel_m_s2: channel((self.base_plate, BASE_PLATE_COLUMN))?,
             pilot,
+            geophone_m_per_s,
             label,
         })
     }
@@ -401,7 +420,8 @@ impl Columns {
 /// Rows into sweeps: consecutive rows with one split value are one sweep.
 struct Splitter {
     split_by: SplitBy,
-    with_pilot: bool,
+    /// Whether the rows hold a pilot and a geophone.
+    channels: [bool; 2],
     done: Vec<Segment>,
     current: Option<SegmentBuilder>,
 }
@@ -419,15 +439,10 @@ impl Splitter {
                     self.done.push(b.finish(path, self.split_by)?);
                 }
                 check_new_label(path, &self.done, self.split_by, row.label, row.line)?;
-                SegmentBuilder::new(row.label, row.line, row.time_s, self.with_pilot)
+                SegmentBuilder::new(row.label, row.line, row.time_s, self.channels)
             }
         };
-        builder.push(
-            row.line,
-            row.reaction_mass_accel_m_s2,
-            row.base_plate_accel_m_s2,
-            row.pilot,
-        );
+        builder.push(&row);
         self.current = Some(builder);
         Ok(())
     }

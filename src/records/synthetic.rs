@@ -1,8 +1,9 @@
 //! Model runs written as field records (docs/model.md#field-records): the reaction-mass
 //! acceleration (the full vibrator's own reaction mass; for the plate alone a_rm = −F_d / M_rm
-//! from the driving force), the plate acceleration, the pilot, each channel anti-aliased and
-//! decimated as a recorder keeps it, in the CSV format that [`read_record`](super::read_record)
-//! reads.
+//! from the driving force), the plate acceleration, the pilot (the unit sweep s(t), whatever
+//! shapes the actuator force) and optionally a vertical geophone at depth
+//! (docs/model.md#the-signature-at-depth), each channel anti-aliased and decimated as a
+//! recorder keeps it, in the CSV format that [`read_record`](super::read_record) reads.
 
 use std::f64::consts::PI;
 use std::io::Write;
@@ -10,11 +11,12 @@ use std::io::Write;
 use realfft::num_complex::Complex64;
 
 use super::format::{
-    BASE_PLATE_COLUMN, DEFAULT_PILOT_COLUMN, LEVEL_COLUMN, MIN_SAMPLES_PER_END_PERIOD,
-    REACTION_MASS_COLUMN, REQUIRED_COLUMNS, TIME_COLUMN,
+    BASE_PLATE_COLUMN, DEFAULT_PILOT_COLUMN, GEOPHONE_COLUMN, LEVEL_COLUMN,
+    MIN_SAMPLES_PER_END_PERIOD, REACTION_MASS_COLUMN, REQUIRED_COLUMNS, TIME_COLUMN,
 };
 use crate::dynamics::{LevelRun, Sweep};
 use crate::error::{Error, Result, require_positive};
+use crate::signature::FarField;
 use crate::spectra::{inverse_spectrum, linear_fft_length, low_cut_weight, spectrum};
 
 /// What a synthetic record states about its origin.
@@ -48,8 +50,12 @@ pub struct SyntheticSweep {
     pub reaction_mass_accel_m_s2: Vec<f64>,
     /// a_bp in m/s².
     pub base_plate_accel_m_s2: Vec<f64>,
-    /// The normalised sweep s(t) = F_drive / (L F_max).
+    /// The unit sweep s(t) (open loop F_drive / (L F_max); a controller shapes the drive, not
+    /// the pilot).
     pub pilot: Vec<f64>,
+    /// A vertical geophone at depth, in m/s (down positive), when the record has one: the
+    /// far-field response to the force into the deeper ground, cut at the record's end.
+    pub geophone_m_per_s: Option<Vec<f64>>,
 }
 
 /// A model run as a field record, ready to write.
@@ -87,6 +93,19 @@ pub fn check_decimation(sweep: &Sweep, decimation: usize) -> Result<()> {
 /// −F_drive / M_rm for the plate alone), the plate acceleration, the pilot, each level's time
 /// from 0, decimated by `spec.decimation` after a low-pass.
 pub fn synthetic_record(runs: &[LevelRun], spec: &SyntheticRecordSpec) -> Result<SyntheticRecord> {
+    synthetic_record_with_geophone(runs, spec, None)
+}
+
+/// [`synthetic_record`] with, when `geophone` is given, a vertical geophone at its receiver:
+/// the velocity that the force into the deeper ground (minus the static load) excites through
+/// the far-field response, the same as the signature's (docs/model.md#the-signature-at-depth),
+/// recorded for the run's length like the other channels (what arrives after the record's end
+/// is not in it; the header says how much of the sweep that is).
+pub fn synthetic_record_with_geophone(
+    runs: &[LevelRun],
+    spec: &SyntheticRecordSpec,
+    geophone: Option<&FarField>,
+) -> Result<SyntheticRecord> {
     require_positive("reaction_mass_kg", spec.reaction_mass_kg)?;
     require_positive("plate_mass_kg", spec.plate_mass_kg)?;
     let sweep = spec.sweep;
@@ -119,14 +138,61 @@ pub fn synthetic_record(runs: &[LevelRun], spec: &SyntheticRecordSpec) -> Result
                 "each level once in a record",
             ));
         }
-        sweeps.push(recorded_sweep(run, spec)?);
+        let mut recorded_run = recorded_sweep(run, spec)?;
+        if let Some(far) = geophone {
+            recorded_run.geophone_m_per_s = Some(recorded_geophone(run, far, spec.decimation));
+        }
+        sweeps.push(recorded_run);
     }
     let sample_rate_hz = sweep.sample_rate_hz() / spec.decimation as f64;
+    let mut comments = synthetic_comments(spec, runs.len() > 1, sample_rate_hz);
+    if let (Some(far), Some(run)) = (geophone, runs.first()) {
+        comments.push(geophone_comment(far, sweep, run.len()));
+    }
     Ok(SyntheticRecord {
-        comments: synthetic_comments(spec, runs.len() > 1, sample_rate_hz),
+        comments,
         sample_rate_hz,
         sweeps,
     })
+}
+
+/// The geophone of `run` through `far`, for the run's samples, anti-aliased and decimated.
+fn recorded_geophone(run: &LevelRun, far: &FarField, decimation: usize) -> Vec<f64> {
+    let ground_n: Vec<f64> = run
+        .forces
+        .ground_force_n
+        .iter()
+        .map(|f| f - run.static_force_n)
+        .collect();
+    let mut velocity = far.geophone_velocity_m_per_s(&ground_n, run.sample_rate_hz);
+    velocity.truncate(run.len());
+    recorded(&velocity, run.sample_rate_hz, decimation, 0)
+}
+
+/// The header line of the geophone column: the receiver, and how much of the sweep arrives
+/// after the record's end (`samples` long).
+fn geophone_comment(far: &FarField, sweep: &Sweep, samples: usize) -> String {
+    let record_end_s = (samples.saturating_sub(1)) as f64 / sweep.sample_rate_hz();
+    let late_s = (sweep.duration_s() + far.travel_time_s - record_end_s).max(0.0);
+    let cut = if late_s > 0.0 {
+        format!(
+            "; the sweep's last {:.0} ms arrive after the record's end and are not recorded \
+             (a quiet tail of at least {:.3} s would hold them)",
+            1e3 * late_s.min(sweep.duration_s()),
+            far.travel_time_s
+        )
+    } else {
+        String::new()
+    };
+    format!(
+        "{GEOPHONE_COLUMN} = a vertical geophone {:.1} m below the plate (V_p {:.1} m/s, travel \
+             time {:.2} ms, t* {:.2} ms): the far-field P wave of the force into the deeper ground \
+             (docs/model.md#the-signature-at-depth){cut}",
+        far.receiver.depth_m,
+        far.p_wave_speed_m_per_s,
+        1e3 * far.travel_time_s,
+        1e3 * far.attenuation_time_s
+    )
 }
 
 /// One run as recorded: a_rm, a_bp and the pilot, anti-aliased and decimated.
@@ -166,17 +232,21 @@ fn recorded_sweep(run: &LevelRun, spec: &SyntheticRecordSpec) -> Result<Syntheti
             .collect();
         recorded(&a_rm, fs, spec.decimation, 0)
     };
-    let pilot: Vec<f64> = run
-        .drive_force_n
-        .iter()
-        .map(|f| f / run.drive_amplitude_n)
-        .collect();
     Ok(SyntheticSweep {
         level_pct: run.level_pct,
         reaction_mass_accel_m_s2,
         base_plate_accel_m_s2: recorded(&dynamic_m, fs, spec.decimation, 2),
-        pilot: recorded(&pilot, fs, spec.decimation, 0),
+        pilot: recorded(&pilot(spec.sweep, run.len()), fs, spec.decimation, 0),
+        geophone_m_per_s: None,
     })
+}
+
+/// The pilot s(t_k) of `samples` samples: the unit sweep the controller is given, which under
+/// open loop is also F_drive / (L F_max).
+fn pilot(sweep: &Sweep, samples: usize) -> Vec<f64> {
+    (0..samples)
+        .map(|k| sweep.signal(sweep.time_s(k)))
+        .collect()
 }
 
 fn synthetic_comments(spec: &SyntheticRecordSpec, split: bool, sample_rate_hz: f64) -> Vec<String> {
@@ -275,9 +345,14 @@ impl SyntheticRecord {
             writeln!(w, "# {c}")?;
         }
         let split = self.sweeps.len() > 1;
+        let geophone = self.sweeps.iter().all(|s| s.geophone_m_per_s.is_some());
         let mut header = REQUIRED_COLUMNS.join(",");
         header.push(',');
         header.push_str(DEFAULT_PILOT_COLUMN);
+        if geophone {
+            header.push(',');
+            header.push_str(GEOPHONE_COLUMN);
+        }
         if split {
             header.push(',');
             header.push_str(LEVEL_COLUMN);
@@ -293,6 +368,9 @@ impl SyntheticRecord {
                     s.base_plate_accel_m_s2[k],
                     s.pilot[k]
                 )?;
+                if let (true, Some(g)) = (geophone, &s.geophone_m_per_s) {
+                    write!(w, ",{:.8e}", g[k])?;
+                }
                 if split {
                     write!(w, ",{}", s.level_pct)?;
                 }

@@ -4,10 +4,13 @@
 //!
 //! - [`response`]: the half-space's far-field P response (Miller & Pursey 1954) and Q;
 //! - [`wavelet`]: a correlation as a wavelet, its envelope's peak and width;
-//! - here: one level's signature from its run, and the shifts across levels.
+//! - here: one level's signature from its run (or from a record's traces), and the shifts
+//!   across levels.
 
 pub mod response;
 pub mod wavelet;
+
+use std::io::Write;
 
 use realfft::num_complex::Complex64;
 use serde::Serialize;
@@ -16,12 +19,12 @@ pub use response::{
     DEFAULT_RECEIVER_DEPTH_M, FarField, HalfSpace, QUALITY_FACTOR_RANGE, RECEIVER_DEPTH_RANGE_M,
     Receiver,
 };
-pub use wavelet::{WAVELET_HALF_SPAN_S, Wavelet, WaveletPeak, wavelet};
+pub use wavelet::{WAVELET_HALF_SPAN_S, Wavelet, WaveletPeak, wavelet, wavelet_around_peak};
 
 use crate::dynamics::{LevelRun, Sweep};
 use crate::error::{Error, Result};
 use crate::scenario::Scenario;
-use crate::spectra::{linear_fft_length, spectrum};
+use crate::spectra::{linear_fft_length, spectrum, without_mean};
 
 /// The far-field response of a scenario's soil (G, ν, ρ) at `receiver`.
 pub fn far_field_of(scenario: &Scenario, receiver: &Receiver) -> Result<FarField> {
@@ -95,6 +98,31 @@ pub fn level_signature(run: &LevelRun, sweep: &Sweep, far: &FarField) -> Result<
     })
 }
 
+/// A recorded trace (its mean removed) correlated with the record's pilot normed to unit
+/// energy, r(τ) = Σ_t x(t + τ) p(t) / Σ_t p², as a wavelet kept around its own envelope peak,
+/// searched over every lag of the record: Fig. 11 from a record, the model's
+/// [`level_signature`] when the trace is the model's. None for a silent pilot.
+pub fn pilot_wavelet(trace: &[f64], pilot: &[f64], sample_rate_hz: f64) -> Option<Wavelet> {
+    let len = trace.len().min(pilot.len());
+    let pilot = &pilot[..len];
+    let pilot_energy: f64 = pilot.iter().map(|p| p * p).sum();
+    if len < 2 || !(pilot_energy.is_finite() && pilot_energy > 0.0) {
+        return None;
+    }
+    let n = linear_fft_length(len);
+    let cross: Vec<Complex64> = spectrum(&without_mean(&trace[..len]), n)
+        .iter()
+        .zip(spectrum(pilot, n))
+        .map(|(x, p)| x * p.conj() / pilot_energy)
+        .collect();
+    Some(wavelet_around_peak(
+        &cross,
+        n,
+        sample_rate_hz,
+        [len - 1, len - 1],
+    ))
+}
+
 /// One level's peaks against the lowest level's (docs/model.md#the-signature-at-depth).
 #[derive(Debug, Clone, Copy, PartialEq, Serialize)]
 pub struct SignatureShift {
@@ -135,4 +163,30 @@ pub fn signature_shifts(levels: &[LevelSignature]) -> Vec<SignatureShift> {
                 * (l.geophone.peak.time_s - l.weighted_sum.peak.time_s),
         })
         .collect()
+}
+
+/// The CSV header of [`write_signature_csv`].
+pub const SIGNATURE_HEADER: &str = "level_pct,weighted_sum_lag_ms,weighted_sum_n,weighted_sum_envelope_n,geophone_lag_ms,geophone_m_per_s,geophone_envelope_m_per_s";
+
+/// Write the wavelets of `levels` as CSV ([`SIGNATURE_HEADER`]): per level, the weighted-sum
+/// wavelet and the geophone's, sample by sample (lags in ms), with their envelopes.
+pub fn write_signature_csv(levels: &[LevelSignature], w: &mut dyn Write) -> std::io::Result<()> {
+    writeln!(w, "{SIGNATURE_HEADER}")?;
+    for l in levels {
+        let (ws, geo) = (&l.weighted_sum, &l.geophone);
+        for k in 0..ws.lag_s.len().min(geo.lag_s.len()) {
+            writeln!(
+                w,
+                "{},{:e},{:e},{:e},{:e},{:e},{:e}",
+                l.level_pct,
+                ws.lag_s[k] * 1e3,
+                ws.value[k],
+                ws.envelope[k],
+                geo.lag_s[k] * 1e3,
+                geo.value[k],
+                geo.envelope[k]
+            )?;
+        }
+    }
+    Ok(())
 }

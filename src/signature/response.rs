@@ -109,6 +109,8 @@ impl Receiver {
 /// The on-axis far-field P response of the half-space at the receiver.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct FarField {
+    /// The receiver it is the response at.
+    pub receiver: Receiver,
     /// P speed V_p, in m/s.
     pub p_wave_speed_m_per_s: f64,
     /// Travel time z / V_p, in s.
@@ -126,6 +128,7 @@ impl FarField {
         let v_p = ground.p_wave_speed_m_per_s();
         let z = receiver.depth_m;
         Ok(FarField {
+            receiver: *receiver,
             p_wave_speed_m_per_s: v_p,
             travel_time_s: z / v_p,
             displacement_per_force_m_per_n: 1.0 / (2.0 * PI * ground.p_wave_modulus_pa() * z),

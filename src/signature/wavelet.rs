@@ -48,8 +48,30 @@ pub fn wavelet(
     cross: &[Complex64],
     n: usize,
     sample_rate_hz: f64,
-    [max_lag_back, max_lag_ahead]: [usize; 2],
+    max_lags: [usize; 2],
     reference_s: f64,
+) -> Wavelet {
+    kept_wavelet(cross, n, sample_rate_hz, max_lags, Some(reference_s))
+}
+
+/// [`wavelet`] kept within [`WAVELET_HALF_SPAN_S`] of its own peak: for a record, whose
+/// travel time is not known beforehand.
+pub fn wavelet_around_peak(
+    cross: &[Complex64],
+    n: usize,
+    sample_rate_hz: f64,
+    max_lags: [usize; 2],
+) -> Wavelet {
+    kept_wavelet(cross, n, sample_rate_hz, max_lags, None)
+}
+
+/// The wavelet kept around `reference_s`, or around its peak's sample when None.
+fn kept_wavelet(
+    cross: &[Complex64],
+    n: usize,
+    sample_rate_hz: f64,
+    [max_lag_back, max_lag_ahead]: [usize; 2],
+    reference_s: Option<f64>,
 ) -> Wavelet {
     let value = inverse_spectrum(cross, n);
     // H[r]: every positive-frequency bin turned by −90°.
@@ -93,7 +115,7 @@ pub fn wavelet(
         .max_by(|&a, &b| value[at(a)].abs().total_cmp(&value[at(b)].abs()))
         .unwrap_or(top);
     let span = (WAVELET_HALF_SPAN_S * sample_rate_hz).round() as i64;
-    let centre = (reference_s * sample_rate_hz).round() as i64;
+    let centre = reference_s.map_or(top, |t| (t * sample_rate_hz).round() as i64);
     let kept = centre - span..=centre + span;
     Wavelet {
         lag_s: kept.clone().map(|k| k as f64 / sample_rate_hz).collect(),

@@ -1,5 +1,5 @@
 //! SEG-Y field records (docs/field-records.md#seg-y-records): a vibrator's QC and auxiliary
-//! traces (reaction-mass and base-plate accelerometers, pilot) as a [`Record`] that the
+//! traces (reaction-mass and base-plate accelerometers, pilot, a geophone) as a [`Record`] that the
 //! analysis treats like a CSV one. The sample interval and the trace lengths come from the
 //! headers, the traces of each channel from a [`ChannelMap`], one sweep per field record
 //! number (trace header bytes 9-12).
@@ -103,9 +103,6 @@ pub fn parse_segy_record(bytes: &[u8], origin: &Path, map: &ChannelMap) -> Resul
         .traces
         .get(&Channel::Pilot)
         .map(|s| format!("pilot ({s})"));
-    if let Some(geophone) = map.traces.get(&Channel::Geophone) {
-        ignored.insert(0, format!("geophone ({geophone}; read, not analysed)"));
-    }
     Ok(Record {
         path: origin.to_path_buf(),
         split_by: SplitBy::FieldRecord,
@@ -426,6 +423,7 @@ fn segment_of(
         reaction_mass_accel_m_s2: required(Channel::ReactionMass)?,
         base_plate_accel_m_s2: required(Channel::BasePlate)?,
         pilot: samples(Channel::Pilot)?,
+        geophone_m_per_s: samples(Channel::Geophone)?,
     };
     let unused = sweep
         .iter()
