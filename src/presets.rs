@@ -60,6 +60,10 @@ pub const SHIPPED: &[(&str, &str)] = &[
         include_str!("../presets/full-vibrator-reference.ron"),
     ),
     (
+        "fig8-field-spectra",
+        include_str!("../presets/fig8-field-spectra.ron"),
+    ),
+    (
         "fig11-signature",
         include_str!("../presets/fig11-signature.ron"),
     ),

@@ -262,3 +262,72 @@ fn unknown_presets_are_refused_before_anything_is_written() {
     );
     assert!(!out_dir.exists());
 }
+
+/// The field experiment's presets draw Fig. 8 from the model (one curve per Devine level in
+/// each panel) and Fig. 11 at their receiver.
+#[test]
+fn the_field_presets_draw_fig8_and_fig11_from_the_model() {
+    let dir = tempfile::tempdir().unwrap();
+    let out_dir = dir.path().join("figures");
+    ok(&[
+        "figures",
+        "--preset",
+        "fig8-field-spectra",
+        "fig11-signature",
+        "--out",
+        out_dir.to_str().unwrap(),
+    ]);
+    let fig8c = check_figure(
+        &out_dir,
+        "fig8-field-spectra-fig8c-weighted-sum",
+        "series,frequency_hz,f_ws_per_l_kn_per_hz",
+        "90 %",
+    );
+    let levels: Vec<&str> = {
+        let mut names: Vec<&str> = fig8c
+            .lines()
+            .skip(1)
+            .filter_map(|l| l.split(',').next())
+            .collect();
+        names.dedup();
+        names
+    };
+    assert_eq!(
+        levels,
+        [
+            "5 %", "10 %", "20 %", "30 %", "40 %", "50 %", "60 %", "70 %", "80 %", "90 %"
+        ]
+    );
+    for stem in ["fig8a-reaction-mass", "fig8b-base-plate"] {
+        check_figure(
+            &out_dir,
+            &format!("fig8-field-spectra-{stem}"),
+            if stem.starts_with("fig8a") {
+                "series,frequency_hz,a_r_per_l_m_per_s2_per_hz"
+            } else {
+                "series,frequency_hz,a_b_per_l_m_per_s2_per_hz"
+            },
+            "5 %",
+        );
+    }
+    let geophone = check_figure(
+        &out_dir,
+        "fig11-signature-signature-geophone",
+        "series,time_ms,correlation_per_envelope_peak",
+        "receiver 850 m",
+    );
+    // The geophone's wavelet sits around the 1087 ms travel time.
+    let times: Vec<f64> = geophone
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split(',').nth(1)?.parse().ok())
+        .collect();
+    let (first, last) = (times[0], times[times.len() - 1]);
+    assert!(first < 1087.3 && last > 1087.3, "{first} .. {last}");
+    check_figure(
+        &out_dir,
+        "fig11-signature-signature-weighted-sum",
+        "series,lag_ms,correlation_per_envelope_peak",
+        "90 %",
+    );
+}

@@ -9,18 +9,22 @@
 //!   resonance against drive level over the seeds;
 //! - no variants: the dynamics of the scenario (Figs 5 and 7): the curve with the model's static
 //!   curve, the acceleration window, the transfer amplitude and phase per drive level and the
-//!   resonance against drive level; for the full vibrator also its forces (docs/model.md#forces);
+//!   resonance against drive level; for the full vibrator also its forces (docs/model.md#forces)
+//!   and the field experiment's Fig. 8 (spectra per level / level) and Fig. 11 (the signature
+//!   at the scenario's receiver) from its runs;
 //! - variants that change only the dynamics (all on the scenario's curve, e.g. the damping
 //!   choices): the dynamics figures of the scenario and the resonance against drive level of
 //!   every variant.
 
 //!
 //! The plan is in `plan.rs`, the quasistatic figures in `curves.rs`, the dynamics figures in
-//! `dynamics.rs`, the forces figures in `forces.rs`; this file computes a plan through the pipeline and names the figures.
+//! `dynamics.rs`, the forces figures in `forces.rs`, Figs 8 and 11 in `field.rs`; this file
+//! computes a plan through the pipeline and names the figures.
 
 mod band;
 mod curves;
 mod dynamics;
+mod field;
 mod forces;
 mod plan;
 mod variant_dynamics;
@@ -42,6 +46,7 @@ use band::resonance_band_figure;
 pub use curves::MIN_RESOLVED_CELLS;
 use curves::{curves_figure, height_maps_figure, power_law_figure, seed_figure};
 use dynamics::dynamics_figures;
+use field::field_figures;
 use forces::forces_figures;
 pub use plan::{Member, Plan, Study};
 use variant_dynamics::variant_resonance_figure;
@@ -175,6 +180,7 @@ pub fn compute(
             let mut charts = dynamics_figures(plan, run, &dynamics);
             if plan.shows_forces() {
                 charts.extend(forces_figures(plan, &dynamics.runs, &sweep));
+                charts.extend(field_figures(plan, &dynamics, &sweep)?);
             }
             if plan.study == Study::DynamicsVariants {
                 let mut runs = Vec::with_capacity(plan.members.len() - 1);
@@ -265,15 +271,85 @@ mod tests {
         assert_eq!(labels.len(), 5);
         assert_eq!(full.steps(), 10);
         let stems = full.stems();
-        assert_eq!(stems.len(), DYNAMICS_FIGURES.len() + 3);
+        assert_eq!(stems.len(), DYNAMICS_FIGURES.len() + 8);
         assert_eq!(
             stems[DYNAMICS_FIGURES.len()..],
             [
                 "full-vibrator-reference-forces",
                 "full-vibrator-reference-forces-differences",
+                "full-vibrator-reference-fig8a-reaction-mass",
+                "full-vibrator-reference-fig8b-base-plate",
+                "full-vibrator-reference-fig8c-weighted-sum",
+                "full-vibrator-reference-signature-weighted-sum",
+                "full-vibrator-reference-signature-geophone",
                 "full-vibrator-reference-resonance-variants"
             ]
         );
+        // The field experiment's presets: Fig. 8 from a run of the Devine levels, Fig. 11 at
+        // the preset's receiver beside the resonance of its damping variants.
+        let fig8 = plan("fig8-field-spectra");
+        assert_eq!(fig8.study, Study::Dynamics);
+        assert_eq!(
+            fig8.members[0].scenario.drive_levels_pct,
+            [5.0, 10.0, 20.0, 30.0, 40.0, 50.0, 60.0, 70.0, 80.0, 90.0]
+        );
+        assert!(
+            fig8.stems()
+                .contains(&"fig8-field-spectra-fig8c-weighted-sum".to_string())
+        );
+        let fig11 = plan("fig11-signature");
+        assert_eq!(fig11.study, Study::DynamicsVariants);
+        assert!(
+            fig11
+                .stems()
+                .contains(&"fig11-signature-signature-geophone".to_string())
+        );
+        // A plate-only dynamics preset has no reaction mass: no Fig. 8 or 11 of the model.
+        assert!(
+            !fig7
+                .stems()
+                .iter()
+                .any(|s| s.contains("fig8") || s.contains("signature"))
+        );
+    }
+
+    /// The field figures are drawn in the order of their stems: Fig. 8a-c named by their
+    /// channels, then Fig. 11a and 11b, each with one series per drive level.
+    #[test]
+    fn the_field_figures_of_a_full_vibrator_follow_their_stems() {
+        use crate::scenario::{GroundDamping, VibratorKind};
+        let mut s = Scenario::paper_reference();
+        s.surface.grid_spacing_m = 0.05;
+        s.drive_levels_pct = vec![10.0, 90.0];
+        s.vibrator.kind = VibratorKind::Full;
+        s.ground.damping = GroundDamping::Radiation;
+        let plan = Plan::new("field", &s).unwrap();
+        let figures =
+            compute(&plan, &mut CurveCache::new(), &Monitor::none(), &mut |_| {}).unwrap();
+        let titles: Vec<(&str, &str, usize)> = figures
+            .iter()
+            .filter(|f| f.stem.contains("fig8") || f.stem.contains("signature"))
+            .filter_map(|f| match &f.drawing {
+                Drawing::Chart(figure, _) => {
+                    Some((f.stem.as_str(), figure.title.as_str(), figure.series.len()))
+                }
+                Drawing::Maps(_) => None,
+            })
+            .collect();
+        let expected = [
+            ("field-fig8a-reaction-mass", "Fig. 8a reaction-mass"),
+            ("field-fig8b-base-plate", "Fig. 8b base-plate"),
+            ("field-fig8c-weighted-sum", "Fig. 8c weighted sum"),
+            ("field-signature-weighted-sum", "Weighted-sum ground force"),
+            ("field-signature-geophone", "Geophone at depth"),
+        ];
+        assert_eq!(titles.len(), expected.len());
+        for ((stem, title, series), (want_stem, want_title)) in titles.iter().zip(expected) {
+            assert_eq!(*stem, want_stem);
+            assert!(title.starts_with(want_title), "{stem}: {title}");
+            assert_eq!(*series, 2, "{stem}: one series per level");
+        }
+        assert!(titles[4].1.contains("receiver 850 m"), "{}", titles[4].1);
     }
 
     #[test]

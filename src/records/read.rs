@@ -492,6 +492,28 @@ mod tests {
     use super::*;
 
     #[test]
+    fn a_geophone_column_is_read_into_each_sweep_and_is_no_pilot() {
+        let text = "time_s,reaction_mass_accel_m_s2,base_plate_accel_m_s2,pilot,geophone_m_per_s\n\
+                    0,1,2,3,4e-6\n0.001,5,6,7,8e-6\n";
+        let pilot = PilotColumn::IfPresent("pilot".into());
+        let record = parse_record(text.as_bytes(), Path::new("g.csv"), &pilot).unwrap();
+        assert!(record.ignored_columns.is_empty());
+        assert_eq!(
+            record.segments[0].geophone_m_per_s.as_deref(),
+            Some(&[4e-6, 8e-6][..])
+        );
+        let no_geophone =
+            "time_s,reaction_mass_accel_m_s2,base_plate_accel_m_s2\n0,1,2\n0.001,5,6\n";
+        let record = parse_record(no_geophone.as_bytes(), Path::new("g.csv"), &pilot).unwrap();
+        assert_eq!(record.segments[0].geophone_m_per_s, None);
+        let as_pilot = PilotColumn::Required("geophone_m_per_s".into());
+        let e = parse_record(text.as_bytes(), Path::new("g.csv"), &as_pilot)
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("pilot column") && e.contains("geophone"), "{e}");
+    }
+
+    #[test]
     fn the_memory_estimate_scales_with_the_file() {
         let per_row = record_memory_estimate_bytes(60_000, 6_000, 100);
         assert_eq!(per_row, 1001 * MEMORY_PER_ROW_BYTES);

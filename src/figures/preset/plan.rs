@@ -20,6 +20,16 @@ pub(super) const DYNAMICS_FIGURES: [&str; 5] = [
 /// figures.
 pub(super) const FORCE_FIGURES: [&str; 2] = ["forces", "forces-differences"];
 
+/// The field experiment's figures of a full vibrator as file-stem suffixes, drawn after the
+/// forces figures: Fig. 8a–c from the model's runs and Fig. 11a, b at the scenario's receiver.
+pub(super) const FIELD_FIGURES: [&str; 5] = [
+    "fig8a-reaction-mass",
+    "fig8b-base-plate",
+    "fig8c-weighted-sum",
+    "signature-weighted-sum",
+    "signature-geophone",
+];
+
 /// The figure of variants that change only the dynamics, drawn last.
 pub(super) const VARIANT_FIGURE: &str = "resonance-variants";
 
@@ -146,10 +156,10 @@ impl Plan {
                 stems
             }
             Study::Dynamics | Study::DynamicsVariants => {
-                let forces: &[&str] = if self.shows_forces() {
-                    &FORCE_FIGURES
+                let (forces, field): (&[&str], &[&str]) = if self.shows_forces() {
+                    (&FORCE_FIGURES, &FIELD_FIGURES)
                 } else {
-                    &[]
+                    (&[], &[])
                 };
                 let variants: &[&str] = if self.study == Study::DynamicsVariants {
                     &[VARIANT_FIGURE]
@@ -159,6 +169,7 @@ impl Plan {
                 DYNAMICS_FIGURES
                     .iter()
                     .chain(forces)
+                    .chain(field)
                     .chain(variants)
                     .map(|suffix| format!("{n}-{suffix}"))
                     .collect()
@@ -166,7 +177,8 @@ impl Plan {
         }
     }
 
-    /// Whether the forces figures are drawn: the dynamics of a full vibrator.
+    /// Whether the forces figures and the field experiment's figures (Figs 8 and 11 from the
+    /// model) are drawn: the dynamics of a full vibrator.
     pub fn shows_forces(&self) -> bool {
         matches!(self.study, Study::Dynamics | Study::DynamicsVariants)
             && self
