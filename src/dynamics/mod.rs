@@ -12,6 +12,7 @@
 //! ([`vibrator`]), the recorded forces and their differences ([`forces`]) and the energy
 //! audit ([`energy`]).
 
+pub mod controller;
 pub mod energy;
 pub mod files;
 pub mod force_series;
@@ -27,6 +28,7 @@ pub mod vibrator;
 mod vibrator_model;
 pub mod winkler;
 
+pub use controller::{ControlKind, ControlSpec, PhaseReference};
 pub use energy::{EnergyBalance, EnergyModel, energy_balance};
 pub use force_series::{ForceSample, ForceSeries};
 pub use forces::{ForceDifferences, LevelForces, STROKE_LIMIT_RANGE_M, level_forces};

@@ -10,10 +10,12 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
+use crate::dynamics::controller::typical as control;
 use crate::dynamics::forces::DEFAULT_STROKE_LIMIT_M;
 use crate::dynamics::ground::DEFAULT_SOIL_DENSITY_KG_PER_M3;
 use crate::dynamics::{
-    DEFAULT_STEPS_PER_SAMPLE, FullVibratorSpec, HoldDown, RunOptions, SweepSpec,
+    ControlKind, ControlSpec, DEFAULT_STEPS_PER_SAMPLE, FullVibratorSpec, HoldDown, PhaseReference,
+    RunOptions, SweepSpec,
 };
 use crate::material::Material;
 use crate::surface::PaperProfile;
@@ -167,6 +169,31 @@ pub struct Vibrator {
     /// Reaction-mass stroke limit (half the actuator stroke), in m: a breach is reported.
     #[serde(default = "default_stroke", skip_serializing_if = "is_default_stroke")]
     pub stroke_limit_m: f64,
+    /// Full vibrator: open loop (the paper's drive) or ground-force control
+    /// (docs/model.md#the-ground-force-controller).
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub control: ControlKind,
+    /// Ground-force control: whose fundamental phase is locked to the pilot's.
+    #[serde(default, skip_serializing_if = "is_default")]
+    pub phase_reference: PhaseReference,
+    /// Ground-force control: the amplitude loop's time constant τ_A, in s.
+    #[serde(
+        default = "default_amplitude_tau",
+        skip_serializing_if = "is_default_amplitude_tau"
+    )]
+    pub amplitude_time_constant_s: f64,
+    /// Ground-force control: the phase loop's time constant τ_φ, in s.
+    #[serde(
+        default = "default_phase_tau",
+        skip_serializing_if = "is_default_phase_tau"
+    )]
+    pub phase_time_constant_s: f64,
+    /// Ground-force control: the largest actuator force |F_a|, in N.
+    #[serde(
+        default = "default_actuator_limit",
+        skip_serializing_if = "is_default_actuator_limit"
+    )]
+    pub actuator_force_limit_n: f64,
 }
 
 fn is_default<T: Default + PartialEq>(value: &T) -> bool {
@@ -208,6 +235,24 @@ fn default_stroke() -> f64 {
 fn is_default_stroke(v: &f64) -> bool {
     *v == DEFAULT_STROKE_LIMIT_M
 }
+fn default_amplitude_tau() -> f64 {
+    control::AMPLITUDE_TIME_CONSTANT_S
+}
+fn is_default_amplitude_tau(v: &f64) -> bool {
+    *v == control::AMPLITUDE_TIME_CONSTANT_S
+}
+fn default_phase_tau() -> f64 {
+    control::PHASE_TIME_CONSTANT_S
+}
+fn is_default_phase_tau(v: &f64) -> bool {
+    *v == control::PHASE_TIME_CONSTANT_S
+}
+fn default_actuator_limit() -> f64 {
+    control::ACTUATOR_FORCE_LIMIT_N
+}
+fn is_default_actuator_limit(v: &f64) -> bool {
+    *v == control::ACTUATOR_FORCE_LIMIT_N
+}
 
 impl Vibrator {
     /// The full vibrator's free choices.
@@ -219,6 +264,17 @@ impl Vibrator {
             isolation_damping_ratio: self.isolation_damping_ratio,
             centring_frequency_hz: self.centring_frequency_hz,
             centring_damping_ratio: self.centring_damping_ratio,
+        }
+    }
+
+    /// The controller's choices (docs/model.md#the-ground-force-controller).
+    pub fn control_spec(&self) -> ControlSpec {
+        ControlSpec {
+            kind: self.control,
+            phase_reference: self.phase_reference,
+            amplitude_time_constant_s: self.amplitude_time_constant_s,
+            phase_time_constant_s: self.phase_time_constant_s,
+            actuator_force_limit_n: self.actuator_force_limit_n,
         }
     }
 }

@@ -14,7 +14,7 @@ use super::registry::{self, GRID_SPACING_KEY};
 use crate::contact::check_steps;
 use crate::dynamics::sweep::DAMPING_SEARCH_LEVEL_RANGE_PCT;
 use crate::dynamics::winkler::UNIT_STIFFNESS_FRACTION_RANGE;
-use crate::dynamics::{Bodies, REACTION_MASS_RANGE_KG, validate_levels};
+use crate::dynamics::{Bodies, ControlSpec, REACTION_MASS_RANGE_KG, validate_levels};
 use crate::error::{
     Error, Result, number_text, require_in_range, require_non_negative, require_positive,
 };
@@ -208,7 +208,11 @@ fn validate_vibrator(scenario: &Scenario) -> Result<()> {
             return Err(Error::invalid(name, number_text(value), "a finite number"));
         }
     }
+    if v.kind != VibratorKind::Full && v.control_spec().is_closed() {
+        return Err(ControlSpec::plate_only_error());
+    }
     if v.kind == VibratorKind::Full {
+        v.control_spec().validate()?;
         Bodies::full(
             v.plate_mass_kg,
             scenario.loads.static_force_n,

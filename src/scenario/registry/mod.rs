@@ -6,12 +6,14 @@
 //! The terminal explorer lists these as sliders; values are shown and typed in display units
 //! (mm, MPa, kN, Hz) and stored in SI.
 
+mod control_table;
 mod spec;
 mod table;
 mod vibrator_table;
 
 use std::sync::LazyLock;
 
+use control_table::CONTROL_PARAMS;
 pub use spec::{GRID_SPACING_KEY, ParamKind, ParamSpec, format_number};
 use table::REGISTRY;
 use vibrator_table::{DAMPING_CHOICE_PARAMS, GROUND_PARAMS, VIBRATOR_PARAMS};
@@ -19,7 +21,7 @@ use vibrator_table::{DAMPING_CHOICE_PARAMS, GROUND_PARAMS, VIBRATOR_PARAMS};
 /// The whole table: the paper's parameters with the ground's and the full vibrator's spliced
 /// in after the parameter each follows.
 static ALL: LazyLock<Vec<ParamSpec>> = LazyLock::new(|| {
-    let mut all = Vec::with_capacity(REGISTRY.len() + 10);
+    let mut all = Vec::with_capacity(REGISTRY.len() + 16);
     for p in REGISTRY {
         all.push(*p);
         let after: &[ParamSpec] = match p.key {
@@ -29,6 +31,9 @@ static ALL: LazyLock<Vec<ParamSpec>> = LazyLock::new(|| {
             _ => &[],
         };
         all.extend_from_slice(after);
+        if p.key == "vibrator.plate_mass_kg" {
+            all.extend_from_slice(CONTROL_PARAMS);
+        }
     }
     all
 });
