@@ -23,7 +23,9 @@ use vibrocontact::scenario::{ModelKind, Scenario};
 use vibrocontact::spectra::SpectraOptions;
 
 use super::common::{number_in, refuse_existing, timing_line, whole_in, write_output};
-use super::sweep::{DynamicsArgs, ModelArg, command_line, record_option_names, validated};
+use super::sweep::{
+    DynamicsArgs, ModelArg, command_line, record_option_names, report_control, validated,
+};
 
 /// Most takes of one experiment (the Devine test had 200 sweeps over its levels).
 const MAX_REPEATS: usize = 1000;
@@ -139,6 +141,7 @@ pub fn run(args: &ExperimentArgs, force: bool) -> Result<()> {
         })?;
     let write_s = write_started.elapsed();
     report(args, &scenario, &run.spectra);
+    report_control(&run.runs);
     if args.timing {
         let levels = run.runs.len();
         eprintln!("timing:");

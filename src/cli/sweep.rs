@@ -10,6 +10,7 @@ use std::time::Duration;
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
 use serde::Serialize;
+use vibrocontact::dynamics::controller::ControlReport;
 use vibrocontact::dynamics::files::{read_curve_csv, read_units_csv};
 use vibrocontact::dynamics::{Bodies, Decoupling, LevelForces, LevelRun, level_forces};
 use vibrocontact::monitor::Monitor;
@@ -28,9 +29,11 @@ use super::common::{
     whole_in, write_output,
 };
 
+mod control;
 mod signature;
 mod vibrator;
 
+pub(super) use control::report_control;
 use signature::SignatureArgs;
 use vibrator::{OPTION_NAMES, VibratorArgs, write_forces};
 
@@ -244,6 +247,9 @@ struct LevelSummary {
     min_contact_force_n: f64,
     decoupling: Decoupling,
     forces: LevelForces,
+    /// The ground-force controller's report (left out open loop).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    control: Option<ControlReport>,
 }
 
 /// The JSON summary of a run.
@@ -378,6 +384,7 @@ pub fn run(args: &SweepArgs, force: bool) -> Result<()> {
         .map(|run| level_forces(run, scenario.vibrator.stroke_limit_m))
         .collect::<vibrocontact::Result<Vec<_>>>()?;
     report_forces(&damped, &forces);
+    report_control(&runs);
     if let (Some(far), Some((levels, _))) = (&far_field, &signatures) {
         signature::report_signature(levels, far);
     }
@@ -433,6 +440,7 @@ fn summary<'a>(
             min_contact_force_n: run.decoupling.min_contact_force_n,
             decoupling: run.decoupling,
             forces: *forces,
+            control: run.control.clone(),
         })
         .collect();
     Summary {

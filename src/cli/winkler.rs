@@ -85,7 +85,12 @@ pub fn run(args: &WinklerArgs, force: bool) -> Result<()> {
         ),
         None => d.choice.to_string(),
     };
-    eprintln!("ground damping ratio {:.4} ({how})", d.value);
+    let under = if d.search.is_some() && scenario.vibrator.control_spec().is_closed() {
+        ", searched under ground-force control"
+    } else {
+        ""
+    };
+    eprintln!("ground damping ratio {:.4} ({how}{under})", d.value);
     eprintln!("  load_kn  displacement_mm  fitted_kn  error_pct");
     for fraction in SHOWN_LOAD_FRACTIONS {
         let load = lo + fraction * (hi - lo);

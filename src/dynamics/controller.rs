@@ -4,11 +4,18 @@
 //! reaches level × F_max and ψ so that the reference's fundamental is in phase with the pilot.
 //! The full vibrator only: the plate-only model has no reaction mass to push against.
 //!
-//! Its choices and their ranges live here ([`ControlSpec`]).
+//! Its choices and their ranges live here ([`ControlSpec`]); the demodulation of the
+//! fundamental along the sweep phase is [`demodulate`], the discrete loop [`actuator`].
+
+pub mod actuator;
+pub mod demodulate;
+mod report;
 
 use serde::{Deserialize, Serialize};
 
 use crate::error::{Error, Result, require_in_range};
+
+pub use report::{ControlReport, SETTLED_AMPLITUDE_ERROR, SETTLED_PHASE_ERROR_DEG};
 
 /// Valid amplitude-loop time constants τ_A, in s.
 pub const AMPLITUDE_TIME_CONSTANT_RANGE_S: [f64; 2] = [0.005, 5.0];
@@ -22,9 +29,9 @@ pub const ACTUATOR_FORCE_LIMIT_RANGE_N: [f64; 2] = [10e3, 1e6];
 /// each: class estimates).
 pub mod typical {
     /// Amplitude-loop time constant τ_A, in s.
-    pub const AMPLITUDE_TIME_CONSTANT_S: f64 = 0.05;
+    pub const AMPLITUDE_TIME_CONSTANT_S: f64 = 0.01;
     /// Phase-loop time constant τ_φ, in s.
-    pub const PHASE_TIME_CONSTANT_S: f64 = 0.05;
+    pub const PHASE_TIME_CONSTANT_S: f64 = 0.01;
     /// Actuator force limit, in N: 1.2 × the reference drive's F_max of 275 kN, the headroom
     /// the amplitude loop has above the open-loop force (a class estimate).
     pub const ACTUATOR_FORCE_LIMIT_N: f64 = 330e3;

@@ -2,6 +2,8 @@
 //! ([`ContactModel`]), the run's numerical settings and their limits, the integration from the
 //! static equilibrium with decoupling tracking, and the bisection of the automatic dampings.
 
+use super::controller::actuator::{Actuation, GroundForceLoop};
+use super::controller::{ControlReport, ControlSpec, PhaseReference};
 use super::force_series::{ForceSample, ForceSeries};
 use super::integrator::{Rk4, System};
 use super::sweep::{Drive, Sweep};
@@ -62,12 +64,30 @@ pub trait ContactModel: Sync {
     /// The recorded forces and body motions of a state whose derivative under the driving
     /// force F_d (N) is `rate` (docs/model.md#forces).
     fn force_sample(&self, drive_force_n: f64, state: &[f64], rate: &[f64]) -> ForceSample;
+    /// The total driving force on the reaction mass, −M_r ẍ_r in N, of a state whose
+    /// derivative is `rate`; `None` for a model without one (the ground-force controller's
+    /// phase reference, docs/model.md#the-ground-force-controller).
+    fn reaction_force_n(&self, _state: &[f64], _rate: &[f64]) -> Option<f64> {
+        None
+    }
 }
 
-/// A model under a drive: the ODE system ẏ = f(t, y) the integrator steps.
+/// A model under a drive: the ODE system ẏ = f(t, y) the integrator steps; under ground-force
+/// control the actuator's command held over the present sample interval.
 struct Driven<'a, M: ContactModel> {
     model: &'a M,
     drive: &'a Drive,
+    actuation: Option<Actuation>,
+}
+
+impl<M: ContactModel> Driven<'_, M> {
+    /// The actuator force at `t_s`, in N.
+    fn force_n(&self, t_s: f64) -> f64 {
+        match &self.actuation {
+            None => self.drive.force_n(t_s),
+            Some(a) => a.force_n(self.drive.sweep(), t_s),
+        }
+    }
 }
 
 impl<M: ContactModel> System for Driven<'_, M> {
@@ -76,7 +96,7 @@ impl<M: ContactModel> System for Driven<'_, M> {
     }
 
     fn rate(&self, t_s: f64, state: &[f64], rate: &mut [f64]) {
-        self.model.rate(self.drive.force_n(t_s), state, rate);
+        self.model.rate(self.force_n(t_s), state, rate);
     }
 }
 
@@ -224,7 +244,7 @@ impl DecouplingTracker {
 pub struct LevelRun {
     /// Drive level in %.
     pub level_pct: f64,
-    /// Peak driving force in N.
+    /// Peak driving force in N (under ground-force control: the weighted sum's target).
     pub drive_amplitude_n: f64,
     /// Sample rate in Hz.
     pub sample_rate_hz: f64,
@@ -234,7 +254,7 @@ pub struct LevelRun {
     pub static_displacement_m: f64,
     /// Static hold-down force F_s in N.
     pub static_force_n: f64,
-    /// Driving force F_d in N.
+    /// Driving force F_d in N (the actuator force F_a of the full vibrator).
     pub drive_force_n: Vec<f64>,
     /// Plate displacement x in m (down positive, from first contact).
     pub displacement_m: Vec<f64>,
@@ -249,6 +269,8 @@ pub struct LevelRun {
     /// The force into the ground, the weighted sum and the body motions
     /// (docs/model.md#forces).
     pub forces: ForceSeries,
+    /// What the ground-force controller did (`None` open loop).
+    pub control: Option<ControlReport>,
 }
 
 impl LevelRun {
@@ -347,8 +369,13 @@ fn integrate<M: ContactModel>(
     let sweep = drive.sweep();
     let steps_per_sample = options.steps_for(model, sweep)?;
     let samples = sweep.sample_count();
+    let mut control = ground_force_loop(model, drive)?;
     let mut stepper = Stepper {
-        system: Driven { model, drive },
+        system: Driven {
+            model,
+            drive,
+            actuation: control.as_ref().map(GroundForceLoop::actuation),
+        },
         rk: Rk4::new(model.dimension()),
         step_s: sweep.sample_interval_s() / steps_per_sample as f64,
         steps_per_sample,
@@ -386,8 +413,23 @@ fn integrate<M: ContactModel>(
         } else {
             stepper.finish(t, &state, contact, &mut sample_rate);
         }
-        if mode == Mode::Record {
-            let drive_force_n = drive.force_n(t);
+        let drive_force_n = stepper.system.force_n(t);
+        let sample = (mode == Mode::Record || control.is_some())
+            .then(|| model.force_sample(drive_force_n, &at_sample, &sample_rate));
+        if let (Some(control), Some(sample)) = (control.as_mut(), sample) {
+            let reference_n = match drive.control().phase_reference {
+                PhaseReference::WeightedSum => Some(sample.weighted_sum_force_n),
+                PhaseReference::ReactionMass => model.reaction_force_n(&at_sample, &sample_rate),
+            };
+            control.observe(
+                t,
+                drive_force_n,
+                sample.weighted_sum_force_n,
+                reference_n.unwrap_or(0.0),
+            );
+            stepper.system.actuation = Some(control.actuation());
+        }
+        if let (Mode::Record, Some(sample)) = (mode, sample) {
             for (series, value) in
                 series
                     .iter_mut()
@@ -395,7 +437,7 @@ fn integrate<M: ContactModel>(
             {
                 series.push(value);
             }
-            forces.push(model.force_sample(drive_force_n, &at_sample, &sample_rate));
+            forces.push(sample);
         } else if stepper.tracker.report.decoupled {
             break;
         }
@@ -425,7 +467,26 @@ fn integrate<M: ContactModel>(
         contact_force_n,
         decoupling,
         forces,
+        control: control.map(GroundForceLoop::report),
     })
+}
+
+/// The ground-force loop of a controlled drive (`None` open loop); refused on a model without
+/// a reaction mass.
+fn ground_force_loop<M: ContactModel>(model: &M, drive: &Drive) -> Result<Option<GroundForceLoop>> {
+    let spec: ControlSpec = *drive.control();
+    if !spec.is_closed() {
+        return Ok(None);
+    }
+    let state = model.static_state();
+    if model.reaction_force_n(&state, &state).is_none() {
+        return Err(ControlSpec::plate_only_error());
+    }
+    Ok(Some(GroundForceLoop::new(
+        spec,
+        *drive.sweep(),
+        drive.amplitude_n(),
+    )))
 }
 
 /// The result of an automatic damping search (docs/model.md#single-nonlinear-spring,

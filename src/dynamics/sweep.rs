@@ -6,6 +6,7 @@ use std::f64::consts::PI;
 
 use serde::{Deserialize, Serialize};
 
+use super::controller::ControlSpec;
 use crate::error::{Error, Result, number_text, require_in_range, require_positive};
 
 /// Valid start frequencies f1, in Hz.
@@ -223,12 +224,15 @@ impl Sweep {
     }
 }
 
-/// The driving force F_d(t) = L · F_max · s(t) at one drive level (docs/model.md#the-sweep).
+/// The driving force F_d(t) = L · F_max · s(t) at one drive level (docs/model.md#the-sweep),
+/// or under ground-force control the controller's actuator force with L · F_max its target
+/// (docs/model.md#the-ground-force-controller).
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Drive {
     sweep: Sweep,
     level_pct: f64,
     amplitude_n: f64,
+    control: ControlSpec,
 }
 
 impl Drive {
@@ -246,6 +250,7 @@ impl Drive {
             sweep,
             level_pct,
             amplitude_n: level_pct / 100.0 * max_drive_force_n,
+            control: ControlSpec::open_loop(),
         })
     }
 
@@ -255,6 +260,7 @@ impl Drive {
             sweep,
             level_pct: 0.0,
             amplitude_n: 0.0,
+            control: ControlSpec::open_loop(),
         }
     }
 
@@ -273,7 +279,19 @@ impl Drive {
             sweep,
             level_pct,
             amplitude_n,
+            control: ControlSpec::open_loop(),
         })
+    }
+
+    /// The same drive made by `control` (checked: [`ControlSpec::validate`]).
+    pub fn with_control(self, control: ControlSpec) -> Result<Self> {
+        control.validate()?;
+        Ok(Drive { control, ..self })
+    }
+
+    /// How the actuator force is made.
+    pub fn control(&self) -> &ControlSpec {
+        &self.control
     }
 
     /// The sweep.
@@ -291,7 +309,8 @@ impl Drive {
         self.amplitude_n
     }
 
-    /// F_d(t) in N.
+    /// The open-loop F_d(t) in N (under ground-force control the run's controller makes the
+    /// force).
     pub fn force_n(&self, t_s: f64) -> f64 {
         self.amplitude_n * self.sweep.signal(t_s)
     }

@@ -380,6 +380,11 @@ impl<G: Support> ContactModel for Vibrator<G> {
         }
         sample
     }
+
+    fn reaction_force_n(&self, _state: &[f64], rate: &[f64]) -> Option<f64> {
+        let (body, at) = (self.bodies.reaction?, self.layout().reaction?);
+        Some(-body.mass_kg * rate[at + 1])
+    }
 }
 
 impl<G: Support> EnergyModel for Vibrator<G> {

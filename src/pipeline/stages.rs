@@ -7,8 +7,8 @@ use rayon::prelude::*;
 use crate::contact::{ContactSolver, CurveOptions, ForceDisplacement};
 use crate::dynamics::winkler::fit_units;
 use crate::dynamics::{
-    self, Bodies, Drive, LevelRun, RunOptions, SeriesGround, SingleSpring, Sweep, Unit, Vibrator,
-    VibratorModel, Winkler, WinklerFit, WinklerFitOptions,
+    self, Bodies, ControlSpec, Drive, LevelRun, RunOptions, SeriesGround, SingleSpring, Sweep,
+    Unit, Vibrator, VibratorModel, Winkler, WinklerFit, WinklerFitOptions,
 };
 use crate::error::{Error, Result, require_positive};
 use crate::material::contact_modulus_pa;
@@ -343,6 +343,8 @@ pub struct DriveSettings {
     pub max_drive_force_n: f64,
     /// Integrator settings.
     pub run: RunOptions,
+    /// Open loop or ground-force control (docs/model.md#the-ground-force-controller).
+    pub control: ControlSpec,
 }
 
 impl DriveSettings {
@@ -357,12 +359,13 @@ impl DriveSettings {
                 scenario.loads.max_drive_force_n,
             )?,
             run,
+            control: scenario.vibrator.control_spec(),
         })
     }
 
     /// The drive at `level_pct`.
     pub fn drive(&self, level_pct: f64) -> Result<Drive> {
-        Drive::new(self.sweep, level_pct, self.max_drive_force_n)
+        Drive::new(self.sweep, level_pct, self.max_drive_force_n)?.with_control(self.control)
     }
 }
 

@@ -522,6 +522,7 @@ mod tests {
             contact_force_n: vec![1.0; n],
             decoupling: Decoupling::kept_contact(1.0),
             forces: Default::default(),
+            control: None,
         }
     }
 

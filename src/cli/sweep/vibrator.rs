@@ -6,7 +6,7 @@ use std::path::Path;
 
 use anyhow::Result;
 use clap::{Args, ValueEnum};
-use vibrocontact::dynamics::{HoldDown, LevelRun, Sweep};
+use vibrocontact::dynamics::{ControlKind, HoldDown, LevelRun, PhaseReference, Sweep};
 use vibrocontact::scenario::{GroundDamping, Scenario, VibratorKind};
 use vibrocontact::spectra::force_spectra;
 
@@ -39,6 +39,24 @@ pub enum GroundDampingArg {
     Radiation,
     /// Radiation by Wolf's cone, with its trapped mass.
     RadiationCone,
+}
+
+/// How the actuator force is made, as the command line names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum ControlArg {
+    /// The pilot times the level (the paper's drive).
+    OpenLoop,
+    /// The ground-force controller: the weighted sum held at level x F_max.
+    GroundForce,
+}
+
+/// The phase loop's reference, as the command line names it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum PhaseReferenceArg {
+    /// The reaction mass's total driving force -Mr ar (as at Devine).
+    ReactionMass,
+    /// The weighted sum -(Mr ar + Mb ab).
+    WeightedSum,
 }
 
 /// The vibrator's and the ground's options.
@@ -74,6 +92,23 @@ pub struct VibratorArgs {
     /// Full vibrator: the reaction-mass stroke limit (half the actuator stroke), in mm
     #[arg(long, allow_hyphen_values = true, value_name = "S", value_parser = registry_value("vibrator.stroke_limit_m", "mm", 1e-3))]
     pub stroke_limit_mm: Option<f64>,
+    /// Full vibrator: open loop or the ground-force controller [default: the preset's, open
+    /// loop]
+    #[arg(long, value_enum)]
+    pub control: Option<ControlArg>,
+    /// Ground-force control: whose phase is locked to the pilot [default: the preset's,
+    /// reaction mass]
+    #[arg(long, value_enum)]
+    pub phase_reference: Option<PhaseReferenceArg>,
+    /// Ground-force control: the amplitude loop's time constant, in s
+    #[arg(long, allow_hyphen_values = true, value_name = "TAU", value_parser = registry_value("vibrator.amplitude_time_constant_s", "s", 1.0))]
+    pub amplitude_time_constant_s: Option<f64>,
+    /// Ground-force control: the phase loop's time constant, in s
+    #[arg(long, allow_hyphen_values = true, value_name = "TAU", value_parser = registry_value("vibrator.phase_time_constant_s", "s", 1.0))]
+    pub phase_time_constant_s: Option<f64>,
+    /// Ground-force control: the actuator force limit, in N
+    #[arg(long, allow_hyphen_values = true, value_name = "F", value_parser = registry_value("vibrator.actuator_force_limit_n", "N", 1.0))]
+    pub actuator_force_limit_n: Option<f64>,
 }
 
 impl VibratorArgs {
@@ -92,6 +127,18 @@ impl VibratorArgs {
                 HoldDownArg::ConstantForce => HoldDown::ConstantForce,
             };
         }
+        if let Some(c) = self.control {
+            v.control = match c {
+                ControlArg::OpenLoop => ControlKind::OpenLoop,
+                ControlArg::GroundForce => ControlKind::GroundForce,
+            };
+        }
+        if let Some(r) = self.phase_reference {
+            v.phase_reference = match r {
+                PhaseReferenceArg::ReactionMass => PhaseReference::ReactionMass,
+                PhaseReferenceArg::WeightedSum => PhaseReference::WeightedSum,
+            };
+        }
         let set = |target: &mut f64, value: Option<f64>| {
             if let Some(value) = value {
                 *target = value;
@@ -102,6 +149,12 @@ impl VibratorArgs {
         set(&mut v.isolation_damping_ratio, self.isolation_damping_ratio);
         set(&mut v.centring_frequency_hz, self.centring_frequency_hz);
         set(&mut v.centring_damping_ratio, self.centring_damping_ratio);
+        set(
+            &mut v.amplitude_time_constant_s,
+            self.amplitude_time_constant_s,
+        );
+        set(&mut v.phase_time_constant_s, self.phase_time_constant_s);
+        set(&mut v.actuator_force_limit_n, self.actuator_force_limit_n);
         set(
             &mut v.stroke_limit_m,
             self.stroke_limit_mm.map(|mm| mm * 1e-3),
@@ -121,7 +174,18 @@ impl VibratorArgs {
 }
 
 /// The scenario's parameter names in errors, as the options that set them.
-pub const OPTION_NAMES: [(&str, &str); 8] = [
+pub const OPTION_NAMES: [(&str, &str); 13] = [
+    (
+        "vibrator.amplitude_time_constant_s",
+        "--amplitude-time-constant-s",
+    ),
+    ("vibrator.phase_time_constant_s", "--phase-time-constant-s"),
+    (
+        "vibrator.actuator_force_limit_n",
+        "--actuator-force-limit-n",
+    ),
+    ("vibrator.phase_reference", "--phase-reference"),
+    ("vibrator.control", "--control"),
     ("ground.density_kg_per_m3", "--soil-density-kg-per-m3"),
     ("vibrator.reaction_mass_kg", "--reaction-mass-kg"),
     ("vibrator.vehicle_bounce_hz", "--vehicle-bounce-hz"),
