@@ -298,6 +298,28 @@ fn the_field_presets_draw_fig8_and_fig11_from_the_model() {
             "5 %", "10 %", "20 %", "30 %", "40 %", "50 %", "60 %", "70 %", "80 %", "90 %"
         ]
     );
+    // Under ground-force control the weighted sum's fundamental is L F_max at every level: a
+    // linear sweep of amplitude A over B Hz in T s has the amplitude spectrum |X(f)| / f_s =
+    // (A / 2) sqrt(T / B) inside the band (stationary phase), so Fig. 8c is flat at
+    // 275 kN / 2 sqrt(12 / 72) = 56.1 kN/Hz; the median over 12-75 Hz within 1 % per level.
+    let expected_kn_per_hz = 275.0 / 2.0 * (12.0f64 / 72.0).sqrt();
+    for level in &levels {
+        let mut values: Vec<f64> = fig8c
+            .lines()
+            .filter(|l| l.starts_with(&format!("{level},")))
+            .filter_map(|l| {
+                let mut cells = l.split(',').skip(1).map(|c| c.parse::<f64>().ok());
+                let (f, v) = (cells.next()??, cells.next()??);
+                (12.0..=75.0).contains(&f).then_some(v)
+            })
+            .collect();
+        values.sort_by(f64::total_cmp);
+        let median = values[values.len() / 2];
+        assert!(
+            (median / expected_kn_per_hz - 1.0).abs() < 0.01,
+            "{level}: median {median} kN/Hz, expected {expected_kn_per_hz}"
+        );
+    }
     for stem in ["fig8a-reaction-mass", "fig8b-base-plate"] {
         check_figure(
             &out_dir,
@@ -314,7 +336,7 @@ fn the_field_presets_draw_fig8_and_fig11_from_the_model() {
         &out_dir,
         "fig11-signature-signature-geophone",
         "series,time_ms,correlation_per_envelope_peak",
-        "receiver 850 m",
+        "fig11-signature (850 m)",
     );
     // The geophone's wavelet sits around the 1087 ms travel time.
     let times: Vec<f64> = geophone

@@ -349,7 +349,7 @@ mod tests {
             assert!(title.starts_with(want_title), "{stem}: {title}");
             assert_eq!(*series, 2, "{stem}: one series per level");
         }
-        assert!(titles[4].1.contains("receiver 850 m"), "{}", titles[4].1);
+        assert!(titles[4].1.ends_with("field (850 m)"), "{}", titles[4].1);
     }
 
     #[test]

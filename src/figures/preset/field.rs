@@ -57,13 +57,17 @@ pub(super) fn field_figures(
         .iter()
         .map(|run| level_signature(run, sweep, &far))
         .collect::<Result<Vec<LevelSignature>>>()?;
-    let title = format!(
-        "{}, receiver {} m",
+    // The geophone's title names its depth; the weighted sum's does not depend on it.
+    let at_depth = format!(
+        "{} ({} m)",
         plan.name,
         format_number(scenario.receiver.depth_m)
     );
-    for trace in [SignatureTrace::WeightedSum, SignatureTrace::Geophone] {
-        figures.push(signature_chart(&title, &levels, trace).to_figure());
+    for (name, trace) in [
+        (&plan.name, SignatureTrace::WeightedSum),
+        (&at_depth, SignatureTrace::Geophone),
+    ] {
+        figures.push(signature_chart(name, &levels, trace).to_figure());
     }
     Ok(figures)
 }
