@@ -168,16 +168,20 @@ fn records_carry_the_geophone_and_analyze_finds_its_arrival() {
     assert!(summary.contains("\"geophone_peak_ms\""), "{summary}");
 
     let takes = dir.path().join("takes");
-    let mut experiment = vec![
+    ok(&[
         "experiment",
+        "--preset",
+        "fig11-signature",
+        "--levels",
+        "50",
         "--record-geophone",
+        "--receiver-depth-m",
+        "300",
         "--repeats",
         "1",
         "--out",
         takes.to_str().unwrap(),
-    ];
-    experiment.extend(linear);
-    ok(&experiment);
+    ]);
     let take = std::fs::read_to_string(takes.join("take-001.csv")).unwrap();
     assert!(take.contains(",geophone_m_per_s,"), "no geophone column");
     fails_with(&["sweep", "--record-geophone"], &["--record-out"]);

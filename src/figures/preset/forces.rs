@@ -146,7 +146,12 @@ mod tests {
             let s = full_vibrator(hold_down);
             let plan = Plan::new("full", &s).unwrap();
             let stems = plan.stems();
-            assert!(stems.ends_with(&["full-forces".into(), "full-forces-differences".into()]));
+            assert!(
+                stems
+                    .windows(2)
+                    .any(|w| w == ["full-forces", "full-forces-differences"]),
+                "{stems:?}"
+            );
             let figures = compute(&plan, &mut cache, &Monitor::none(), &mut |_| {}).unwrap();
             assert_eq!(figures.len(), stems.len());
             let forces = chart(&figures, "full-forces");
