@@ -183,7 +183,11 @@ fn records_carry_the_geophone_and_analyze_finds_its_arrival() {
         takes.to_str().unwrap(),
     ]);
     let take = std::fs::read_to_string(takes.join("take-001.csv")).unwrap();
-    assert!(take.contains(",geophone_m_per_s,"), "no geophone column");
+    let header = take
+        .lines()
+        .find(|l| !l.starts_with('#'))
+        .unwrap_or_default();
+    assert!(header.ends_with(",pilot,geophone_m_per_s"), "{header}");
     fails_with(&["sweep", "--record-geophone"], &["--record-out"]);
     fails_with(
         &["experiment", "--receiver-depth-m", "300", "--out", "x"],
