@@ -519,3 +519,32 @@ proptest::proptest! {
         }
     }
 }
+
+/// A `geophone` trace is read with its scale into each sweep (m/s), like a CSV record's
+/// `geophone_m_per_s` column, and is no longer listed as unread.
+#[test]
+fn a_geophone_trace_is_read_with_its_scale() {
+    let (traces, values) = hand_made(1.0);
+    let writer = Writer {
+        format: Format::Int16,
+        little_endian: false,
+        revision: 1,
+        interval_us: 1000,
+    };
+    let mut map = ChannelMap::default();
+    map.apply_channel_option("reaction-mass=2").unwrap();
+    map.apply_channel_option("base-plate=3").unwrap();
+    map.apply_channel_option("geophone=1").unwrap();
+    map.apply_scale_option("geophone=1e-6").unwrap();
+    let record = parse_segy_record(&writer.write(&traces), Path::new("g.sgy"), &map).unwrap();
+    assert!(
+        record.ignored_columns.is_empty(),
+        "{:?}",
+        record.ignored_columns
+    );
+    for (k, s) in record.segments.iter().enumerate() {
+        let expected: Vec<f64> = values[3 * k].iter().map(|v| v * 1e-6).collect();
+        assert_eq!(s.geophone_m_per_s.as_deref(), Some(&expected[..]));
+        assert_eq!(s.pilot, None);
+    }
+}
