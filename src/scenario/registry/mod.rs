@@ -6,6 +6,7 @@
 //! The terminal explorer lists these as sliders; values are shown and typed in display units
 //! (mm, MPa, kN, Hz) and stored in SI.
 
+mod control_table;
 mod receiver_table;
 mod spec;
 mod table;
@@ -13,6 +14,7 @@ mod vibrator_table;
 
 use std::sync::LazyLock;
 
+use control_table::CONTROL_PARAMS;
 use receiver_table::RECEIVER_PARAMS;
 pub use spec::{GRID_SPACING_KEY, ParamKind, ParamSpec, format_number};
 use table::REGISTRY;
@@ -21,7 +23,7 @@ use vibrator_table::{DAMPING_CHOICE_PARAMS, GROUND_PARAMS, VIBRATOR_PARAMS};
 /// The whole table: the paper's parameters with the ground's and the full vibrator's spliced
 /// in after the parameter each follows, and the receiver's at the end.
 static ALL: LazyLock<Vec<ParamSpec>> = LazyLock::new(|| {
-    let mut all = Vec::with_capacity(REGISTRY.len() + 10);
+    let mut all = Vec::with_capacity(REGISTRY.len() + 16);
     for p in REGISTRY {
         all.push(*p);
         let after: &[ParamSpec] = match p.key {
@@ -31,6 +33,9 @@ static ALL: LazyLock<Vec<ParamSpec>> = LazyLock::new(|| {
             _ => &[],
         };
         all.extend_from_slice(after);
+        if p.key == "vibrator.plate_mass_kg" {
+            all.extend_from_slice(CONTROL_PARAMS);
+        }
     }
     all.extend_from_slice(RECEIVER_PARAMS);
     all
