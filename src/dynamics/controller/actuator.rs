@@ -15,7 +15,10 @@
 //!
 //! integral action on ln A and on ψ with time constants τ_A and τ_φ. Referring the window's
 //! measurement to the present A and ψ keeps the window's half-cycle delay out of the loop, so
-//! it is stable for any time constant down to a sample.
+//! it is stable for any time constant down to a sample. The loop starts at the open-loop
+//! values, runs through the start taper and the untapered sweep, and holds A and ψ through the
+//! end taper: there the drive winds down faster than the ground's response within one cycle,
+//! and a loop that went on would read that lag as a falling transfer and push A up.
 
 use std::f64::consts::PI;
 
@@ -61,6 +64,8 @@ pub struct GroundForceLoop {
     spec: ControlSpec,
     sweep: Sweep,
     target_n: f64,
+    /// Start of the end taper, in s: A and ψ are held from here.
+    hold_from_s: f64,
     actuation: Actuation,
     demodulator: Demodulator<4>,
     amplitude_gain: f64,
@@ -79,6 +84,7 @@ impl GroundForceLoop {
             spec,
             sweep,
             target_n,
+            hold_from_s: sweep.duration_s() - sweep.taper_s(),
             actuation: Actuation {
                 amplitude_n: target_n,
                 phase_rad: 0.0,
@@ -111,7 +117,7 @@ impl GroundForceLoop {
         let Some([p, f, w, r]) = phasors else {
             return;
         };
-        if t_s > self.sweep.duration_s() || p.norm() == 0.0 || f.norm() == 0.0 {
+        if t_s > self.hold_from_s || p.norm() == 0.0 || f.norm() == 0.0 {
             return;
         }
         self.observations.push(Observation {
