@@ -29,7 +29,7 @@ fn fnv1a(bytes: &[u8]) -> u64 {
     })
 }
 
-fn full_spring_args<'a>(curve: &'a str) -> Vec<&'a str> {
+fn full_spring_args(curve: &str) -> Vec<&str> {
     vec![
         "sweep",
         "--curve",
