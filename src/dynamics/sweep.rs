@@ -6,7 +6,7 @@ use std::f64::consts::PI;
 
 use serde::{Deserialize, Serialize};
 
-use super::controller::ControlSpec;
+use super::controller::spec::ControlSpec;
 use crate::error::{Error, Result, number_text, require_in_range, require_positive};
 
 /// Valid start frequencies f1, in Hz.

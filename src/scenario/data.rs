@@ -10,7 +10,10 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
-use crate::dynamics::controller::typical as control;
+use crate::dynamics::controller::{
+    DEFAULT_ACTUATOR_FORCE_LIMIT_N, DEFAULT_AMPLITUDE_TIME_CONSTANT_S,
+    DEFAULT_PHASE_TIME_CONSTANT_S,
+};
 use crate::dynamics::forces::DEFAULT_STROKE_LIMIT_M;
 use crate::dynamics::ground::DEFAULT_SOIL_DENSITY_KG_PER_M3;
 use crate::dynamics::{
@@ -236,22 +239,22 @@ fn is_default_stroke(v: &f64) -> bool {
     *v == DEFAULT_STROKE_LIMIT_M
 }
 fn default_amplitude_tau() -> f64 {
-    control::AMPLITUDE_TIME_CONSTANT_S
+    DEFAULT_AMPLITUDE_TIME_CONSTANT_S
 }
 fn is_default_amplitude_tau(v: &f64) -> bool {
-    *v == control::AMPLITUDE_TIME_CONSTANT_S
+    *v == DEFAULT_AMPLITUDE_TIME_CONSTANT_S
 }
 fn default_phase_tau() -> f64 {
-    control::PHASE_TIME_CONSTANT_S
+    DEFAULT_PHASE_TIME_CONSTANT_S
 }
 fn is_default_phase_tau(v: &f64) -> bool {
-    *v == control::PHASE_TIME_CONSTANT_S
+    *v == DEFAULT_PHASE_TIME_CONSTANT_S
 }
 fn default_actuator_limit() -> f64 {
-    control::ACTUATOR_FORCE_LIMIT_N
+    DEFAULT_ACTUATOR_FORCE_LIMIT_N
 }
 fn is_default_actuator_limit(v: &f64) -> bool {
-    *v == control::ACTUATOR_FORCE_LIMIT_N
+    *v == DEFAULT_ACTUATOR_FORCE_LIMIT_N
 }
 
 impl Vibrator {

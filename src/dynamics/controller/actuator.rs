@@ -24,9 +24,9 @@ use std::f64::consts::PI;
 
 use realfft::num_complex::Complex64;
 
-use super::ControlSpec;
 use super::demodulate::Demodulator;
 use super::report::{ControlReport, Observation};
+use super::spec::ControlSpec;
 use crate::dynamics::sweep::Sweep;
 
 /// The actuator's command held over one sample interval.

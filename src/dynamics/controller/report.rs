@@ -4,7 +4,7 @@
 
 use serde::Serialize;
 
-use super::ControlSpec;
+use super::spec::ControlSpec;
 use crate::dynamics::sweep::Sweep;
 
 /// Amplitude error within which the loop counts as settled (1 %).

@@ -47,7 +47,7 @@ pub(super) static CONTROL_PARAMS: &[ParamSpec] = &[
     ParamSpec {
         key: "vibrator.phase_reference",
         group: "Vibrator",
-        label: "phase reference",
+        label: "phase lock",
         unit: "",
         scale: 1.0,
         min: 0.0,
