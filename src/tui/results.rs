@@ -6,7 +6,7 @@ use std::time::Duration;
 use vibrocontact::dynamics::LevelForces;
 use vibrocontact::pipeline::DampingReport;
 use vibrocontact::records::LevelFieldSpectra;
-use vibrocontact::signature::{FarField, LevelSignature, Receiver};
+use vibrocontact::signature::{FarField, LevelSignature};
 
 /// How the results are looked at, beyond the scenario itself: where the Fig. 5 window sits
 /// and at which load the contact map is drawn.
@@ -110,9 +110,8 @@ pub struct LevelForceSpectra {
 /// The signature at depth of the run's levels (docs/model.md#the-signature-at-depth).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Signatures {
-    /// The receiver the geophone stands for.
-    pub receiver: Receiver,
-    /// Its far-field response (V_p, the travel time z/V_p, t*).
+    /// The far-field response at the receiver the geophone stands for (its depth and Q, V_p,
+    /// the travel time z/V_p, t*).
     pub far_field: FarField,
     /// One signature per level of the pass that made them.
     pub levels: Vec<LevelSignature>,

@@ -99,7 +99,6 @@ pub(super) fn run_views(
             .collect()
     })?;
     let signatures = Signatures {
-        receiver: s.receiver,
         far_field,
         levels: views.iter().map(|v| v.signature.clone()).collect(),
     };

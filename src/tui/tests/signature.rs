@@ -54,11 +54,11 @@ fn wavelet(a: f64, t0_s: f64, reference_s: f64) -> Wavelet {
 pub(super) fn synthetic_signatures(levels: &[f64]) -> Signatures {
     let travel_time_s = DEPTH_M / V_P_M_PER_S;
     Signatures {
-        receiver: Receiver {
-            depth_m: DEPTH_M,
-            quality_factor: None,
-        },
         far_field: FarField {
+            receiver: Receiver {
+                depth_m: DEPTH_M,
+                quality_factor: None,
+            },
             p_wave_speed_m_per_s: V_P_M_PER_S,
             travel_time_s,
             displacement_per_force_m_per_n: 1.0 / (2.0 * PI * 4.4e9 * DEPTH_M),

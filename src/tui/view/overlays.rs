@@ -154,7 +154,7 @@ fn view_help(tab: Tab) -> Option<(&'static str, &'static str)> {
     match tab {
         Tab::Signature => Some((
             "Signature view (Fig. 11)",
-            "The weighted sum -(Mr ar + Mb ab) and a geophone at the receiver's depth (Receiver group), each correlated with the pilot; the selected level bright, the lowest faded. The weighted sum peaks near lag 0, the geophone near z/V_p, its amplitude falling as 1/z; the titles give each shift from the lowest level. In the paper's field test the borehole arrival moved by a few ms between 5 and 90 % drive while the ground-force wavelet did not. Below 100 x 30 one chart shows: v flips it.",
+            "The weighted sum -(Mr ar + Mb ab) and a geophone at the receiver's depth (Receiver group), each correlated with the pilot; the selected level bright, the lowest faded and scaled to its peak. The weighted sum peaks near lag 0, the geophone near z/V_p, its amplitude falling as 1/z; the titles give each shift from the lowest level. In the paper's field test the borehole arrival moved by a few ms between 5 and 90 % drive while the ground-force wavelet did not. Below 100 x 30 one chart shows: v flips it.",
         )),
         Tab::FieldSpectra => Some((
             "Field spectra view (Fig. 8)",

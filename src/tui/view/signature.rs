@@ -113,18 +113,32 @@ fn scale_of(shown: &Shown, trace: SignatureTrace) -> Scale {
     }
 }
 
-/// (time in ms, value in the scale's unit) within [`SHOWN_HALF_SPAN_MS`] of the reference.
-fn points(w: &Wavelet, scale: &Scale) -> Vec<(f64, f64)> {
+/// (time in ms, value in the scale's unit × `gain`) within [`SHOWN_HALF_SPAN_MS`] of the
+/// reference.
+fn points(w: &Wavelet, scale: &Scale, gain: f64) -> Vec<(f64, f64)> {
     w.lag_s
         .iter()
         .zip(&w.value)
-        .map(|(t, v)| (t * 1e3, v * scale.factor))
+        .map(|(t, v)| (t * 1e3, v * scale.factor * gain))
         .filter(|(t, v)| (t - scale.reference_ms).abs() <= SHOWN_HALF_SPAN_MS && v.is_finite())
         .collect()
 }
 
-/// The chart of one wavelet: the lowest level faded, the selected one bright on top (one
-/// line when the lowest is selected).
+/// The gain that brings the lowest level's wavelet to the selected one's envelope peak, so
+/// that their shapes and peak times compare (the lowest level's wavelet is a fraction of the
+/// selected one's size; 1 where either peak is not positive).
+fn lowest_gain(shown: &Shown, trace: SignatureTrace) -> f64 {
+    let selected = wavelet_of(shown.selected, trace).peak.envelope;
+    let lowest = wavelet_of(shown.lowest, trace).peak.envelope;
+    if selected > 0.0 && lowest > 0.0 {
+        selected / lowest
+    } else {
+        1.0
+    }
+}
+
+/// The chart of one wavelet: the lowest level faded and scaled to the selected one's peak,
+/// the selected one bright on top (one line when the lowest is selected).
 pub fn trace_chart(shown: &Shown, trace: SignatureTrace) -> Chart {
     let scale = scale_of(shown, trace);
     let (sel, low) = (
@@ -134,15 +148,19 @@ pub fn trace_chart(shown: &Shown, trace: SignatureTrace) -> Chart {
     let mut series = Vec::new();
     if shown.lowest.level_pct != shown.selected.level_pct {
         series.push(ChartSeries::new(
-            format!("{low} % (lowest)"),
+            format!("{low} % (lowest, scaled to the peak)"),
             SeriesRole::Pin,
-            points(wavelet_of(shown.lowest, trace), &scale),
+            points(
+                wavelet_of(shown.lowest, trace),
+                &scale,
+                lowest_gain(shown, trace),
+            ),
         ));
     }
     series.push(ChartSeries::new(
         format!("{sel} %"),
         SeriesRole::Scenario,
-        points(wavelet_of(shown.selected, trace), &scale),
+        points(wavelet_of(shown.selected, trace), &scale, 1.0),
     ));
     let top = series
         .iter()
@@ -162,7 +180,7 @@ pub fn trace_chart(shown: &Shown, trace: SignatureTrace) -> Chart {
         SignatureTrace::Geophone => (
             format!(
                 "Geophone at {} m correlated with the pilot (Fig. 11b), {sel} % against {low} %: peak {:.2} ms, shift {:+.2} ms",
-                format_number(shown.signatures.receiver.depth_m),
+                format_number(shown.signatures.far_field.receiver.depth_m),
                 shown.shift.geophone.time_s * 1e3,
                 shown.shift.geophone_shift_ms
             ),
@@ -275,10 +293,11 @@ fn peak_text(shown: &Shown, trace: SignatureTrace, width: usize) -> String {
 /// shortest.
 fn receiver_texts(shown: &Shown) -> Vec<String> {
     let sig = shown.signatures;
-    let z = format_number(sig.receiver.depth_m);
+    let z = format_number(sig.far_field.receiver.depth_m);
     let t = sig.far_field.travel_time_s * 1e3;
     let v_p = sig.far_field.p_wave_speed_m_per_s;
     let q = sig
+        .far_field
         .receiver
         .quality_factor
         .map_or_else(|| "none".to_string(), format_number);
