@@ -31,7 +31,7 @@ use super::common::{
 };
 
 mod control;
-mod signature;
+pub(super) mod signature;
 mod vibrator;
 
 pub(super) use control::report_control;

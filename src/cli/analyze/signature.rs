@@ -8,22 +8,16 @@ use std::path::Path;
 
 use anyhow::Result;
 use serde::Serialize;
-use vibrocontact::atomic_file::Overwrite;
-use vibrocontact::figures::signature::{SignatureTrace, signature_chart};
 use vibrocontact::records::{Record, RecordAnalysis};
 use vibrocontact::signature::{
     LevelSignature, SignatureShift, signature_shifts, write_signature_csv,
 };
 
 use crate::cli::common::write_output;
+use crate::cli::sweep::signature::{FIGURES, write_figures};
 
 /// The wavelets' CSV, beside the two figures.
 pub const SIGNATURE_CSV: &str = "signature.csv";
-/// The figures' stems, with the trace each draws.
-pub const FIGURES: [(&str, SignatureTrace); 2] = [
-    ("signature-weighted-sum", SignatureTrace::WeightedSum),
-    ("signature-geophone", SignatureTrace::Geophone),
-];
 
 /// Every sweep's signature, when the record has a pilot and a geophone (labelled by the
 /// sweep's label: the drive level, or the sweep's number).
@@ -94,17 +88,7 @@ pub fn write(dir: &Path, force: bool, file: &str, levels: &[LevelSignature]) -> 
         force,
         |w: &mut dyn Write| write_signature_csv(levels, w),
     )?;
-    let overwrite = if force {
-        Overwrite::Allow
-    } else {
-        Overwrite::Refuse
-    };
-    for (stem, trace) in FIGURES {
-        signature_chart(file, levels, trace)
-            .to_figure()
-            .write_all(dir, stem, overwrite)?;
-    }
-    Ok(())
+    write_figures(dir, force, file, levels)
 }
 
 /// The per-sweep table of the signature on standard output, after the analysis table.

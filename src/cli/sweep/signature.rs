@@ -50,8 +50,9 @@ pub struct SignatureArgs {
     pub signature_figures: Option<PathBuf>,
 }
 
-/// The file stems of `--signature-figures`, with the trace each draws.
-const FIGURES: [(&str, SignatureTrace); 2] = [
+/// The file stems of `--signature-figures` and of `analyze`'s signature, with the trace each
+/// draws.
+pub const FIGURES: [(&str, SignatureTrace); 2] = [
     ("signature-weighted-sum", SignatureTrace::WeightedSum),
     ("signature-geophone", SignatureTrace::Geophone),
 ];
