@@ -5,7 +5,6 @@
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
-use std::time::Duration;
 
 use anyhow::{Result, bail};
 use clap::{Args, ValueEnum};
@@ -26,15 +25,17 @@ use vibrocontact::signature::FarField;
 use vibrocontact::spectra::{LevelSpectra, SpectraOptions};
 
 use super::common::{
-    DampingArg, PresetArg, damping, drive_level, refuse_existing, registry_value, timing_line,
-    whole_in, write_output,
+    DampingArg, PresetArg, damping, drive_level, refuse_existing, registry_value, whole_in,
+    write_output,
 };
 
 mod control;
+mod report;
 pub(super) mod signature;
 mod vibrator;
 
 pub(super) use control::report_control;
+use report::{Timings, report_forces, report_levels, report_timing};
 pub(super) use signature::GeophoneArgs;
 use signature::{SignatureArgs, SignatureSummary};
 use vibrator::{OPTION_NAMES, VibratorArgs, write_forces};
@@ -191,40 +192,6 @@ pub struct SweepArgs {
     /// Print each stage's wall time to standard error
     #[arg(long)]
     timing: bool,
-}
-
-/// Wall time of each stage.
-#[derive(Debug, Default, Serialize)]
-struct Timings {
-    curve_s: f64,
-    flat_punch_s: f64,
-    fit_s: f64,
-    damping_s: f64,
-    runs_s: f64,
-    spectra_s: f64,
-    total_s: f64,
-}
-
-impl Timings {
-    /// The stage timings `monitor` collected, and its time since it started.
-    fn of(monitor: &Monitor) -> Self {
-        let secs = |stages: &[&str]| {
-            stages
-                .iter()
-                .map(|stage| monitor.elapsed_in(stage))
-                .sum::<Duration>()
-                .as_secs_f64()
-        };
-        Timings {
-            curve_s: secs(&[stage::SURFACE, stage::CURVE]),
-            flat_punch_s: secs(&[stage::FLAT_PUNCH]),
-            fit_s: secs(&[stage::FIT]),
-            damping_s: secs(&[stage::DAMPING]),
-            runs_s: secs(&[stage::LEVELS]),
-            spectra_s: secs(&[stage::SPECTRA]),
-            total_s: monitor.elapsed_since_start().as_secs_f64(),
-        }
-    }
 }
 
 /// How well the Winkler units reproduce the curve.
@@ -556,140 +523,4 @@ fn write_timeseries(path: &Path, force: bool, runs: &[LevelRun]) -> Result<()> {
         }
         Ok(())
     })
-}
-
-/// One line per level on standard error: resonance, distortion and loss of contact.
-fn report_levels(damped: &DampedModel, runs: &[LevelRun], spectra: &[LevelSpectra]) {
-    let d = &damped.damping;
-    let how = match (d.search, d.search_level_pct) {
-        (Some(s), Some(level)) if !s.contact_kept => format!(
-            "automatic damping searched at {level} % drive, but contact is lost there even at the search's limit"
-        ),
-        (Some(s), Some(level)) => format!(
-            "automatic damping searched at {level} % drive: just keeps contact there ({} sweeps)",
-            s.runs
-        ),
-        _ => d.choice.to_string(),
-    };
-    eprintln!(
-        "{} model, {} unit(s), {} = {:.4} ({how})",
-        damped.model.name(),
-        damped.model.unit_count(),
-        d.quantity,
-        d.value
-    );
-    for (run, s) in runs.iter().zip(spectra) {
-        let c = &run.decoupling;
-        let contact = match (c.first_decoupled_s, c.first_decoupled_frequency_hz) {
-            (Some(t), Some(f)) => format!(
-                "decoupled for {:.3} s in {} episodes from t = {:.2} s ({:.1} Hz), up to {:.3} mm clear",
-                c.decoupled_time_s,
-                c.episodes,
-                t,
-                f,
-                c.max_separation_m * 1e3
-            ),
-            _ => format!(
-                "always in contact (min contact force {:.1} kN)",
-                c.min_contact_force_n / 1e3
-            ),
-        };
-        eprintln!(
-            "  {:>5.1} %  resonance {:6.2} Hz  peak {:.3e} m/N  distortion {:5.1} %  {contact}",
-            run.level_pct,
-            s.resonance.frequency_hz,
-            s.resonance.peak_amplitude_m_per_n,
-            100.0 * s.distortion.overall
-        );
-    }
-}
-
-/// Per level on standard error, for the full vibrator: the weighted sum's error, the ground
-/// force's difference, and the stroke against its limit (a breach is a result, not an error).
-fn report_forces(damped: &DampedModel, forces: &[LevelForces]) {
-    let d = &damped.damping;
-    eprintln!(
-        "damping {}: total dashpot {:.3e} N s/m, trapped mass {:.0} kg, system damping ratio {:.3}; stiffness check: Lysmer K_L {:.3e}, curve tangent at the static load {:.3e}{} N/m",
-        d.choice,
-        d.dashpot_ns_per_m,
-        d.trapped_mass_kg,
-        d.system_damping_ratio,
-        d.lysmer_stiffness_n_per_m,
-        d.tangent_stiffness_n_per_m,
-        d.flat_punch_stiffness_n_per_m
-            .map_or(String::new(), |k| format!(", flat punch K_h {k:.3e}"))
-    );
-    let Some(bodies) = damped.model.bodies() else {
-        return;
-    };
-    eprintln!(
-        "full vibrator: reaction mass {:.0} kg, vehicle {:.0} kg{}",
-        bodies.reaction.map_or(0.0, |r| r.mass_kg),
-        bodies.vehicle_mass_kg(),
-        if bodies.vehicle.is_some() {
-            " on air bags"
-        } else {
-            " as a constant force"
-        }
-    );
-    for f in forces {
-        let breach = match f.stroke_breach_s {
-            Some(t) => format!(
-                "BEYOND the {:.0} mm limit from t = {t:.2} s",
-                f.stroke_limit_m * 1e3
-            ),
-            None => format!("within the {:.0} mm limit", f.stroke_limit_m * 1e3),
-        };
-        eprintln!(
-            "  {:>5.1} %  weighted sum - (Fc - Fs): rms {:.2} %, peak {:.2} % of drive; ground - contact: rms {:.2} %; stroke {:.1} mm {breach}; vehicle {:.2} mm",
-            f.level_pct,
-            f.weighted_sum_error.rms_pct_of_drive,
-            f.weighted_sum_error.peak_pct_of_drive,
-            f.ground_minus_contact.rms_pct_of_drive,
-            f.reaction_stroke_peak_m * 1e3,
-            f.vehicle_peak_m * 1e3
-        );
-    }
-}
-
-fn report_timing(t: &Timings, damped: &DampedModel, settings: &DriveSettings, levels: usize) {
-    let secs = Duration::from_secs_f64;
-    eprintln!("timing:");
-    timing_line(
-        "curve",
-        "quasistatic contact (or --curve file)",
-        secs(t.curve_s),
-    );
-    if t.flat_punch_s > 0.0 {
-        timing_line(
-            "flat punch",
-            "K_h of the footprint, one solve",
-            secs(t.flat_punch_s),
-        );
-    }
-    timing_line(
-        "fit",
-        &format!("{} unit(s)", damped.model.unit_count()),
-        secs(t.fit_s),
-    );
-    let searches = damped.damping.search.map_or(0, |s| s.runs);
-    timing_line(
-        "damping",
-        &format!("{searches} search sweep(s)"),
-        secs(t.damping_s),
-    );
-    timing_line(
-        "levels",
-        &format!(
-            "{levels} level(s), RK4 step {:.3} ms",
-            settings.run.step_s(&settings.sweep) * 1e3
-        ),
-        secs(t.runs_s),
-    );
-    timing_line(
-        "spectra",
-        "transfer, resonance, distortion",
-        secs(t.spectra_s),
-    );
-    timing_line("total", "", secs(t.total_s));
 }
