@@ -38,6 +38,18 @@ pub enum Tab {
 }
 
 impl Tab {
+    /// Every tab in the tab bar's order (Tab and BackTab cycle through it; wide terminals show
+    /// all but the first, which has a pane of its own there).
+    pub const ALL: [Tab; 7] = [
+        Tab::Transfer,
+        Tab::Resonance,
+        Tab::TimeWindow,
+        Tab::ContactMap,
+        Tab::Forces,
+        Tab::Signature,
+        Tab::FieldSpectra,
+    ];
+
     /// Short tab title for narrow terminals.
     pub fn short_title(self) -> &'static str {
         match self {

@@ -68,6 +68,11 @@ impl Theme {
         }
     }
 
+    /// The line sample before a name in a one-line legend.
+    pub fn legend_mark(&self) -> &'static str {
+        if self.ascii { "-" } else { "━" }
+    }
+
     /// The open circle at a decoupled level's pick (a filled pick is a dot).
     pub fn hollow_marker(&self) -> &'static str {
         if self.ascii { "o" } else { "○" }

@@ -451,15 +451,6 @@ impl App {
 }
 
 fn next_tab(tab: Tab, by: i64) -> Tab {
-    const ORDER: [Tab; 7] = [
-        Tab::Resonance,
-        Tab::TimeWindow,
-        Tab::ContactMap,
-        Tab::Forces,
-        Tab::Signature,
-        Tab::FieldSpectra,
-        Tab::Transfer,
-    ];
-    let k = ORDER.iter().position(|t| *t == tab).unwrap_or(0) as i64;
-    ORDER[(k + by).rem_euclid(ORDER.len() as i64) as usize]
+    let k = Tab::ALL.iter().position(|t| *t == tab).unwrap_or(0) as i64;
+    Tab::ALL[(k + by).rem_euclid(Tab::ALL.len() as i64) as usize]
 }

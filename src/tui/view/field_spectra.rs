@@ -13,7 +13,7 @@ use vibrocontact::figures::forces::cut_below_decades;
 use vibrocontact::scenario::registry::format_number;
 
 use super::chart::draw_chart;
-use super::{ChartPane, SWEEP_PENDING, ScreenLayout, pane_block, waiting};
+use super::{ChartPane, SWEEP_PENDING, ScreenLayout, pane_block, waiting, with_fitting_extras};
 use crate::tui::app::App;
 use crate::tui::results::{FieldChannel, LevelFieldView, Results};
 use crate::tui::theme::Theme;
@@ -119,8 +119,8 @@ fn bottom_line(
     theme: &Theme,
     width: usize,
 ) -> Line<'static> {
-    let mark = if theme.ascii { "-" } else { "━" };
-    let mut spans = vec![
+    let mark = theme.legend_mark();
+    let spans = vec![
         Span::styled(
             format!("{mark}{} % ", format_number(level_pct)),
             theme.primary(),
@@ -136,18 +136,8 @@ fn bottom_line(
         [" plate only: a_rm = -F_d/M_rm ", " a_rm = -F_d/M_rm "]
     };
     let key = format!(" v: {} ", channel_text(app.field_channel.next()).1);
-    let mut used: usize = spans.iter().map(|s| s.content.chars().count()).sum();
-    let fitting_model = model
-        .into_iter()
-        .find(|m| used + m.chars().count() <= width);
-    for extra in fitting_model.into_iter().map(str::to_string).chain([key]) {
-        let n = extra.chars().count();
-        if used + n <= width {
-            spans.push(Span::styled(extra, theme.dim()));
-            used += n;
-        }
-    }
-    Line::from(spans)
+    let extras = [model.map(str::to_string).to_vec(), vec![key]];
+    with_fitting_extras(spans, &extras, width, theme.dim())
 }
 
 pub(super) fn draw(

@@ -75,7 +75,7 @@ fn pane_title(level: &LevelForceSpectra, width: usize) -> String {
 
 /// The legend as one line in the theme's colours of the four forces.
 fn legend(theme: &Theme, full_vibrator: bool, width: usize) -> Line<'static> {
-    let mark = if theme.ascii { "-" } else { "━" };
+    let mark = theme.legend_mark();
     let mut spans = Vec::new();
     for (k, force) in FORCES.iter().enumerate() {
         let name = force.short_name(full_vibrator);

@@ -19,7 +19,8 @@ pub mod transfer;
 
 use ratatui::Frame;
 use ratatui::layout::{Alignment, Constraint, Layout, Rect};
-use ratatui::text::Line;
+use ratatui::style::Style;
+use ratatui::text::{Line, Span};
 use ratatui::widgets::{Block, Paragraph, Wrap};
 
 use super::app::App;
@@ -101,4 +102,25 @@ fn waiting(frame: &mut Frame, area: Rect, block: Block<'_>, text: &str, theme: &
             ..inner
         },
     );
+}
+
+/// `spans`, then of each group of `extras` the first text that still fits in `width` cells
+/// (a group none of whose texts fits is left out), in `style`.
+fn with_fitting_extras(
+    mut spans: Vec<Span<'static>>,
+    extras: &[Vec<String>],
+    width: usize,
+    style: Style,
+) -> Line<'static> {
+    let mut used: usize = spans.iter().map(|s| s.content.chars().count()).sum();
+    for candidates in extras {
+        if let Some(extra) = candidates
+            .iter()
+            .find(|e| used + e.chars().count() <= width)
+        {
+            used += extra.chars().count();
+            spans.push(Span::styled(extra.clone(), style));
+        }
+    }
+    Line::from(spans)
 }

@@ -16,7 +16,7 @@ use vibrocontact::scenario::registry::format_number;
 use vibrocontact::signature::{LevelSignature, SignatureShift, Wavelet, signature_shifts};
 
 use super::chart::draw_chart;
-use super::{ChartPane, SWEEP_PENDING, ScreenLayout, pane_block, waiting};
+use super::{ChartPane, SWEEP_PENDING, ScreenLayout, pane_block, waiting, with_fitting_extras};
 use crate::tui::app::App;
 use crate::tui::results::{Results, Signatures};
 use crate::tui::theme::Theme;
@@ -316,7 +316,7 @@ fn legend_line(
     (width, named): (usize, bool),
     extras: &[Vec<String>],
 ) -> Line<'static> {
-    let mark = if theme.ascii { "-" } else { "━" };
+    let mark = theme.legend_mark();
     let mut spans = vec![Span::styled(
         format!("{mark}{} % ", format_number(shown.selected.level_pct)),
         theme.primary(),
@@ -331,17 +331,7 @@ fn legend_line(
             theme.pinned(),
         ));
     }
-    let mut used: usize = spans.iter().map(|s| s.content.chars().count()).sum();
-    for candidates in extras {
-        if let Some(extra) = candidates
-            .iter()
-            .find(|e| used + e.chars().count() <= width)
-        {
-            used += extra.chars().count();
-            spans.push(Span::styled(extra.clone(), theme.dim()));
-        }
-    }
-    Line::from(spans)
+    with_fitting_extras(spans, extras, width, theme.dim())
 }
 
 /// Draw one wavelet's chart in `area` with `title_level` as [`chart_title`] takes it and

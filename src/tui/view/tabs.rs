@@ -19,26 +19,7 @@ pub(super) fn draw(
     wide: bool,
     layout: &mut ScreenLayout,
 ) {
-    let tabs: Vec<Tab> = if wide {
-        vec![
-            Tab::Resonance,
-            Tab::TimeWindow,
-            Tab::ContactMap,
-            Tab::Forces,
-            Tab::Signature,
-            Tab::FieldSpectra,
-        ]
-    } else {
-        vec![
-            Tab::Transfer,
-            Tab::Resonance,
-            Tab::TimeWindow,
-            Tab::ContactMap,
-            Tab::Forces,
-            Tab::Signature,
-            Tab::FieldSpectra,
-        ]
-    };
+    let tabs: &[Tab] = if wide { &Tab::ALL[1..] } else { &Tab::ALL };
     let current = if !wide || app.tab != Tab::Transfer {
         app.tab
     } else {
@@ -47,7 +28,7 @@ pub(super) fn draw(
     let [bar, body] = Layout::vertical([Constraint::Length(1), Constraint::Min(0)]).areas(area);
     let index = tabs.iter().position(|t| *t == current).unwrap_or(0);
     frame.render_widget(
-        tab_bar(&tabs, wide, usize::from(bar.width), theme).select(index),
+        tab_bar(tabs, wide, usize::from(bar.width), theme).select(index),
         bar,
     );
     match current {
