@@ -133,6 +133,8 @@ pub enum Mode {
     },
     /// The help overlay.
     Help,
+    /// Every key binding on its own line (`?` pressed again in the help overlay).
+    HelpKeys,
     /// The damping and forces report of the results on screen.
     Details,
     /// Choosing a preset.

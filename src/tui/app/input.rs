@@ -24,7 +24,11 @@ impl App {
         match self.mode.clone() {
             Mode::Normal => self.on_normal_key(key),
             Mode::Editing { buffer, .. } => self.on_edit_key(key, buffer),
-            Mode::Help | Mode::Details => {
+            Mode::Help if matches!(key.code, KeyCode::Char('?') | KeyCode::F(1)) => {
+                self.mode = Mode::HelpKeys;
+                Effect::None
+            }
+            Mode::Help | Mode::HelpKeys | Mode::Details => {
                 self.mode = Mode::Normal;
                 if key.code == KeyCode::Char('q') {
                     Effect::Quit

@@ -243,7 +243,7 @@ fn a_long_choice_value_and_a_long_help_fit_at_80_by_24() {
     };
     for text in [
         "Signature view (Fig. 11)",
-        "more keys on a taller terminal",
+        "? again shows every key",
         last_word.as_str(),
     ] {
         assert!(help.contains(text), "{text} missing:\n{help}");
@@ -363,4 +363,23 @@ fn changing_the_receiver_depth_moves_the_geophone_arrival() {
     let after = render(&mut app, 100, 30);
     assert!(after.contains("depth 300 m"), "{after}");
     assert_ne!(before, after);
+}
+
+#[test]
+fn at_80_by_24_a_second_question_mark_shows_every_key() {
+    let mut app = app_with_results();
+    press(&mut app, KeyCode::Char('6'));
+    press(&mut app, KeyCode::Char('?'));
+    press(&mut app, KeyCode::Char('?'));
+    let keys = render(&mut app, 80, 24);
+    for text in [
+        "select a parameter",
+        "export figures",
+        "q Ctrl-C",
+        "Keys (any key closes)",
+    ] {
+        assert!(keys.contains(text), "{text} missing:\n{keys}");
+    }
+    press(&mut app, KeyCode::Char('x'));
+    assert!(matches!(app.mode, Mode::Normal));
 }

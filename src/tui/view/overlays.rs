@@ -25,6 +25,7 @@ fn centered(area: Rect, width: u16, height: u16) -> Rect {
 pub(super) fn draw(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     match &app.mode {
         Mode::Help => draw_help(frame, area, app, theme),
+        Mode::HelpKeys => draw_key_list(frame, area, theme),
         Mode::Details => draw_details(frame, area, app, theme),
         Mode::PresetPicker { selected } => draw_preset_picker(frame, area, app, *selected, theme),
         Mode::SaveName { buffer, error } => {
@@ -131,22 +132,39 @@ fn draw_details(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     );
 }
 
-/// Key bindings shown in the help overlay.
-const KEYS: &[(&str, &str)] = &[
-    ("↑/↓ j/k", "select a parameter"),
-    ("←/→ h/l", "nudge it (Shift x10, Alt x0.1)"),
-    ("Enter", "type an exact value (Esc cancels)"),
-    ("r / R", "reset this parameter / all to the preset"),
-    ("[ / ]", "select the previous / next drive level"),
-    ("Tab, 1-7", "lower view (5 Forces, 6 Signature, 7 Fig. 8)"),
-    ("v", "Signature: other wavelet; Fig. 8: next channel"),
-    ("d", "damping and forces report of this run"),
-    ("t", "transfer amplitude / phase"),
-    ("c / C", "pin results for comparison / clear pins"),
-    ("p / s", "load a preset / save as a preset"),
-    ("e", "export figures (PNG, SVG) and data (CSV)"),
-    ("? Esc", "this help / close it"),
-    ("q Ctrl-C", "quit"),
+/// Key bindings shown in the help overlay: the keys, what they do, and the short form the
+/// overlay falls back to on a short terminal.
+const KEYS: &[(&str, &str, &str)] = &[
+    ("↑/↓ j/k", "select a parameter", "select"),
+    ("←/→ h/l", "nudge it (Shift x10, Alt x0.1)", "nudge"),
+    ("Enter", "type an exact value (Esc cancels)", "type a value"),
+    ("r / R", "reset this parameter / all to the preset", "reset"),
+    ("[ / ]", "select the previous / next drive level", "level"),
+    (
+        "Tab, 1-7",
+        "lower view (5 Forces, 6 Signature, 7 Fig. 8)",
+        "view",
+    ),
+    (
+        "v",
+        "Signature: other wavelet; Fig. 8: next channel",
+        "wavelet/channel",
+    ),
+    ("d", "damping and forces report of this run", "report"),
+    ("t", "transfer amplitude / phase", "amplitude/phase"),
+    (
+        "c / C",
+        "pin results for comparison / clear pins",
+        "pin/clear",
+    ),
+    (
+        "p / s",
+        "load a preset / save as a preset",
+        "load/save preset",
+    ),
+    ("e", "export figures (PNG, SVG) and data (CSV)", "export"),
+    ("? Esc", "this help / close it", "help"),
+    ("q Ctrl-C", "quit", "quit"),
 ];
 
 /// What the lower view shows and what to look at, for the views that need it said.
@@ -178,6 +196,25 @@ fn wrapped_lines(text: &str, width: usize) -> usize {
         }
     }
     lines
+}
+
+/// All keys on one wrapped line, each with its short form: `↑/↓ j/k select · ←/→ h/l nudge · …`.
+fn compact_keys(theme: &Theme) -> Vec<Span<'static>> {
+    let mut spans = Vec::with_capacity(3 * KEYS.len());
+    for (i, (k, _, short)) in KEYS.iter().enumerate() {
+        if i > 0 {
+            spans.push(Span::styled(" · ", theme.dim()));
+        }
+        spans.push(Span::styled(*k, theme.heading()));
+        spans.push(Span::raw(format!(" {short}")));
+    }
+    spans
+}
+
+/// The text of [`compact_keys`], to count its wrapped lines.
+fn compact_keys_text() -> String {
+    let entries: Vec<String> = KEYS.iter().map(|(k, _, s)| format!("{k} {s}")).collect();
+    entries.join(" · ")
 }
 
 fn draw_help(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
@@ -219,39 +256,51 @@ fn draw_help(frame: &mut Frame, area: Rect, app: &App, theme: &Theme) {
     texts.push(Line::styled(title, theme.heading()));
     texts.push(Line::from(range));
     texts.push(Line::from(help));
-    // The keys that fit above the texts (a blank line between): all but on a short terminal,
-    // where the last shown says what is left out.
+    // Every key on a line of its own when they fit above the texts (a blank line between);
+    // on a short terminal all of them in short form, wrapped.
     let room = usize::from(rect.height.saturating_sub(2)).saturating_sub(text_lines + 1);
-    let shown = if room >= KEYS.len() {
-        KEYS.len()
+    let mut lines: Vec<Line> = if room >= KEYS.len() {
+        key_lines(theme)
+    } else if room >= wrapped_lines(&compact_keys_text(), width) {
+        vec![Line::from(compact_keys(theme))]
     } else {
-        room.saturating_sub(1)
+        vec![Line::styled("? again shows every key", theme.dim())]
     };
-    let mut lines: Vec<Line> = KEYS[..shown]
-        .iter()
-        .map(|(k, what)| {
-            Line::from(vec![
-                Span::styled(format!("{k:>10}  "), theme.heading()),
-                Span::raw(*what),
-            ])
-        })
-        .collect();
-    if shown < KEYS.len() {
-        lines.push(Line::styled(
-            format!(
-                "{} more keys on a taller terminal (README: the explorer's keys)",
-                KEYS.len() - shown
-            ),
-            theme.dim(),
-        ));
-    }
     lines.push(Line::raw(""));
     lines.extend(texts);
     frame.render_widget(Clear, rect);
     frame.render_widget(
         Paragraph::new(lines)
             .wrap(Wrap { trim: true })
-            .block(pane_block("Help (any key closes)", theme)),
+            .block(pane_block(
+                "Help (? every key, any other key closes)",
+                theme,
+            )),
+        rect,
+    );
+}
+
+/// Every key binding on a line of its own.
+fn key_lines(theme: &Theme) -> Vec<Line<'static>> {
+    KEYS.iter()
+        .map(|(k, what, _)| {
+            Line::from(vec![
+                Span::styled(format!("{k:>10}  "), theme.heading()),
+                Span::raw(*what),
+            ])
+        })
+        .collect()
+}
+
+/// The keys page of the help: every binding, whatever the terminal's height.
+fn draw_key_list(frame: &mut Frame, area: Rect, theme: &Theme) {
+    let height = u16::try_from(KEYS.len() + 2).unwrap_or(u16::MAX);
+    let rect = centered(area, 76, height.min(area.height));
+    frame.render_widget(Clear, rect);
+    frame.render_widget(
+        Paragraph::new(key_lines(theme))
+            .wrap(Wrap { trim: true })
+            .block(pane_block("Keys (any key closes)", theme)),
         rect,
     );
 }
