@@ -179,7 +179,7 @@ pub fn compute(
             let dynamics = staged.into_run();
             let mut charts = dynamics_figures(plan, run, &dynamics);
             if plan.shows_forces() {
-                charts.extend(forces_figures(plan, &dynamics.runs, &sweep));
+                charts.extend(forces_figures(plan, &dynamics.runs, &sweep)?);
                 charts.extend(field_figures(plan, &dynamics, &sweep)?);
             }
             if plan.study == Study::DynamicsVariants {

@@ -4,6 +4,7 @@
 //! the ground's difference from it at the highest level).
 
 use crate::dynamics::{LevelRun, Sweep};
+use crate::error::{Error, Result};
 use crate::figures::Figure;
 use crate::figures::chart::{Chart, ChartAxis, ChartSeries, SeriesRole, x_range, y_range};
 use crate::figures::forces::{cut_below_decades, forces_chart};
@@ -32,14 +33,15 @@ fn percent_of_drive(s: &ForceSpectra, difference_n_per_hz: &[f64]) -> Vec<(f64, 
     points(&s.frequency_hz, &ratio, 1.0)
 }
 
-/// The forces figures of `runs` on `sweep`, in the order of the plan's `FORCE_FIGURES`; empty without
-/// runs.
-pub(super) fn forces_figures(plan: &Plan, runs: &[LevelRun], sweep: &Sweep) -> Vec<Figure> {
+/// The forces figures of `runs` on `sweep`, in the order of the plan's `FORCE_FIGURES` (the
+/// plan's stems name them by position, so both are always drawn); empty without runs, an
+/// error when the highest level has no force to draw.
+pub(super) fn forces_figures(plan: &Plan, runs: &[LevelRun], sweep: &Sweep) -> Result<Vec<Figure>> {
     let spectra: Vec<ForceSpectra> = runs.iter().map(|r| force_spectra(r, sweep)).collect();
     let Some(top) =
         (0..runs.len()).max_by(|&a, &b| runs[a].level_pct.total_cmp(&runs[b].level_pct))
     else {
-        return Vec::new();
+        return Ok(Vec::new());
     };
     let full = plan.members[0].scenario.vibrator.kind == crate::scenario::VibratorKind::Full;
     let s = &spectra[top];
@@ -52,12 +54,17 @@ pub(super) fn forces_figures(plan: &Plan, runs: &[LevelRun], sweep: &Sweep) -> V
     ]
     .map(|values| points(&s.frequency_hz, values, 1e-3));
     let title = format!("Forces at {level} % drive: {}", plan.name);
-    let mut figures: Vec<Figure> = forces_chart(title, &forces, full)
-        .map(|c| c.to_figure())
-        .into_iter()
-        .collect();
-    figures.push(differences_chart(plan, runs, &spectra, top).to_figure());
-    figures
+    let Some(chart) = forces_chart(title, &forces, full) else {
+        return Err(Error::invalid(
+            &format!("forces of {} at {level} % drive", plan.name),
+            "no force above zero",
+            "a run whose drive moves the plate",
+        ));
+    };
+    Ok(vec![
+        chart.to_figure(),
+        differences_chart(plan, runs, &spectra, top).to_figure(),
+    ])
 }
 
 /// At every level, the weighted sum minus the contact force in % of the drive; at the
@@ -134,6 +141,41 @@ mod tests {
                 Drawing::Maps(_) => None,
             })
             .unwrap_or_else(|| panic!("{stem} is drawn"))
+    }
+
+    /// A run without force draws no forces chart: an error naming the plan and the level,
+    /// not a shorter list that would shift the later figures onto the wrong stems.
+    #[test]
+    fn a_run_without_force_is_an_error_not_a_missing_figure() {
+        let s = full_vibrator(HoldDown::ConstantForce);
+        let plan = Plan::new("full", &s).unwrap();
+        let staged = CurveCache::new()
+            .pipeline
+            .dynamics(
+                &DynamicsRequest::of(&s),
+                &SpectraOptions::default(),
+                &Monitor::none(),
+            )
+            .unwrap();
+        let sweep = staged.settings.sweep;
+        let mut runs = staged.into_run().runs;
+        assert_eq!(forces_figures(&plan, &runs, &sweep).unwrap().len(), 2);
+        for run in &mut runs {
+            run.static_force_n = 0.0;
+            let f = &mut run.forces;
+            for series in [
+                &mut run.contact_force_n,
+                &mut run.drive_force_n,
+                &mut f.ground_force_n,
+                &mut f.weighted_sum_force_n,
+            ] {
+                series.fill(0.0);
+            }
+        }
+        let error = forces_figures(&plan, &runs, &sweep)
+            .unwrap_err()
+            .to_string();
+        assert!(error.contains("forces of full at 90 % drive"), "{error}");
     }
 
     /// The forces figure holds the four forces of the highest level; its weighted sum equals
