@@ -21,7 +21,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::convolution::{HalfSpaceKernel, Threads};
+use super::convolution::{HalfSpaceKernel, PARALLEL_MIN_CELLS, Threads};
 use super::force_displacement::ForceDisplacement;
 use super::solver::{ContactSolver, SolveReport, Tolerance};
 use crate::error::{Error, Result, require_positive};
@@ -128,8 +128,14 @@ fn cells(surface: &Surface) -> usize {
     surface.rows() * surface.cols()
 }
 
-/// How many chains to run on `points` fine steps.
-fn chain_count(points: usize) -> usize {
+/// How many chains to run on `points` fine steps of `surface`: one where a single operator
+/// already spreads its transforms over all threads (measured faster in wall and CPU time at
+/// 5 and 2.2 mm: one prolonged coarse start instead of several, and no chain waits for
+/// another), else one per core.
+fn chain_count(surface: &Surface, points: usize) -> usize {
+    if cells(surface) >= PARALLEL_MIN_CELLS {
+        return 1;
+    }
     rayon::current_num_threads().clamp(1, (points / MIN_STEPS_PER_CHAIN).max(1))
 }
 
@@ -144,7 +150,7 @@ pub fn compute_curve(
     validate(options, contact_modulus_pa)?;
     let factor = planning_factor(surface, options.max_coarse_factor.max(1));
     let coarse_surface = surface.coarsened(factor)?;
-    let chains = chain_count(3 * options.steps);
+    let chains = chain_count(surface, 3 * options.steps);
     let history_bytes = (cells(&coarse_surface) * (3 * options.steps + 2)) as u64 * 8;
     ensure_fits(
         || {
@@ -241,7 +247,7 @@ fn solve_fine_chains(
     let started = Instant::now();
     let kernel = HalfSpaceKernel::shared(surface.rows(), surface.cols(), surface.spacing_m());
     let total = plan.displacements.len();
-    let ranges = balanced_ranges(&plan.reports, chain_count(total));
+    let ranges = balanced_ranges(&plan.reports, chain_count(surface, total));
     let chains = ranges.len();
     let done = std::sync::atomic::AtomicUsize::new(0);
     let outcomes: Vec<Result<(Chain, Vec<SolveReport>)>> = ranges

@@ -28,6 +28,8 @@ use crate::error::{Error, Result};
 use crate::monitor::Monitor;
 use crate::surface::Surface;
 
+mod start;
+
 /// Which preconditioner the conjugate gradient uses.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Preconditioner {
@@ -217,6 +219,7 @@ impl ContactSolver {
         p.iter_mut().for_each(|v| *v = v.max(0.0));
         if d_m <= 0.0 {
             p.fill(0.0);
+            self.deflection.fill(0.0);
             return Ok(self.report(p, contact_modulus_pa, 0, 0, 0.0, 0.0));
         }
         let mut convolutions = 0;
@@ -225,8 +228,37 @@ impl ContactSolver {
         }
         // The start's deflection only guides the iteration: with single-precision search it
         // is an f32 convolution too (convergence is still judged on an exact one).
-        let mut exact = self.apply_to_deflection(p, tolerance.single_precision_search);
+        let exact = self.apply_to_deflection(p, tolerance.single_precision_search);
         convolutions += 1;
+        self.iterate(
+            d_m,
+            p,
+            exact,
+            convolutions,
+            contact_modulus_pa,
+            tolerance,
+            monitor,
+        )
+    }
+
+    /// The exact deflection K p of the last solution (valid after a successful solve).
+    pub fn deflection(&self) -> &[f64] {
+        &self.deflection
+    }
+
+    /// The bound-constrained CG from pressure `p` with its deflection in `self.deflection`
+    /// (`exact` if that is an f64 one).
+    #[allow(clippy::too_many_arguments)]
+    fn iterate(
+        &mut self,
+        d_m: f64,
+        p: &mut [f64],
+        mut exact: bool,
+        mut convolutions: usize,
+        contact_modulus_pa: f64,
+        tolerance: &Tolerance,
+        monitor: &Monitor,
+    ) -> Result<SolveReport> {
         let mut since_exact = 0;
         // Step τ of the incremental update u ← u − τ K t still to be applied (by the next gap
         // pass, which reads u anyway).
@@ -306,24 +338,6 @@ impl ContactSolver {
             self.operator.apply(p, &mut self.deflection);
         }
         !single
-    }
-
-    /// Start from the rigid overlap w = max(0, d − g0), scaled by s = (w·w)/(w·Kw) so that it
-    /// minimises the elastic energy along w. Returns the convolutions used.
-    fn cold_start(&mut self, d_m: f64, scaled_pressure: &mut [f64]) -> usize {
-        for (p, g0) in scaled_pressure.iter_mut().zip(&self.gap0_m) {
-            *p = (d_m - g0).max(0.0);
-        }
-        self.operator.apply(scaled_pressure, &mut self.deflection);
-        let ww: f64 = scaled_pressure.iter().map(|w| w * w).sum();
-        let wkw: f64 = scaled_pressure
-            .iter()
-            .zip(&self.deflection)
-            .map(|(w, k)| w * k)
-            .sum();
-        let s = if wkw > 0.0 { ww / wkw } else { 0.0 };
-        scaled_pressure.iter_mut().for_each(|p| *p *= s);
-        1
     }
 
     /// Gap g = g0 − d + u over the whole grid, after the pending update u ← u − τ K t if
@@ -551,6 +565,17 @@ fn stencil_at(s: &[f64; 9], r: &[f64], (rows, cols): (usize, usize), k: usize) -
         }
     }
     acc
+}
+
+/// Two solutions of a chain to extrapolate from: (scaled pressure, its exact deflection) at
+/// the older and the previous displacement, and r = (d − d₁)/(d₁ − d₀).
+pub struct Extrapolation<'a> {
+    /// Older solution (p₀, u₀).
+    pub older: (&'a [f64], &'a [f64]),
+    /// Previous solution (p₁, u₁).
+    pub previous: (&'a [f64], &'a [f64]),
+    /// Extrapolation ratio r.
+    pub ratio: f64,
 }
 
 struct GapState {

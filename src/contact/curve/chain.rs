@@ -5,10 +5,16 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use crate::contact::convolution::{HalfSpaceKernel, Threads};
-use crate::contact::solver::{ContactSolver, SolveReport, Tolerance};
+use crate::contact::solver::{ContactSolver, Extrapolation, SolveReport, Tolerance};
 use crate::error::Result;
 use crate::monitor::Monitor;
 use crate::surface::Surface;
+
+/// The curves' bound on rms(Δp)/rms(p): loose enough that the gap criterion binds.
+const CURVE_PRESSURE_CHANGE: f64 = 1e-5;
+/// The curves' bound on the contact-set gap and the overlap, relative to d: it sets the force
+/// error, about 1.3 × this against a 1e-10 solve (docs/physics.md, "Convergence").
+const CURVE_GAP: f64 = 1e-6;
 
 /// Largest coarsening factor of the planning grid.
 pub(super) const MAX_COARSE_FACTOR: usize = 4;
@@ -20,7 +26,8 @@ pub struct CurveOptions {
     pub max_force_n: f64,
     /// Base number of steps (more are added where the curve bends).
     pub steps: usize,
-    /// Solver tolerance.
+    /// Solver tolerance (by default the gap criterion 1e-6 d with single-precision search:
+    /// every force within 2e-6 of a 1e-10 solve, `tests/contact_tolerance.rs`).
     pub tolerance: Tolerance,
     /// Largest coarsening factor of the planning grid (1 plans on the requested grid).
     pub max_coarse_factor: usize,
@@ -32,6 +39,8 @@ impl Default for CurveOptions {
             max_force_n: 600e3,
             steps: 40,
             tolerance: Tolerance {
+                pressure_change: CURVE_PRESSURE_CHANGE,
+                gap: CURVE_GAP,
                 single_precision_search: true,
                 ..Tolerance::default()
             },
@@ -93,6 +102,23 @@ pub(super) struct Chain {
     pub(super) current: Vec<f64>,
     pub(super) history: Vec<f64>,
     pub(super) stats: LevelStats,
+    /// Exact deflections of `older`, `previous` and `current`.
+    deflections: [Deflection; 3],
+}
+
+/// The exact deflection K p of one of a chain's solutions, tagged with the displacement it was
+/// solved at and the sum of its pressure (None: not known), so a pressure replaced from outside
+/// the chain is never paired with a stale deflection.
+struct Deflection {
+    solved: Option<(f64, f64)>,
+    deflection_m: Vec<f64>,
+}
+
+impl Deflection {
+    /// Whether this is the deflection of pressure `p` solved at `d_m`.
+    fn belongs_to(&self, d_m: f64, p: &[f64]) -> bool {
+        self.solved == Some((d_m, p.iter().sum()))
+    }
 }
 
 impl Chain {
@@ -105,11 +131,17 @@ impl Chain {
             current: vec![0.0; n],
             history: Vec::new(),
             stats: LevelStats::new(surface),
+            deflections: std::array::from_fn(|_| Deflection {
+                solved: None,
+                deflection_m: vec![0.0; n],
+            }),
         }
     }
 
     /// Solve at `d_m`, starting from `start` if given, else from the extrapolation
-    /// p(k) ≈ p(k−1) + r [p(k−1) − p(k−2)], r = (d_k − d_{k−1}) / (d_{k−1} − d_{k−2}).
+    /// p(k) ≈ p(k−1) + r [p(k−1) − p(k−2)], r = (d_k − d_{k−1}) / (d_{k−1} − d_{k−2}), whose
+    /// deflection is extrapolated the same way when both solutions' deflections are known
+    /// (one convolution fewer per step).
     pub(super) fn solve_next(
         &mut self,
         d_m: f64,
@@ -120,27 +152,69 @@ impl Chain {
     ) -> Result<SolveReport> {
         std::mem::swap(&mut self.older, &mut self.previous);
         std::mem::swap(&mut self.previous, &mut self.current);
-        match (start, &self.history[..]) {
-            (Some(start), _) => self.current.copy_from_slice(start),
+        self.deflections.rotate_left(1);
+        self.deflections[2].solved = None;
+        let started = Instant::now();
+        let report = match (start, &self.history[..]) {
+            (Some(start), _) => {
+                self.current.copy_from_slice(start);
+                self.solve_from_current(d_m, contact_modulus_pa, tolerance, monitor)?
+            }
             (None, [.., a, b]) => {
-                let r = (d_m - b) / (b - a);
-                for ((c, p), o) in self.current.iter_mut().zip(&self.previous).zip(&self.older) {
-                    *c = (p + r * (p - o)).max(0.0);
+                let ratio = (d_m - b) / (b - a);
+                let [older, previous, _] = &self.deflections;
+                if older.belongs_to(*a, &self.older) && previous.belongs_to(*b, &self.previous) {
+                    let extrapolation = Extrapolation {
+                        older: (&self.older, &older.deflection_m),
+                        previous: (&self.previous, &previous.deflection_m),
+                        ratio,
+                    };
+                    self.solver.solve_extrapolated(
+                        d_m,
+                        &extrapolation,
+                        &mut self.current,
+                        contact_modulus_pa,
+                        tolerance,
+                        monitor,
+                    )?
+                } else {
+                    for ((c, p), o) in self.current.iter_mut().zip(&self.previous).zip(&self.older)
+                    {
+                        *c = (p + ratio * (p - o)).max(0.0);
+                    }
+                    self.solve_from_current(d_m, contact_modulus_pa, tolerance, monitor)?
                 }
             }
-            (None, _) => self.current.copy_from_slice(&self.previous),
-        }
-        let started = Instant::now();
-        let report = self.solver.solve(
+            (None, _) => {
+                self.current.copy_from_slice(&self.previous);
+                self.solve_from_current(d_m, contact_modulus_pa, tolerance, monitor)?
+            }
+        };
+        let solved = &mut self.deflections[2];
+        solved.solved = Some((d_m, self.current.iter().sum()));
+        solved
+            .deflection_m
+            .copy_from_slice(self.solver.deflection());
+        self.stats.elapsed += started.elapsed();
+        self.stats.record(&report);
+        self.history.push(d_m);
+        Ok(report)
+    }
+
+    /// Solve at `d_m` from the pressure in `current`.
+    fn solve_from_current(
+        &mut self,
+        d_m: f64,
+        contact_modulus_pa: f64,
+        tolerance: &Tolerance,
+        monitor: &Monitor,
+    ) -> Result<SolveReport> {
+        self.solver.solve(
             d_m,
             &mut self.current,
             contact_modulus_pa,
             tolerance,
             monitor,
-        )?;
-        self.stats.elapsed += started.elapsed();
-        self.stats.record(&report);
-        self.history.push(d_m);
-        Ok(report)
+        )
     }
 }

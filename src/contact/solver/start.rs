@@ -1,0 +1,83 @@
+//! The starts of a solve: a cold start from the rigid overlap, and a warm start by linear
+//! extrapolation of two earlier solutions whose exact deflections are known.
+
+use super::{ContactSolver, Extrapolation, MAX_DIRECT_CORRECTIONS, SolveReport, Tolerance};
+use crate::error::Result;
+use crate::monitor::Monitor;
+
+impl ContactSolver {
+    /// Solve at `d_m` from the linear extrapolation p = max(0, p₁ + r (p₁ − p₀)) of two
+    /// solutions whose exact deflections u₀ = K p₀, u₁ = K p₁ are known. K is linear, so the
+    /// start's deflection is u₁ + r (u₁ − u₀) without a convolution, corrected by the
+    /// influence columns of the cells where the extrapolation is clipped at p = 0 (by one
+    /// convolution if there are many). `scaled_pressure` receives the solution.
+    pub fn solve_extrapolated(
+        &mut self,
+        d_m: f64,
+        start: &Extrapolation,
+        scaled_pressure: &mut [f64],
+        contact_modulus_pa: f64,
+        tolerance: &Tolerance,
+        monitor: &Monitor,
+    ) -> Result<SolveReport> {
+        let n = self.cells();
+        assert!(
+            scaled_pressure.len() == n
+                && [start.older, start.previous]
+                    .iter()
+                    .all(|(p, u)| p.len() == n && u.len() == n)
+        );
+        let p = scaled_pressure;
+        if d_m <= 0.0 {
+            return self.solve(d_m, p, contact_modulus_pa, tolerance, monitor);
+        }
+        let r = start.ratio;
+        let ((p0, u0), (p1, u1)) = (start.older, start.previous);
+        self.truncated.clear();
+        for (k, ((out, &a), &b)) in p.iter_mut().zip(p0).zip(p1).enumerate() {
+            let extrapolated = b + r * (b - a);
+            if extrapolated < 0.0 {
+                self.truncated.push((k, -extrapolated));
+            }
+            *out = extrapolated.max(0.0);
+        }
+        for ((u, &a), &b) in self.deflection.iter_mut().zip(u0).zip(u1) {
+            *u = b + r * (b - a);
+        }
+        // A sum of exact deflections and influence columns: as exact as a convolution.
+        let convolutions = if self.truncated.len() > MAX_DIRECT_CORRECTIONS {
+            self.operator.apply(p, &mut self.deflection);
+            1
+        } else {
+            self.add_truncation_corrections();
+            0
+        };
+        self.iterate(
+            d_m,
+            p,
+            true,
+            convolutions,
+            contact_modulus_pa,
+            tolerance,
+            monitor,
+        )
+    }
+
+    /// Start from the rigid overlap w = max(0, d − g0), scaled by s = (w·w)/(w·Kw) so that it
+    /// minimises the elastic energy along w. Returns the convolutions used.
+    pub(super) fn cold_start(&mut self, d_m: f64, scaled_pressure: &mut [f64]) -> usize {
+        for (p, g0) in scaled_pressure.iter_mut().zip(&self.gap0_m) {
+            *p = (d_m - g0).max(0.0);
+        }
+        self.operator.apply(scaled_pressure, &mut self.deflection);
+        let ww: f64 = scaled_pressure.iter().map(|w| w * w).sum();
+        let wkw: f64 = scaled_pressure
+            .iter()
+            .zip(&self.deflection)
+            .map(|(w, k)| w * k)
+            .sum();
+        let s = if wkw > 0.0 { ww / wkw } else { 0.0 };
+        scaled_pressure.iter_mut().for_each(|p| *p *= s);
+        1
+    }
+}
