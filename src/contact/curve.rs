@@ -6,9 +6,10 @@
 //!    laid out denser at low load (d_k = d_end (k/K)^1.5) and halved wherever the curve bends
 //!    by more than a few degrees.
 //! 2. **Solve on the requested grid** at the planned displacements, split into one contiguous
-//!    chain per core. Each chain starts from the coarse pressure at its first displacement,
-//!    prolonged bilinearly to the fine grid (the coarse-to-fine path), and warm-starts every
-//!    later step by linear extrapolation in d from its last two solutions.
+//!    chain per core (one chain with its transforms on all cores on large grids). Each chain
+//!    starts from the coarse pressure at its first displacement, prolonged bilinearly to the
+//!    fine grid (the coarse-to-fine path), and warm-starts every later step by linear
+//!    extrapolation in d from its last two solutions, pressure and deflection alike.
 //! 3. **Extend**: if the fine grid is softer than the coarse one and the last force is still
 //!    below the maximum, keep stepping until it is exceeded.
 //!
