@@ -31,6 +31,21 @@ impl ContactSolver {
         if d_m <= 0.0 {
             return self.solve(d_m, p, contact_modulus_pa, tolerance, monitor);
         }
+        let convolutions = self.extrapolated_start(start, p);
+        self.iterate(
+            d_m,
+            p,
+            true,
+            convolutions,
+            contact_modulus_pa,
+            tolerance,
+            monitor,
+        )
+    }
+
+    /// p = max(0, p₁ + r (p₁ − p₀)) into `p` and its exact deflection into `self.deflection`.
+    /// Returns the convolutions used.
+    fn extrapolated_start(&mut self, start: &Extrapolation, p: &mut [f64]) -> usize {
         let r = start.ratio;
         let ((p0, u0), (p1, u1)) = (start.older, start.previous);
         self.truncated.clear();
@@ -45,22 +60,13 @@ impl ContactSolver {
             *u = b + r * (b - a);
         }
         // A sum of exact deflections and influence columns: as exact as a convolution.
-        let convolutions = if self.truncated.len() > MAX_DIRECT_CORRECTIONS {
+        if self.truncated.len() > MAX_DIRECT_CORRECTIONS {
             self.operator.apply(p, &mut self.deflection);
             1
         } else {
             self.add_truncation_corrections();
             0
-        };
-        self.iterate(
-            d_m,
-            p,
-            true,
-            convolutions,
-            contact_modulus_pa,
-            tolerance,
-            monitor,
-        )
+        }
     }
 
     /// Start from the rigid overlap w = max(0, d − g0), scaled by s = (w·w)/(w·Kw) so that it
@@ -79,5 +85,76 @@ impl ContactSolver {
         let s = if wkw > 0.0 { ww / wkw } else { 0.0 };
         scaled_pressure.iter_mut().for_each(|p| *p *= s);
         1
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::surface::Surface;
+
+    /// Non-negative pressures on a few spots, different per seed.
+    fn spots(rows: usize, cols: usize, seed: usize) -> Vec<f64> {
+        (0..rows * cols)
+            .map(|k| {
+                let v = ((k * 7919 + seed * 104_729) % 97) as f64 / 97.0;
+                if v > 0.7 { v - 0.7 } else { 0.0 }
+            })
+            .collect()
+    }
+
+    /// The extrapolated start's deflection is K of the clipped extrapolated pressure, with a
+    /// few clipped cells (influence-column corrections) and with many (one convolution).
+    #[test]
+    fn extrapolated_deflection_is_the_deflection_of_the_clipped_start() {
+        let (rows, cols) = (20, 27);
+        let surface = Surface::flat(rows, cols, 0.01).unwrap();
+        let mut solver = ContactSolver::new(&surface);
+        let deflection = |solver: &mut ContactSolver, p: &[f64]| solver.gap_after(0.0, p);
+        let older = spots(rows, cols, 1);
+        // Four cells leave contact: the extrapolation goes negative there only.
+        let mut previous = older.clone();
+        for k in (0..rows * cols)
+            .filter(|&k| older[k] > 0.0)
+            .step_by(20)
+            .take(4)
+        {
+            previous[k] = 0.0;
+        }
+        for (name, previous, clipped, convolutions_used) in [
+            ("few", previous, 4..5, 0),
+            (
+                "many",
+                spots(rows, cols, 2),
+                MAX_DIRECT_CORRECTIONS + 1..usize::MAX,
+                1,
+            ),
+        ] {
+            let (u0, u1) = (
+                deflection(&mut solver, &older),
+                deflection(&mut solver, &previous),
+            );
+            let start = Extrapolation {
+                older: (&older, &u0),
+                previous: (&previous, &u1),
+                ratio: 1.5,
+            };
+            let mut p = vec![0.0; rows * cols];
+            let convolutions = solver.extrapolated_start(&start, &mut p);
+            let truncated = solver.truncated.len();
+            assert!(clipped.contains(&truncated), "{name}: {truncated} clipped");
+            assert_eq!(convolutions, convolutions_used, "{name}");
+            let expected: Vec<f64> = older
+                .iter()
+                .zip(&previous)
+                .map(|(a, b)| (b + 1.5 * (b - a)).max(0.0))
+                .collect();
+            assert_eq!(p, expected, "{name}");
+            let exact = deflection(&mut solver, &expected);
+            let scale = exact.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+            for (a, b) in solver.deflection().iter().zip(&exact) {
+                assert!((a - b).abs() <= 1e-12 * scale, "{name}: {a} vs {b}");
+            }
+        }
     }
 }
