@@ -24,7 +24,7 @@ use rayon::prelude::*;
 
 use super::convolution::{HalfSpaceKernel, PARALLEL_MIN_CELLS, Threads};
 use super::force_displacement::ForceDisplacement;
-use super::solver::{ContactSolver, SolveReport, Tolerance};
+use super::solver::{SolveReport, Tolerance};
 use crate::error::{Error, Result, require_positive};
 use crate::monitor::Monitor;
 use crate::resources::ensure_fits;
@@ -161,8 +161,8 @@ pub fn compute_curve(
                 surface.cols()
             )
         },
-        ContactSolver::memory_estimate_bytes(coarse_surface.rows(), coarse_surface.cols())
-            + chains as u64 * ContactSolver::memory_estimate_bytes(surface.rows(), surface.cols())
+        Chain::memory_estimate_bytes(coarse_surface.rows(), coarse_surface.cols())
+            + chains as u64 * Chain::memory_estimate_bytes(surface.rows(), surface.cols())
             + history_bytes,
     )?;
     let coarse_kernel = HalfSpaceKernel::shared(
@@ -366,7 +366,7 @@ pub fn forces_at_displacements(
                 surface.cols()
             )
         },
-        2 * ContactSolver::memory_estimate_bytes(surface.rows(), surface.cols()),
+        2 * Chain::memory_estimate_bytes(surface.rows(), surface.cols()),
     )?;
     let factor = planning_factor(surface, MAX_COARSE_FACTOR);
     let mut levels = Vec::new();

@@ -138,6 +138,12 @@ impl Chain {
         }
     }
 
+    /// Memory a chain on a `rows × cols` grid needs, in bytes: its solver and its three
+    /// pressures and three deflections.
+    pub(super) fn memory_estimate_bytes(rows: usize, cols: usize) -> u64 {
+        ContactSolver::memory_estimate_bytes(rows, cols) + (rows * cols) as u64 * 6 * 8
+    }
+
     /// Solve at `d_m`, starting from `start` if given, else from the extrapolation
     /// p(k) ≈ p(k−1) + r [p(k−1) − p(k−2)], r = (d_k − d_{k−1}) / (d_{k−1} − d_{k−2}), whose
     /// deflection is extrapolated the same way when both solutions' deflections are known
