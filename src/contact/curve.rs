@@ -6,9 +6,10 @@
 //!    laid out denser at low load (d_k = d_end (k/K)^1.5) and halved wherever the curve bends
 //!    by more than a few degrees.
 //! 2. **Solve on the requested grid** at the planned displacements, split into one contiguous
-//!    chain per core. Each chain starts from the coarse pressure at its first displacement,
-//!    prolonged bilinearly to the fine grid (the coarse-to-fine path), and warm-starts every
-//!    later step by linear extrapolation in d from its last two solutions.
+//!    chain per core (one chain with its transforms on all cores on large grids). Each chain
+//!    starts from the coarse pressure at its first displacement, prolonged bilinearly to the
+//!    fine grid (the coarse-to-fine path), and warm-starts every later step by linear
+//!    extrapolation in d from its last two solutions, pressure and deflection alike.
 //! 3. **Extend**: if the fine grid is softer than the coarse one and the last force is still
 //!    below the maximum, keep stepping until it is exceeded.
 //!
@@ -21,9 +22,9 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::convolution::{HalfSpaceKernel, Threads};
+use super::convolution::{HalfSpaceKernel, PARALLEL_MIN_CELLS, Threads};
 use super::force_displacement::ForceDisplacement;
-use super::solver::{ContactSolver, SolveReport, Tolerance};
+use super::solver::{SolveReport, Tolerance};
 use crate::error::{Error, Result, require_positive};
 use crate::monitor::Monitor;
 use crate::resources::ensure_fits;
@@ -128,8 +129,14 @@ fn cells(surface: &Surface) -> usize {
     surface.rows() * surface.cols()
 }
 
-/// How many chains to run on `points` fine steps.
-fn chain_count(points: usize) -> usize {
+/// How many chains to run on `points` fine steps of `surface`: one where a single operator
+/// already spreads its transforms over all threads (measured faster in wall and CPU time at
+/// 5 and 2.2 mm: one prolonged coarse start instead of several, and no chain waits for
+/// another), else one per core.
+fn chain_count(surface: &Surface, points: usize) -> usize {
+    if cells(surface) >= PARALLEL_MIN_CELLS {
+        return 1;
+    }
     rayon::current_num_threads().clamp(1, (points / MIN_STEPS_PER_CHAIN).max(1))
 }
 
@@ -144,7 +151,7 @@ pub fn compute_curve(
     validate(options, contact_modulus_pa)?;
     let factor = planning_factor(surface, options.max_coarse_factor.max(1));
     let coarse_surface = surface.coarsened(factor)?;
-    let chains = chain_count(3 * options.steps);
+    let chains = chain_count(surface, 3 * options.steps);
     let history_bytes = (cells(&coarse_surface) * (3 * options.steps + 2)) as u64 * 8;
     ensure_fits(
         || {
@@ -154,8 +161,8 @@ pub fn compute_curve(
                 surface.cols()
             )
         },
-        ContactSolver::memory_estimate_bytes(coarse_surface.rows(), coarse_surface.cols())
-            + chains as u64 * ContactSolver::memory_estimate_bytes(surface.rows(), surface.cols())
+        Chain::memory_estimate_bytes(coarse_surface.rows(), coarse_surface.cols())
+            + chains as u64 * Chain::memory_estimate_bytes(surface.rows(), surface.cols())
             + history_bytes,
     )?;
     let coarse_kernel = HalfSpaceKernel::shared(
@@ -241,7 +248,7 @@ fn solve_fine_chains(
     let started = Instant::now();
     let kernel = HalfSpaceKernel::shared(surface.rows(), surface.cols(), surface.spacing_m());
     let total = plan.displacements.len();
-    let ranges = balanced_ranges(&plan.reports, chain_count(total));
+    let ranges = balanced_ranges(&plan.reports, chain_count(surface, total));
     let chains = ranges.len();
     let done = std::sync::atomic::AtomicUsize::new(0);
     let outcomes: Vec<Result<(Chain, Vec<SolveReport>)>> = ranges
@@ -359,7 +366,7 @@ pub fn forces_at_displacements(
                 surface.cols()
             )
         },
-        2 * ContactSolver::memory_estimate_bytes(surface.rows(), surface.cols()),
+        2 * Chain::memory_estimate_bytes(surface.rows(), surface.cols()),
     )?;
     let factor = planning_factor(surface, MAX_COARSE_FACTOR);
     let mut levels = Vec::new();
