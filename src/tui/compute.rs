@@ -25,6 +25,8 @@ use super::worker::{self, Context, Job, Stamped};
 
 mod field_spectra;
 mod forces;
+#[cfg(test)]
+mod latency;
 mod signature;
 
 /// The explorer's worker.

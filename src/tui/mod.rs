@@ -60,7 +60,11 @@ struct TimingLog {
     /// The last generation whose preview spectra were timed (each is timed once).
     preview_generation: u64,
     full_result: Vec<Duration>,
+    /// The last generation whose full-resolution spectra were timed (each is timed once).
+    full_generation: u64,
     done: Vec<Duration>,
+    /// Each finished request's stage times, by stage, in the order stages first finished.
+    stages: Vec<(String, Vec<Duration>)>,
     /// The last pass's signature and Fig. 8 stage over its level count, per finished request.
     signature_per_level: Vec<Duration>,
 }
@@ -109,6 +113,21 @@ impl TimingLog {
                 &self.signature_per_level
             )
         );
+        eprintln!("  stages of the finished requests (wall time each):");
+        for (stage, times) in &self.stages {
+            eprintln!("    {}", summarise(stage, times));
+        }
+    }
+
+    /// A request finished with `results` on screen: keep its stage times.
+    fn stages_done(&mut self, results: Option<&results::Results>) {
+        let Some(r) = results else { return };
+        for (stage, elapsed) in &r.timings {
+            match self.stages.iter_mut().find(|(s, _)| s == stage) {
+                Some((_, times)) => times.push(*elapsed),
+                None => self.stages.push((stage.clone(), vec![*elapsed])),
+            }
+        }
     }
 
     /// The signature stage of `results`' last pass, per level (none before it ran).
@@ -397,7 +416,8 @@ fn on_update(
             true
         }
         Update::Results(results) => {
-            let full = results.dynamics_resolution.is_some_and(|r| r.is_full());
+            let full = results.dynamics_resolution.is_some_and(|r| r.is_full())
+                && log.full_generation != results.generation;
             let preview = results.dynamics_resolution.is_some_and(|r| !r.is_full())
                 && log.preview_generation != results.generation;
             let generation = results.generation;
@@ -415,6 +435,7 @@ fn on_update(
                 }
                 if full {
                     log.full_result.push(submitted.elapsed());
+                    log.full_generation = generation;
                 }
                 return true;
             }
@@ -436,6 +457,7 @@ fn on_update(
             app.status.last_elapsed = Some(elapsed);
             log.done.push(submitted.elapsed());
             log.signature_done(app.results.as_ref());
+            log.stages_done(app.results.as_ref());
             true
         }
         _ => false,

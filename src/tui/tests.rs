@@ -23,6 +23,7 @@ mod forces;
 mod screen;
 mod screenshot;
 mod signature;
+mod timing;
 mod worker;
 
 fn key(code: KeyCode) -> KeyEvent {
