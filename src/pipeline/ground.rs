@@ -57,6 +57,16 @@ impl FlatPunchKey {
             contact_modulus_pa: contact_modulus_pa(&s.soil, &s.plate),
         }
     }
+
+    /// The key of the flat plate on the grid of `surface` (whose shape a power-law body or an
+    /// imported surface sets itself) with contact modulus E*.
+    pub fn on(surface: &Surface, contact_modulus_pa: f64) -> Self {
+        FlatPunchKey {
+            shape: (surface.rows(), surface.cols()),
+            spacing_m: surface.spacing_m(),
+            contact_modulus_pa,
+        }
+    }
 }
 
 /// K_h = F/d of the rigid flat punch of the footprint on the same grid and kernel as the

@@ -312,7 +312,12 @@ impl Pipeline {
     /// K_h of scenario `s`: the flat punch of its footprint on its grid
     /// (docs/model.md#single-spring-and-radiation), solved once per grid and contact modulus.
     pub fn flat_punch(&mut self, s: &Scenario, monitor: &Monitor) -> Result<f64> {
-        let key = FlatPunchKey::of(s);
+        self.flat_punch_of(FlatPunchKey::of(s), monitor)
+    }
+
+    /// K_h of the footprint `key` describes, solved once per grid and contact modulus: a
+    /// change of the surface's heights reuses it.
+    pub fn flat_punch_of(&mut self, key: FlatPunchKey, monitor: &Monitor) -> Result<f64> {
         self.flat_punches.get_or_try(key, || {
             monitor.timed(stage::FLAT_PUNCH, || {
                 flat_punch_stiffness_n_per_m(&key, monitor)

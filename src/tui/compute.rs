@@ -10,7 +10,8 @@ use vibrocontact::dynamics::winkler::static_force_n;
 use vibrocontact::error::{Error, Result};
 use vibrocontact::monitor::Monitor;
 use vibrocontact::pipeline::{
-    Capacity, CurveKey, DynamicModel, DynamicsRequest, Pipeline, Recent, StagedSummaries,
+    Capacity, CurveKey, DynamicModel, DynamicsRequest, FlatPunchKey, Pipeline, Recent,
+    StagedSummaries,
 };
 use vibrocontact::scenario::{Scenario, SurfaceKind, VibratorKind};
 use vibrocontact::spectra::{SpectraOptions, window_of, wrapped_phase_deg};
@@ -28,6 +29,8 @@ mod forces;
 #[cfg(test)]
 mod latency;
 mod signature;
+#[cfg(test)]
+mod tests;
 
 /// The explorer's worker.
 pub type Worker = worker::Worker<Explorer>;
@@ -64,12 +67,12 @@ struct MapKey {
     load_bits: u64,
 }
 
-/// Results of earlier requests that later ones may reuse: the pipeline's stages, and the
-/// explorer's own two (the flat-plate reference and the contact map).
+/// Results of earlier requests that later ones may reuse: the pipeline's stages (the flat-plate
+/// reference among them, by grid alone), and the explorer's own (the contact map, the
+/// signatures and Fig. 8).
 #[derive(Debug)]
 pub struct Cache {
     pipeline: Pipeline,
-    flat_stiffness: Recent<CurveKey, f64>,
     maps: Recent<MapKey, Arc<ContactMap>>,
     run_views: signature::RunViewCache,
 }
@@ -82,7 +85,6 @@ impl Default for Cache {
                 runs: RECENT_LEVEL_RUNS,
                 summaries: RECENT_RUNS,
             }),
-            flat_stiffness: Recent::with_capacity(RECENT_ENTRIES),
             maps: Recent::with_capacity(RECENT_ENTRIES),
             run_views: Recent::with_capacity(RECENT_RUNS),
         }
@@ -199,14 +201,6 @@ fn curve_points(run: &CurveRun) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// Stiffness F/d of the flat plate on the same footprint and materials, from one solve.
-fn flat_stiffness(surface: &Surface, e_star: f64, monitor: &Monitor) -> Result<f64> {
-    let flat = Surface::flat(surface.rows(), surface.cols(), surface.spacing_m())?;
-    let d = 1e-4;
-    let run = forces_at_displacements(&flat, e_star, &[d], &Tolerance::default(), monitor)?;
-    Ok(run.reports[0].force_n / d)
-}
-
 /// The pressure under the plate at `load_n`, from one solve at the curve's displacement for it.
 fn contact_map(
     surface: &Surface,
@@ -301,8 +295,8 @@ impl RequestRun<'_> {
         (self.send)(self.results.clone());
     }
 
-    /// The curve, the dynamics and the contact map of `scenario` at one resolution, each sent
-    /// as soon as it is ready.
+    /// The curve, the dynamics and the contact map of `scenario` at one resolution, and at full
+    /// resolution its signatures and Fig. 8, each sent as soon as it is ready.
     fn resolution_pass(
         &mut self,
         scenario: &Scenario,
@@ -315,9 +309,8 @@ impl RequestRun<'_> {
         let (cache, monitor, results) = (&mut *self.cache, self.monitor, &mut self.results);
         let curve = self.phases.timed(&format!("curve ({label})"), || {
             let curve = cache.pipeline.curve(&s, monitor)?;
-            let stiffness = cache.flat_stiffness.get_or_try(curve.key.clone(), || {
-                flat_stiffness(&curve.surface, curve.contact_modulus_pa, monitor)
-            })?;
+            let footprint = FlatPunchKey::on(&curve.surface, curve.contact_modulus_pa);
+            let stiffness = cache.pipeline.flat_punch_of(footprint, monitor)?;
             results.set_curve(resolution, curve_points(&curve.run), stiffness);
             Ok::<_, Error>(curve)
         })?;
@@ -349,6 +342,11 @@ impl RequestRun<'_> {
         })?;
         self.results.contact_map = Some((*map).clone());
         self.publish();
+        // The signatures and Fig. 8 wait for the full pass: a preview's would delay it by a
+        // fifth of the preview, and their views say "computing" until then.
+        if preview {
+            return Ok(());
+        }
         self.run_views_pass(&s, &levels, &label)
     }
 

@@ -210,10 +210,9 @@ pub struct Results {
     pub forces: Vec<LevelForceSpectra>,
     /// The full vibrator (reaction mass, hold-down) rather than the plate alone.
     pub full_vibrator: bool,
-    /// The signature at depth per level (None until computed).
+    /// The signature at depth per level, at full resolution (None until computed).
     pub signatures: Option<Signatures>,
-    /// Fig. 8 per level of the pass that made them (a preview's until the full pass has its
-    /// own; empty until computed).
+    /// Fig. 8 per level, at full resolution (empty until computed).
     pub field_spectra: Vec<LevelFieldView>,
     /// The damping the model ran with and what it implies (None until computed).
     pub damping: Option<DampingReport>,

@@ -1,0 +1,90 @@
+//! The explorer's job on real (coarse) scenarios: what each pass sends, and what a change
+//! reuses.
+
+use std::cell::RefCell;
+
+use vibrocontact::monitor::Monitor;
+use vibrocontact::pipeline::stage;
+use vibrocontact::scenario::Scenario;
+
+use super::{Cache, compute};
+use crate::tui::results::{Results, ViewSettings};
+
+/// The paper reference on a 10 mm grid: a preview at 20 mm, then the full pass.
+fn with_preview() -> Scenario {
+    let mut s = Scenario::paper_reference();
+    s.surface.grid_spacing_m = 0.01;
+    s.drive_levels_pct = vec![10.0, 30.0, 50.0, 70.0, 90.0];
+    s
+}
+
+/// Every publish of one request of `s`, with the pipeline stages that ran.
+fn publishes(s: &Scenario, cache: &mut Cache) -> (Vec<Results>, Vec<String>) {
+    let sent = RefCell::new(Vec::new());
+    let monitor = Monitor::none().with_timings();
+    compute(
+        s,
+        &ViewSettings::default(),
+        1,
+        &monitor,
+        cache,
+        &|| false,
+        &|r| sent.borrow_mut().push(r),
+    )
+    .expect("the scenario computes");
+    let stages = monitor.timings().into_iter().map(|t| t.stage).collect();
+    (sent.into_inner(), stages)
+}
+
+#[test]
+fn signatures_and_fig_8_come_with_the_full_pass_only() {
+    let s = with_preview();
+    let (sent, _) = publishes(&s, &mut Cache::default());
+    let previews: Vec<&Results> = sent
+        .iter()
+        .filter(|r| !r.curve_resolution.is_full())
+        .collect();
+    assert!(
+        previews.iter().any(|r| r.spectra.len() == 3),
+        "the preview's three levels were sent"
+    );
+    for r in &previews {
+        assert!(r.signatures.is_none() && r.field_spectra.is_empty());
+    }
+    let last = sent.last().expect("results");
+    assert!(last.curve_resolution.is_full());
+    let signatures = last
+        .signatures
+        .as_ref()
+        .expect("the full pass's signatures");
+    assert_eq!(signatures.levels.len(), s.drive_levels_pct.len());
+    assert_eq!(last.field_spectra.len(), s.drive_levels_pct.len());
+    // The full spectra are on screen before the signatures are computed.
+    let first_full = sent
+        .iter()
+        .position(|r| r.dynamics_resolution.is_some_and(|d| d.is_full()))
+        .expect("the full spectra");
+    assert!(sent[first_full].signatures.is_none());
+}
+
+#[test]
+fn a_roughness_change_reuses_the_flat_plate_reference() {
+    let mut s = Scenario::paper_reference();
+    s.surface.grid_spacing_m = 0.02;
+    let mut cache = Cache::default();
+    let (first, stages) = publishes(&s, &mut cache);
+    let punches = |stages: &[String]| stages.iter().filter(|t| *t == stage::FLAT_PUNCH).count();
+    assert_eq!(punches(&stages), 1, "solved once: {stages:?}");
+    s.surface.max_height_m *= 1.1;
+    let (second, stages) = publishes(&s, &mut cache);
+    assert!(stages.iter().any(|t| t == stage::CURVE), "a new curve");
+    assert_eq!(
+        punches(&stages),
+        0,
+        "the same grid's flat plate: {stages:?}"
+    );
+    let (a, b) = (&first[0].flat, &second[0].flat);
+    // The same stiffness over the new curve's force range: the line's slope is unchanged.
+    let slope = |line: &[(f64, f64)]| line[1].1 / line[1].0;
+    assert!((slope(a) - slope(b)).abs() <= 1e-12 * slope(a));
+}
