@@ -44,7 +44,7 @@ pub const PREVIEW_SPACING_M: f64 = 0.02;
 /// Entries kept per kind: the preview and the full resolution of the current scenario, and
 /// a preset's variants.
 const RECENT_ENTRIES: usize = 12;
-/// Level runs kept whole: the last passes' (a preview's three and up to nine levels at full
+/// Level runs kept whole: the last passes' (a preview's two or three and up to nine levels at full
 /// resolution), so that the Signature and Field spectra views of a changed receiver need no run
 /// again; a 13 s run at 2 kHz holds about 2 MB (ten series of 26 000 samples), so 25 MB in all.
 const RECENT_LEVEL_RUNS: usize = 12;
@@ -57,7 +57,7 @@ const MAX_SPECTRUM_POINTS: usize = 150;
 /// Where the Fig. 5 window starts unless the view says otherwise: three quarters into the
 /// sweep (late, as in the paper), the default of the spectra.
 pub const DEFAULT_WINDOW_FRACTION: f64 = 0.75;
-/// Drive levels of the preview pass: the lowest, a middle one and the highest.
+/// Drive levels of the preview pass at most: the lowest, a middle one and the highest.
 const PREVIEW_LEVELS: usize = 3;
 
 /// What the contact map depends on: the curve and the load it is drawn at.
@@ -317,7 +317,7 @@ impl RequestRun<'_> {
         self.publish();
         self.checkpoint()?;
         let levels = if preview {
-            preview_levels(&s.drive_levels_pct)
+            preview_levels(&s.drive_levels_pct, preview_level_count())
         } else {
             s.drive_levels_pct.clone()
         };
@@ -403,18 +403,25 @@ fn variant_results(
     })
 }
 
-/// The preview's levels: lowest, middle and highest of the scenario's.
-fn preview_levels(levels: &[f64]) -> Vec<f64> {
-    if levels.len() <= PREVIEW_LEVELS {
+/// How many levels the preview runs: one round of runs on the worker's threads, so that none
+/// waits for a core (on two cores a third level would add a second round, 40 ms of the
+/// 5 mm preview, with one core idle), and at least the lowest and the highest.
+fn preview_level_count() -> usize {
+    rayon::current_num_threads().clamp(2, PREVIEW_LEVELS)
+}
+
+/// The preview's `count` levels of the scenario's: the lowest, the highest and (for three)
+/// the middle one.
+fn preview_levels(levels: &[f64], count: usize) -> Vec<f64> {
+    if levels.len() <= count {
         return levels.to_vec();
     }
     let mut sorted = levels.to_vec();
     sorted.sort_by(f64::total_cmp);
-    vec![
-        sorted[0],
-        sorted[sorted.len() / 2],
-        sorted[sorted.len() - 1],
-    ]
+    let last = sorted.len() - 1;
+    (0..count)
+        .map(|k| sorted[(k as f64 * last as f64 / (count - 1).max(1) as f64).round() as usize])
+        .collect()
 }
 
 /// Fit (or reuse) the model, resolve (or reuse) its damping, run (or reuse) each level

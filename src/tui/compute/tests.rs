@@ -7,7 +7,7 @@ use vibrocontact::monitor::Monitor;
 use vibrocontact::pipeline::stage;
 use vibrocontact::scenario::Scenario;
 
-use super::{Cache, compute};
+use super::{Cache, compute, preview_level_count, preview_levels};
 use crate::tui::results::{Results, ViewSettings};
 
 /// The paper reference on a 10 mm grid: a preview at 20 mm, then the full pass.
@@ -45,8 +45,10 @@ fn signatures_and_fig_8_come_with_the_full_pass_only() {
         .filter(|r| !r.curve_resolution.is_full())
         .collect();
     assert!(
-        previews.iter().any(|r| r.spectra.len() == 3),
-        "the preview's three levels were sent"
+        previews
+            .iter()
+            .any(|r| r.spectra.len() == preview_level_count()),
+        "the preview's levels were sent"
     );
     for r in &previews {
         assert!(r.signatures.is_none() && r.field_spectra.is_empty());
@@ -87,4 +89,14 @@ fn a_roughness_change_reuses_the_flat_plate_reference() {
     // The same stiffness over the new curve's force range: the line's slope is unchanged.
     let slope = |line: &[(f64, f64)]| line[1].1 / line[1].0;
     assert!((slope(a) - slope(b)).abs() <= 1e-12 * slope(a));
+}
+
+#[test]
+fn the_preview_runs_the_extreme_levels_and_for_three_the_middle_one() {
+    let levels = [50.0, 10.0, 90.0, 30.0, 70.0, 20.0, 40.0, 60.0, 80.0];
+    assert_eq!(preview_levels(&levels, 2), [10.0, 90.0]);
+    assert_eq!(preview_levels(&levels, 3), [10.0, 50.0, 90.0]);
+    assert_eq!(preview_levels(&levels[..4], 3), [10.0, 50.0, 90.0]);
+    assert_eq!(preview_levels(&levels[..2], 3), [50.0, 10.0]);
+    assert!((2..=3).contains(&preview_level_count()));
 }
