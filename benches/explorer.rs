@@ -3,10 +3,12 @@
 //! the binary; these are the library stages it calls, in its order, each after the roughness
 //! height was nudged (so nothing but the grid-only flat punch is cached):
 //!
-//! - `preview pass`: the 20 mm surface and curve, the 3 preview levels' summaries;
+//! - `preview pass`: the 20 mm surface and curve, the preview levels' summaries (one round on
+//!   the threads: 10 and 90 % on two cores, 10, 50 and 90 % from three);
 //! - `full curve`: the 5 mm surface and curve (planning grid and fine chains);
 //! - `flat punch`: one solve of the flat plate on the 5 mm grid (the Quasistatic tab's
-//!   reference line; cached by grid, so a roughness change skips it);
+//!   reference line; cached by grid, so a roughness change skips it and the row below leaves
+//!   it out);
 //! - `9 levels`: the Winkler fit, the damping and the 9 level runs with their spectra and
 //!   forces;
 //! - `contact map`: one solve at the static load on the 5 mm grid;
@@ -29,8 +31,15 @@ use vibrocontact::spectra::SpectraOptions;
 
 /// The explorer's preview grid spacing, in m.
 const PREVIEW_SPACING_M: f64 = 0.02;
-/// The explorer's preview levels on the paper-reference preset: lowest, middle, highest.
-const PREVIEW_LEVELS_PCT: [f64; 3] = [10.0, 50.0, 90.0];
+/// The explorer's preview levels on the paper-reference preset: one round of runs on the
+/// threads, the lowest and the highest and from three threads the middle one.
+fn preview_levels_pct() -> Vec<f64> {
+    if rayon::current_num_threads() >= 3 {
+        vec![10.0, 50.0, 90.0]
+    } else {
+        vec![10.0, 90.0]
+    }
+}
 
 /// The paper-reference preset with its roughness height nudged by `k` %.
 fn nudged(k: u32) -> Scenario {
@@ -61,14 +70,14 @@ fn preview_pass(s: &Scenario) -> StagedSummaries {
     pipeline
         .curve(&preview, &Monitor::none())
         .expect("the preview curve");
-    levels_of(&mut pipeline, &preview, &PREVIEW_LEVELS_PCT)
+    levels_of(&mut pipeline, &preview, &preview_levels_pct())
 }
 
 fn explorer(c: &mut Criterion) {
     let mut group = c.benchmark_group("explorer, paper reference");
     group.sample_size(10);
     let mut k = 0;
-    group.bench_function("preview pass (20 mm, 3 levels)", |b| {
+    group.bench_function("preview pass (20 mm)", |b| {
         b.iter(|| {
             k += 1;
             preview_pass(&nudged(k))
