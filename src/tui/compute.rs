@@ -44,9 +44,10 @@ pub const PREVIEW_SPACING_M: f64 = 0.02;
 /// Entries kept per kind: the preview and the full resolution of the current scenario, and
 /// a preset's variants.
 const RECENT_ENTRIES: usize = 12;
-/// Level runs kept whole: the last passes' (a preview's two or three and up to nine levels at full
-/// resolution), so that the Signature and Field spectra views of a changed receiver need no run
-/// again; a 13 s run at 2 kHz holds about 2 MB (ten series of 26 000 samples), so 25 MB in all.
+/// Level runs kept whole: the last passes' (a preview's two or three and up to nine levels at
+/// full resolution), so that the Signature and Field spectra views of a changed receiver need
+/// no run again; a 13 s run at 2 kHz holds about 2 MB (ten series of 26 000 samples), so 25 MB
+/// in all.
 const RECENT_LEVEL_RUNS: usize = 12;
 /// Level summaries kept: every level of the preview, the full resolution and the variants
 /// (their time series are dropped, so cached levels cost kilobytes, not megabytes).
