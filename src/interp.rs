@@ -1,6 +1,7 @@
 //! Monotone piecewise-cubic Hermite interpolation (Fritsch & Carlson 1980, with the Fritsch–
 //! Butland harmonic-mean slopes used by PCHIP): between monotone data it never overshoots, so
-//! an interpolated force–displacement curve keeps growing with displacement.
+//! an interpolated force–displacement curve keeps growing with displacement. [`PowerLawCubic`]
+//! runs the same cubic on ln y over ln(x − x₀), for data that start like a power law.
 
 /// A monotone cubic through strictly increasing abscissae.
 #[derive(Debug, Clone, PartialEq)]
@@ -110,6 +111,134 @@ impl MonotoneCubic {
     }
 }
 
+/// A monotone interpolant of non-negative, non-decreasing data that start at zero and grow like
+/// a power of the distance from their onset x₀ (the last abscissa with y = 0), such as a
+/// contact force near first contact (docs/model.md#quasistatic-contact-solver, "The curve
+/// between its points"):
+///
+/// ```text
+/// y = 0                                   x ≤ x₀
+/// y = y₁ ((x − x₀)/(x₁ − x₀))^n₀          x₀ < x < x₁   (x₁ the first point with y > 0)
+/// ln y = C(ln(x − x₀))                    x₁ ≤ x ≤ x_N  (C the monotone cubic of ln y)
+/// y = y_N + y'_N (x − x_N)                x > x_N      (the end tangent)
+/// ```
+///
+/// with n₀ = C'(ln(x₁ − x₀)), the log–log slope at the first positive point, but at least 1
+/// (no contact stiffens slower than a flat punch, F ∝ d). A pure power law y = c (x − x₀)ⁿ,
+/// n ≥ 1, is reproduced exactly up to x_N. Data without a zero followed by two positive
+/// points (y > 0 at the first abscissa, or a single positive point) fall back to the monotone
+/// cubic of y itself.
+#[derive(Debug, Clone, PartialEq)]
+pub struct PowerLawCubic {
+    shape: Shape,
+}
+
+#[derive(Debug, Clone, PartialEq)]
+enum Shape {
+    /// The monotone cubic of y over x.
+    Linear(MonotoneCubic),
+    /// The monotone cubic of ln y over ln(x − onset) from the first positive point on.
+    LogLog(LogLogCubic),
+}
+
+#[derive(Debug, Clone, PartialEq)]
+struct LogLogCubic {
+    onset: f64,
+    first_x: f64,
+    first_y: f64,
+    first_exponent: f64,
+    last_x: f64,
+    last_y: f64,
+    last_slope: f64,
+    log_cubic: MonotoneCubic,
+}
+
+impl PowerLawCubic {
+    /// Build the interpolant. `x` must be strictly increasing, `y` non-negative and
+    /// non-decreasing, both of the same length ≥ 2; callers validate their data first, so a
+    /// violation here is a programming error.
+    pub fn new(x: &[f64], y: &[f64]) -> Self {
+        assert!(
+            y.windows(2).all(|w| w[1] >= w[0]) && y.iter().all(|&v| v >= 0.0),
+            "y must be non-negative and non-decreasing"
+        );
+        let zeros = y.partition_point(|&v| v <= 0.0);
+        let shape = if zeros == 0 || x.len() - zeros < 2 {
+            Shape::Linear(MonotoneCubic::new(x, y))
+        } else {
+            Shape::LogLog(LogLogCubic::new(x[zeros - 1], &x[zeros..], &y[zeros..]))
+        };
+        PowerLawCubic { shape }
+    }
+
+    /// Value at `t`.
+    pub fn value(&self, t: f64) -> f64 {
+        match &self.shape {
+            Shape::Linear(cubic) => cubic.value(t),
+            Shape::LogLog(log) => log.value(t),
+        }
+    }
+
+    /// Derivative at `t`.
+    pub fn derivative(&self, t: f64) -> f64 {
+        match &self.shape {
+            Shape::Linear(cubic) => cubic.derivative(t),
+            Shape::LogLog(log) => log.derivative(t),
+        }
+    }
+}
+
+impl LogLogCubic {
+    /// From the onset and the points with y > 0 (at least two).
+    fn new(onset: f64, x: &[f64], y: &[f64]) -> Self {
+        let log_x: Vec<f64> = x.iter().map(|&xi| (xi - onset).ln()).collect();
+        let log_y: Vec<f64> = y.iter().map(|yi| yi.ln()).collect();
+        let log_cubic = MonotoneCubic::new(&log_x, &log_y);
+        let n = x.len();
+        let last_slope = log_cubic.derivative(log_x[n - 1]) * y[n - 1] / (x[n - 1] - onset);
+        LogLogCubic {
+            onset,
+            first_x: x[0],
+            first_y: y[0],
+            first_exponent: log_cubic.derivative(log_x[0]).max(1.0),
+            last_x: x[n - 1],
+            last_y: y[n - 1],
+            last_slope,
+            log_cubic,
+        }
+    }
+
+    fn value(&self, t: f64) -> f64 {
+        if t <= self.onset {
+            0.0
+        } else if t < self.first_x {
+            self.first_y * self.first_ratio(t).powf(self.first_exponent)
+        } else if t <= self.last_x {
+            self.log_cubic.value((t - self.onset).ln()).exp()
+        } else {
+            self.last_y + self.last_slope * (t - self.last_x)
+        }
+    }
+
+    /// dy/dx = (y / (x − x₀)) · d ln y / d ln(x − x₀).
+    fn derivative(&self, t: f64) -> f64 {
+        if t <= self.onset {
+            0.0
+        } else if t < self.first_x {
+            self.first_exponent * self.value(t) / (t - self.onset)
+        } else if t <= self.last_x {
+            let log_t = (t - self.onset).ln();
+            self.log_cubic.derivative(log_t) * self.log_cubic.value(log_t).exp() / (t - self.onset)
+        } else {
+            self.last_slope
+        }
+    }
+
+    fn first_ratio(&self, t: f64) -> f64 {
+        (t - self.onset) / (self.first_x - self.onset)
+    }
+}
+
 fn hermite_basis(s: f64) -> (f64, f64, f64, f64) {
     let s2 = s * s;
     let s3 = s2 * s;
@@ -153,6 +282,110 @@ mod tests {
         assert!((f.value(2.2) - 5.4).abs() < 1e-12);
         assert!((f.derivative(2.2) - 2.0).abs() < 1e-12);
         assert!((f.value(5.0) - 11.0).abs() < 1e-12);
+    }
+
+    /// Abscissae from positive gaps, starting at `start`.
+    fn abscissae(start: f64, gaps: &[f64]) -> Vec<f64> {
+        let mut x = vec![start];
+        for g in gaps {
+            x.push(x[x.len() - 1] + g);
+        }
+        x
+    }
+
+    /// `zeros` leading zeros, then growth by `steps` (some of them zero: flat stretches).
+    fn ordinates(zeros: usize, first: f64, steps: &[f64]) -> Vec<f64> {
+        let mut y = vec![0.0; zeros];
+        y.push(first);
+        for s in steps {
+            y.push(y[y.len() - 1] + s);
+        }
+        y
+    }
+
+    proptest::proptest! {
+        #[test]
+        fn power_law_cubic_is_monotone_non_negative_and_continuous(
+            gaps in proptest::collection::vec(1e-3..1.0f64, 12),
+            zeros in 1usize..4,
+            first in 1e-3..10.0f64,
+            steps in proptest::collection::vec(
+                proptest::prop_oneof![proptest::strategy::Just(0.0), 0.0..50.0f64], 8),
+        ) {
+            let y = ordinates(zeros, first, &steps);
+            let x = abscissae(0.0, &gaps[..y.len() - 1]);
+            let f = PowerLawCubic::new(&x, &y);
+            for (xk, yk) in x.iter().zip(&y) {
+                proptest::prop_assert!((f.value(*xk) - yk).abs() <= 1e-12 * yk.max(1.0));
+                let eps = 1e-12 * (x[x.len() - 1] - x[0]);
+                let jump = (f.value(xk + eps) - f.value(xk - eps)).abs();
+                proptest::prop_assert!(jump <= 1e-6 * y[y.len() - 1], "jump {jump} at {xk}");
+            }
+            let (lo, hi) = (x[0] - 0.5, 1.5 * x[x.len() - 1]);
+            let mut last = 0.0;
+            for k in 0..=4000 {
+                let t = lo + (hi - lo) * k as f64 / 4000.0;
+                let v = f.value(t);
+                proptest::prop_assert!(v >= 0.0 && v >= last * (1.0 - 1e-14), "{v} after {last} at {t}");
+                proptest::prop_assert!(f.derivative(t) >= 0.0);
+                last = v;
+            }
+        }
+
+        #[test]
+        fn power_law_cubic_reproduces_a_power_law_exactly(
+            n in 1.0..4.0f64,
+            c in 1e-3..1e9f64,
+            onset in 0.0..1e-3f64,
+            gaps in proptest::collection::vec(1e-6..1e-3f64, 2..40),
+            at in 0.0..1.0f64,
+        ) {
+            let x = abscissae(onset, &gaps);
+            let y: Vec<f64> = x.iter().map(|&xi| c * (xi - onset).powf(n)).collect();
+            let f = PowerLawCubic::new(&x, &y);
+            let t = onset + at * (x[x.len() - 1] - onset);
+            let exact = c * (t - onset).powf(n);
+            proptest::prop_assert!((f.value(t) - exact).abs() <= 1e-12 * exact, "{} vs {exact}", f.value(t));
+            let slope = n * c * (t - onset).powf(n - 1.0);
+            proptest::prop_assert!((f.derivative(t) - slope).abs() <= 1e-10 * slope);
+        }
+    }
+
+    #[test]
+    fn power_law_cubic_is_zero_to_the_last_zero_and_follows_the_first_exponent() {
+        // A measured curve: three zeros, then F = 5 (d − 2)^2 at d = 3, 4, then flat.
+        let x = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0];
+        let y = [0.0, 0.0, 0.0, 5.0, 20.0, 20.0];
+        let f = PowerLawCubic::new(&x, &y);
+        assert_eq!(f.value(1.5), 0.0);
+        assert_eq!(f.value(2.0), 0.0);
+        let exponent = (20.0f64 / 5.0).ln() / 2.0f64.ln();
+        assert!(exponent > 1.0);
+        let below = f.value(2.5);
+        assert!(below > 0.0 && below < 5.0);
+        assert!((f.value(4.5) - 20.0).abs() < 1e-12);
+        assert!((f.value(6.0) - 20.0).abs() < 1e-12);
+    }
+
+    #[test]
+    fn power_law_cubic_without_a_zero_is_the_monotone_cubic() {
+        let x = [0.0, 1.0, 3.0, 4.0];
+        let y = [1.0, 3.0, 7.0, 9.0];
+        let (p, m) = (PowerLawCubic::new(&x, &y), MonotoneCubic::new(&x, &y));
+        for t in [-1.0, 0.5, 2.2, 3.9, 5.0] {
+            assert_eq!(p.value(t), m.value(t));
+            assert_eq!(p.derivative(t), m.derivative(t));
+        }
+    }
+
+    #[test]
+    fn a_first_exponent_below_one_is_raised_to_a_flat_punchs() {
+        // Concave data: the log-log slope at the first positive point is below 1.
+        let x = [0.0, 1.0, 2.0, 3.0];
+        let y = [0.0, 10.0, 12.0, 13.0];
+        let f = PowerLawCubic::new(&x, &y);
+        assert!((f.value(0.5) - 5.0).abs() < 1e-12);
+        assert!((f.derivative(0.25) - 10.0).abs() < 1e-12);
     }
 
     #[test]

@@ -1,7 +1,8 @@
 //! The fast paths of the contact curve against a dense, tightly converged, all-f64 reference
 //! (docs/model.md#exact-solutions, "the fast curve"): the curve as the pipeline computes it
-//! (coarse plan, parallel chains, warm starts, single-precision search directions) must stay
-//! within 0.1 % of the reference everywhere on profiles a, b, c and the flat plate, and the
+//! (coarse plan, parallel chains, warm starts, single-precision search directions, the
+//! power-law cubic between its points) must stay within 0.1 % of the reference on profiles a,
+//! b, c and the flat plate wherever the grid's curve is smooth (enough cells touch), and the
 //! single-precision search must not move any force by more than 1e-5.
 
 use vibrocontact::contact::{CurveOptions, Tolerance, compute_curve, forces_at_displacements};
@@ -16,11 +17,17 @@ const COLS: usize = 115;
 const SPACING_M: f64 = 1.0 / 64.0;
 /// Points of the dense reference curve.
 const DENSE_POINTS: usize = 120;
-/// At loads from this share of the end force up, the curve is held to 1e-3 of F(d).
-const LOW_LOAD_SHARE: f64 = 0.05;
-/// Below it, to this share of the end force: near first contact F grows like a power of d and
-/// the step layout (d_k ∝ k^1.5) leaves errors of a few 1e-3 of F(d) there
-/// (docs/physics.md, "Performance (contact core)").
+/// The fast curve is held to this share of F(d) at every dense point where at least
+/// [`MIN_CONTACT_CELLS`] cells touch.
+const RELATIVE_ERROR: f64 = 1e-3;
+/// Below this many cells in contact the grid's F(d) is a staircase of single cells coming into
+/// contact, each adding a kink of about 1/N of the stiffness: no smooth interpolant between
+/// points spaced for the rest of the curve follows it to 0.1 % (measured with 45 points: up to
+/// 1e-1 of F(d) at 8 cells, 2.5e-3 at 44–131 cells, whether the cubic runs on F or on ln F),
+/// and a finer grid would move those forces by more than that (docs/physics.md, "How accurate
+/// the curve is"). There the curve is held to [`LOW_LOAD_ERROR`] of its end force.
+const MIN_CONTACT_CELLS: f64 = 200.0;
+/// Error allowed below [`MIN_CONTACT_CELLS`], as a share of the end force.
 const LOW_LOAD_ERROR: f64 = 1e-4;
 
 fn surfaces() -> Vec<(&'static str, Surface)> {
@@ -57,21 +64,22 @@ fn fast_curve_is_within_a_thousandth_of_a_dense_tight_curve() {
             forces_at_displacements(&surface, E_STAR, &dense, &tight_double(), &Monitor::none())
                 .unwrap();
         let f_max = curve.max_force_n();
+        let cells = (ROWS * COLS) as f64;
         let (mut worst_relative, mut worst_low) = (0.0f64, 0.0f64);
         for (&d, r) in dense.iter().zip(&reference.reports) {
             let error_n = (curve.force_at(d) - r.force_n).abs();
-            if r.force_n >= LOW_LOAD_SHARE * f_max {
+            if r.contact_fraction * cells >= MIN_CONTACT_CELLS - 0.5 {
                 worst_relative = worst_relative.max(error_n / r.force_n);
             } else {
                 worst_low = worst_low.max(error_n / f_max);
             }
         }
         eprintln!(
-            "profile {name}: {} points, |dF|/F {worst_relative:.2e} above {LOW_LOAD_SHARE} F_max, \
-             |dF|/F_max {worst_low:.2e} below",
+            "profile {name}: {} points, |dF|/F {worst_relative:.2e} where {MIN_CONTACT_CELLS} \
+             cells or more touch, |dF|/F_max {worst_low:.2e} below",
             curve.len()
         );
-        if worst_relative > 1e-3 || worst_low > LOW_LOAD_ERROR {
+        if worst_relative > RELATIVE_ERROR || worst_low > LOW_LOAD_ERROR {
             failures.push(format!("{name}: {worst_relative:.2e}, {worst_low:.2e}"));
         }
     }

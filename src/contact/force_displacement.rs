@@ -1,19 +1,21 @@
 //! The quasistatic force–displacement curve F(d) that the dynamic models stand on.
 
 use crate::error::{Error, Result};
-use crate::interp::MonotoneCubic;
+use crate::interp::PowerLawCubic;
 
 /// A force–displacement curve: d ≥ 0 strictly increasing from first contact, F non-decreasing.
 ///
-/// Between the points it is interpolated by a monotone cubic; F = 0 for d ≤ 0 (the plate has
-/// lifted off) and it continues linearly past the last point
+/// Between the points it is interpolated by a monotone cubic of ln F over ln(d − d₀) from
+/// the last point with F = 0 (d₀), so that it follows the power law F ∝ (d − d₀)ⁿ near first
+/// contact ([`PowerLawCubic`]); F = 0 for d ≤ 0 (the plate has lifted off) and up to d₀, and
+/// it continues linearly past the last point
 /// (docs/model.md#quasistatic-contact-solver, "The curve between its points").
 #[derive(Debug, Clone, PartialEq)]
 pub struct ForceDisplacement {
     displacement_m: Vec<f64>,
     force_n: Vec<f64>,
     contact_fraction: Vec<f64>,
-    interpolant: MonotoneCubic,
+    interpolant: PowerLawCubic,
 }
 
 impl ForceDisplacement {
@@ -53,7 +55,7 @@ impl ForceDisplacement {
                 "at least 3 points",
             ));
         }
-        let interpolant = MonotoneCubic::new(&d, &f);
+        let interpolant = PowerLawCubic::new(&d, &f);
         Ok(ForceDisplacement {
             displacement_m: d,
             force_n: f,
@@ -92,8 +94,8 @@ impl ForceDisplacement {
         *self.force_n.last().unwrap_or(&0.0)
     }
 
-    /// Contact force F_c(d) in N: zero when lifted off (d ≤ 0), monotone cubic on the curve,
-    /// linear past the end.
+    /// Contact force F_c(d) in N: zero when lifted off (d ≤ 0), the power-law cubic on the
+    /// curve, linear past the end.
     pub fn force_at(&self, d_m: f64) -> f64 {
         if d_m <= 0.0 {
             0.0

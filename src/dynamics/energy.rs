@@ -10,8 +10,9 @@ use super::sweep::Drive;
 use crate::contact::ForceDisplacement;
 use crate::error::Result;
 
-/// The stored energy ∫₀ᵈ F(s) ds of a force–displacement curve, exact for its piecewise
-/// cubic interpolant and its linear continuation (three-point Gauss–Legendre per piece).
+/// The stored energy ∫₀ᵈ F(s) ds of a force–displacement curve by three-point Gauss–Legendre
+/// per piece of its interpolant: exact for a line and its linear continuation, within about
+/// 5e-4 of a first piece that grows like d^1.5.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CurveEnergy {
     displacement_m: Vec<f64>,
