@@ -118,16 +118,17 @@ impl MonotoneCubic {
 ///
 /// ```text
 /// y = 0                                   x ≤ x₀
-/// y = y₁ ((x − x₀)/(x₁ − x₀))^n₀          x₀ < x < x₁   (x₁ the first point with y > 0)
+/// y = y₁ (x − x₀)/(x₁ − x₀)               x₀ < x < x₁   (x₁ the first point with y > 0)
 /// ln y = C(ln(x − x₀))                    x₁ ≤ x ≤ x_N  (C the monotone cubic of ln y)
 /// y = y_N + y'_N (x − x_N)                x > x_N      (the end tangent)
 /// ```
 ///
-/// with n₀ = C'(ln(x₁ − x₀)), the log–log slope at the first positive point, but at least 1
-/// (no contact stiffens slower than a flat punch, F ∝ d). A pure power law y = c (x − x₀)ⁿ,
-/// n ≥ 1, is reproduced exactly up to x_N. Data without a zero followed by two positive
-/// points (y > 0 at the first abscissa, or a single positive point) fall back to the monotone
-/// cubic of y itself.
+/// Below the first positive point the growth is linear: on a grid the first point of a
+/// contact curve has a cell or a few in contact, each a flat punch (F ∝ d), and the stiffness
+/// at first contact stays finite. A pure power law y = c (x − x₀)ⁿ is reproduced exactly from
+/// x₁ to x_N (and everywhere up to x_N for n = 1). Data without a zero followed by two
+/// positive points (y > 0 at the first abscissa, or a single positive point) fall back to the
+/// monotone cubic of y itself.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PowerLawCubic {
     shape: Shape,
@@ -146,7 +147,6 @@ struct LogLogCubic {
     onset: f64,
     first_x: f64,
     first_y: f64,
-    first_exponent: f64,
     last_x: f64,
     last_y: f64,
     last_slope: f64,
@@ -200,7 +200,6 @@ impl LogLogCubic {
             onset,
             first_x: x[0],
             first_y: y[0],
-            first_exponent: log_cubic.derivative(log_x[0]).max(1.0),
             last_x: x[n - 1],
             last_y: y[n - 1],
             last_slope,
@@ -212,7 +211,7 @@ impl LogLogCubic {
         if t <= self.onset {
             0.0
         } else if t < self.first_x {
-            self.first_y * self.first_ratio(t).powf(self.first_exponent)
+            self.first_y * (t - self.onset) / (self.first_x - self.onset)
         } else if t <= self.last_x {
             self.log_cubic.value((t - self.onset).ln()).exp()
         } else {
@@ -225,17 +224,13 @@ impl LogLogCubic {
         if t <= self.onset {
             0.0
         } else if t < self.first_x {
-            self.first_exponent * self.value(t) / (t - self.onset)
+            self.first_y / (self.first_x - self.onset)
         } else if t <= self.last_x {
             let log_t = (t - self.onset).ln();
             self.log_cubic.derivative(log_t) * self.log_cubic.value(log_t).exp() / (t - self.onset)
         } else {
             self.last_slope
         }
-    }
-
-    fn first_ratio(&self, t: f64) -> f64 {
-        (t - self.onset) / (self.first_x - self.onset)
     }
 }
 
@@ -343,26 +338,29 @@ mod tests {
             let x = abscissae(onset, &gaps);
             let y: Vec<f64> = x.iter().map(|&xi| c * (xi - onset).powf(n)).collect();
             let f = PowerLawCubic::new(&x, &y);
-            let t = onset + at * (x[x.len() - 1] - onset);
+            let t = x[1] + at * (x[x.len() - 1] - x[1]);
             let exact = c * (t - onset).powf(n);
             proptest::prop_assert!((f.value(t) - exact).abs() <= 1e-12 * exact, "{} vs {exact}", f.value(t));
             let slope = n * c * (t - onset).powf(n - 1.0);
             proptest::prop_assert!((f.derivative(t) - slope).abs() <= 1e-10 * slope);
+            // Below the first positive point: the chord, which is the law itself for n = 1.
+            let below = onset + at * (x[1] - onset);
+            let chord = y[1] * (below - onset) / (x[1] - onset);
+            proptest::prop_assert!((f.value(below) - chord).abs() <= 1e-12 * y[1]);
+            let line = PowerLawCubic::new(&x, &x.iter().map(|&xi| c * (xi - onset)).collect::<Vec<_>>());
+            proptest::prop_assert!((line.value(below) - c * (below - onset)).abs() <= 1e-12 * c * (x[1] - onset));
         }
     }
 
     #[test]
-    fn power_law_cubic_is_zero_to_the_last_zero_and_follows_the_first_exponent() {
+    fn power_law_cubic_is_zero_up_to_the_last_zero_and_flat_where_the_data_are() {
         // A measured curve: three zeros, then F = 5 (d − 2)^2 at d = 3, 4, then flat.
         let x = [0.0, 1.0, 2.0, 3.0, 4.0, 5.0];
         let y = [0.0, 0.0, 0.0, 5.0, 20.0, 20.0];
         let f = PowerLawCubic::new(&x, &y);
         assert_eq!(f.value(1.5), 0.0);
         assert_eq!(f.value(2.0), 0.0);
-        let exponent = (20.0f64 / 5.0).ln() / 2.0f64.ln();
-        assert!(exponent > 1.0);
-        let below = f.value(2.5);
-        assert!(below > 0.0 && below < 5.0);
+        assert!((f.value(2.5) - 2.5).abs() < 1e-12);
         assert!((f.value(4.5) - 20.0).abs() < 1e-12);
         assert!((f.value(6.0) - 20.0).abs() < 1e-12);
     }
@@ -379,13 +377,13 @@ mod tests {
     }
 
     #[test]
-    fn a_first_exponent_below_one_is_raised_to_a_flat_punchs() {
-        // Concave data: the log-log slope at the first positive point is below 1.
+    fn below_the_first_positive_point_the_growth_is_linear_with_a_finite_stiffness() {
         let x = [0.0, 1.0, 2.0, 3.0];
-        let y = [0.0, 10.0, 12.0, 13.0];
+        let y = [0.0, 10.0, 40.0, 90.0];
         let f = PowerLawCubic::new(&x, &y);
         assert!((f.value(0.5) - 5.0).abs() < 1e-12);
-        assert!((f.derivative(0.25) - 10.0).abs() < 1e-12);
+        assert!((f.derivative(1e-9) - 10.0).abs() < 1e-12);
+        assert!((f.value(1.5) - 22.5).abs() < 1e-12);
     }
 
     #[test]

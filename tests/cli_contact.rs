@@ -23,7 +23,8 @@ fn curve_writes_the_documented_csv_to_stdout() {
         Some("displacement_m,force_n,contact_fraction")
     );
     let data = rows(&text);
-    assert!(data.len() >= 41);
+    // The preset's 25 steps and first contact (more where the curve bends).
+    assert!(data.len() >= 26, "{} rows", data.len());
     assert_eq!(data[0], vec![0.0, 0.0, 0.0]);
     assert!(data.last().unwrap()[1] >= 600e3);
 }

@@ -77,7 +77,10 @@ fn force_and_contact_fraction_never_decrease_along_a_curve() {
     let surface = rough(100, 180, 0.01);
     let run = compute_curve(&surface, E_STAR, &CurveOptions::default(), &Monitor::none()).unwrap();
     let c = &run.curve;
-    assert!(c.len() >= 41, "{} points", c.len());
+    // Every planned step and first contact; how close the points are is
+    // tests/contact_speed.rs's accuracy criterion.
+    let steps = CurveOptions::default().steps;
+    assert!(c.len() > steps, "{} points for {steps} steps", c.len());
     assert!(
         c.max_force_n() >= 600e3 && c.max_force_n() < 640e3,
         "{}",

@@ -21,12 +21,13 @@ const DENSE_POINTS: usize = 120;
 /// [`MIN_CONTACT_CELLS`] cells touch.
 const RELATIVE_ERROR: f64 = 1e-3;
 /// Below this many cells in contact the grid's F(d) is a staircase of single cells coming into
-/// contact, each adding a kink of about 1/N of the stiffness: no smooth interpolant between
-/// points spaced for the rest of the curve follows it to 0.1 % (measured with 45 points: up to
-/// 1e-1 of F(d) at 8 cells, 2.5e-3 at 44–131 cells, whether the cubic runs on F or on ln F),
-/// and a finer grid would move those forces by more than that (docs/physics.md, "How accurate
-/// the curve is"). There the curve is held to [`LOW_LOAD_ERROR`] of its end force.
-const MIN_CONTACT_CELLS: f64 = 200.0;
+/// contact, each adding a kink of about 1/N of the stiffness, and no smooth interpolant between
+/// points spaced for the rest of the curve follows it to 0.1 %: measured on this grid and on
+/// the paper-reference 10 and 5 mm grids, up to 1e-1 of F(d) at 8 cells, 1.5e-3 at 100–200
+/// cells, at most 5.5e-4 from 300 cells on, whether the cubic runs on F or on ln F and with 25
+/// or 40 base steps (docs/physics.md, "How accurate the curve is"). There the curve is held to
+/// [`LOW_LOAD_ERROR`] of its end force.
+const MIN_CONTACT_CELLS: f64 = 300.0;
 /// Error allowed below [`MIN_CONTACT_CELLS`], as a share of the end force.
 const LOW_LOAD_ERROR: f64 = 1e-4;
 
@@ -107,4 +108,48 @@ fn single_precision_search_moves_no_force_by_more_than_1e_5() {
             assert!(error < 1e-5, "profile {name}, point {k}: {error:.2e}");
         }
     }
+}
+
+/// The same check on the paper-reference surface (profile c, seed 1, 1 mm, 10 mm low-pass,
+/// 1.0 m × 1.8 m) at 10 mm and 5 mm against 150 dense points solved to 1e-9: about 20 s of
+/// release time, so run on demand (`cargo test --release --test contact_speed -- --ignored`);
+/// its numbers are in docs/physics.md ("How accurate the curve is").
+#[test]
+#[ignore]
+fn paper_reference_curve_is_within_a_thousandth_of_a_dense_tight_curve() {
+    let mut failures = Vec::new();
+    for spacing_mm in [10.0f64, 5.0] {
+        let spacing_m = spacing_mm * 1e-3;
+        let (rows, cols) = (
+            (1.0 / spacing_m).round() as usize,
+            (1.8 / spacing_m).round() as usize,
+        );
+        let surface = paper_profile(PaperProfile::C, 1, rows, cols, spacing_m, 0.01, 1e-3).unwrap();
+        let run =
+            compute_curve(&surface, E_STAR, &CurveOptions::default(), &Monitor::none()).unwrap();
+        let curve = &run.curve;
+        let d_end = curve.displacement_m()[curve.len() - 1];
+        let dense: Vec<f64> = (1..=150).map(|k| d_end * k as f64 / 150.0).collect();
+        let reference =
+            forces_at_displacements(&surface, E_STAR, &dense, &tight_double(), &Monitor::none())
+                .unwrap();
+        let cells = (rows * cols) as f64;
+        let (mut worst_relative, mut worst_all) = (0.0f64, 0.0f64);
+        for (&d, r) in dense.iter().zip(&reference.reports) {
+            let error = (curve.force_at(d) - r.force_n).abs() / r.force_n;
+            worst_all = worst_all.max(error);
+            if r.contact_fraction * cells >= MIN_CONTACT_CELLS - 0.5 {
+                worst_relative = worst_relative.max(error);
+            }
+        }
+        eprintln!(
+            "{spacing_mm} mm: {} points, |dF|/F {worst_relative:.2e} where {MIN_CONTACT_CELLS} \
+             cells or more touch, {worst_all:.2e} at every dense point",
+            curve.len()
+        );
+        if worst_relative > RELATIVE_ERROR {
+            failures.push(format!("{spacing_mm} mm: {worst_relative:.2e}"));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:?}");
 }

@@ -30,7 +30,7 @@ impl Default for CurveOptions {
     fn default() -> Self {
         CurveOptions {
             max_force_n: 600e3,
-            steps: 40,
+            steps: 25,
             tolerance: Tolerance {
                 single_precision_search: true,
                 ..Tolerance::default()
