@@ -118,17 +118,19 @@ impl MonotoneCubic {
 ///
 /// ```text
 /// y = 0                                   x ≤ x₀
-/// y = y₁ (x − x₀)/(x₁ − x₀)               x₀ < x < x₁   (x₁ the first point with y > 0)
+/// y = H(x)                                x₀ < x < x₁   (x₁ the first point with y > 0)
 /// ln y = C(ln(x − x₀))                    x₁ ≤ x ≤ x_N  (C the monotone cubic of ln y)
 /// y = y_N + y'_N (x − x_N)                x > x_N      (the end tangent)
 /// ```
 ///
-/// Below the first positive point the growth is linear: on a grid the first point of a
-/// contact curve has a cell or a few in contact, each a flat punch (F ∝ d), and the stiffness
-/// at first contact stays finite. A pure power law y = c (x − x₀)ⁿ is reproduced exactly from
-/// x₁ to x_N (and everywhere up to x_N for n = 1). Data without a zero followed by two
-/// positive points (y > 0 at the first abscissa, or a single positive point) fall back to the
-/// monotone cubic of y itself.
+/// H is the cubic Hermite piece of y from 0 to y₁ with PCHIP's three-point end slope at x₀
+/// and the log–log cubic's slope at x₁ (limited to three times the piece's secant, which keeps
+/// it monotone): on a grid the first point of a contact curve has a cell or a few in contact,
+/// so the stiffness at first contact stays finite, as the Winkler fit needs, and the slope is
+/// continuous at x₁. A pure power law y = c (x − x₀)ⁿ is reproduced exactly from x₁ to x_N
+/// (and everywhere up to x_N for n = 1). Data without a zero followed by two positive points
+/// (y > 0 at the first abscissa, or a single positive point) fall back to the monotone cubic
+/// of y itself.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PowerLawCubic {
     shape: Shape,
@@ -138,8 +140,9 @@ pub struct PowerLawCubic {
 enum Shape {
     /// The monotone cubic of y over x.
     Linear(MonotoneCubic),
-    /// The monotone cubic of ln y over ln(x − onset) from the first positive point on.
-    LogLog(LogLogCubic),
+    /// The monotone cubic of ln y over ln(x − onset) from the first positive point on (boxed:
+    /// it is twice the size of the other, and curves sit inside the dynamics' models).
+    LogLog(Box<LogLogCubic>),
 }
 
 #[derive(Debug, Clone, PartialEq)]
@@ -147,6 +150,8 @@ struct LogLogCubic {
     onset: f64,
     first_x: f64,
     first_y: f64,
+    onset_slope: f64,
+    first_slope: f64,
     last_x: f64,
     last_y: f64,
     last_slope: f64,
@@ -166,7 +171,11 @@ impl PowerLawCubic {
         let shape = if zeros == 0 || x.len() - zeros < 2 {
             Shape::Linear(MonotoneCubic::new(x, y))
         } else {
-            Shape::LogLog(LogLogCubic::new(x[zeros - 1], &x[zeros..], &y[zeros..]))
+            Shape::LogLog(Box::new(LogLogCubic::new(
+                x[zeros - 1],
+                &x[zeros..],
+                &y[zeros..],
+            )))
         };
         PowerLawCubic { shape }
     }
@@ -196,10 +205,15 @@ impl LogLogCubic {
         let log_cubic = MonotoneCubic::new(&log_x, &log_y);
         let n = x.len();
         let last_slope = log_cubic.derivative(log_x[n - 1]) * y[n - 1] / (x[n - 1] - onset);
+        let (h0, h1) = (x[0] - onset, x[1] - x[0]);
+        let secants = [y[0] / h0, (y[1] - y[0]) / h1];
+        let first_slope = (log_cubic.derivative(log_x[0]) * secants[0]).min(3.0 * secants[0]);
         LogLogCubic {
             onset,
             first_x: x[0],
             first_y: y[0],
+            onset_slope: end_slope(h0, h1, &secants, 0),
+            first_slope,
             last_x: x[n - 1],
             last_y: y[n - 1],
             last_slope,
@@ -211,7 +225,9 @@ impl LogLogCubic {
         if t <= self.onset {
             0.0
         } else if t < self.first_x {
-            self.first_y * (t - self.onset) / (self.first_x - self.onset)
+            let h = self.first_x - self.onset;
+            let (_, h10, h01, h11) = hermite_basis((t - self.onset) / h);
+            h10 * h * self.onset_slope + h01 * self.first_y + h11 * h * self.first_slope
         } else if t <= self.last_x {
             self.log_cubic.value((t - self.onset).ln()).exp()
         } else {
@@ -224,7 +240,12 @@ impl LogLogCubic {
         if t <= self.onset {
             0.0
         } else if t < self.first_x {
-            self.first_y / (self.first_x - self.onset)
+            let h = self.first_x - self.onset;
+            let s = (t - self.onset) / h;
+            let d10 = 3.0 * s * s - 4.0 * s + 1.0;
+            let d01 = 6.0 * s - 6.0 * s * s;
+            let d11 = 3.0 * s * s - 2.0 * s;
+            d10 * self.onset_slope + d01 * self.first_y / h + d11 * self.first_slope
         } else if t <= self.last_x {
             let log_t = (t - self.onset).ln();
             self.log_cubic.derivative(log_t) * self.log_cubic.value(log_t).exp() / (t - self.onset)
@@ -343,10 +364,8 @@ mod tests {
             proptest::prop_assert!((f.value(t) - exact).abs() <= 1e-12 * exact, "{} vs {exact}", f.value(t));
             let slope = n * c * (t - onset).powf(n - 1.0);
             proptest::prop_assert!((f.derivative(t) - slope).abs() <= 1e-10 * slope);
-            // Below the first positive point: the chord, which is the law itself for n = 1.
+            // Below the first positive point the law itself for n = 1.
             let below = onset + at * (x[1] - onset);
-            let chord = y[1] * (below - onset) / (x[1] - onset);
-            proptest::prop_assert!((f.value(below) - chord).abs() <= 1e-12 * y[1]);
             let line = PowerLawCubic::new(&x, &x.iter().map(|&xi| c * (xi - onset)).collect::<Vec<_>>());
             proptest::prop_assert!((line.value(below) - c * (below - onset)).abs() <= 1e-12 * c * (x[1] - onset));
         }
@@ -360,7 +379,7 @@ mod tests {
         let f = PowerLawCubic::new(&x, &y);
         assert_eq!(f.value(1.5), 0.0);
         assert_eq!(f.value(2.0), 0.0);
-        assert!((f.value(2.5) - 2.5).abs() < 1e-12);
+        assert!(f.value(2.5) > 0.0 && f.value(2.5) < 5.0);
         assert!((f.value(4.5) - 20.0).abs() < 1e-12);
         assert!((f.value(6.0) - 20.0).abs() < 1e-12);
     }
@@ -377,13 +396,16 @@ mod tests {
     }
 
     #[test]
-    fn below_the_first_positive_point_the_growth_is_linear_with_a_finite_stiffness() {
+    fn below_the_first_positive_point_the_stiffness_is_finite_and_continuous() {
+        // y = 10 x^2 from x = 1 on; PCHIP's end slope at 0 is (3·10 − 30)/2 = 0 here, so a
+        // steeper start (y = 20 at 1, 40 at 2) gives a positive one: (3·20 − 20)/2 = 20.
         let x = [0.0, 1.0, 2.0, 3.0];
-        let y = [0.0, 10.0, 40.0, 90.0];
-        let f = PowerLawCubic::new(&x, &y);
-        assert!((f.value(0.5) - 5.0).abs() < 1e-12);
-        assert!((f.derivative(1e-9) - 10.0).abs() < 1e-12);
-        assert!((f.value(1.5) - 22.5).abs() < 1e-12);
+        let f = PowerLawCubic::new(&x, &[0.0, 20.0, 40.0, 90.0]);
+        assert!((f.derivative(1e-12) - 20.0).abs() < 1e-9);
+        let g = PowerLawCubic::new(&x, &[0.0, 10.0, 40.0, 90.0]);
+        assert!((g.value(1.5) - 22.5).abs() < 1e-12);
+        assert!((g.derivative(1.0 - 1e-9) - g.derivative(1.0 + 1e-9)).abs() < 1e-6);
+        assert!((g.derivative(1.0) - 20.0).abs() < 1e-12);
     }
 
     #[test]

@@ -23,10 +23,10 @@ const RELATIVE_ERROR: f64 = 1e-3;
 /// Below this many cells in contact the grid's F(d) is a staircase of single cells coming into
 /// contact, each adding a kink of about 1/N of the stiffness, and no smooth interpolant between
 /// points spaced for the rest of the curve follows it to 0.1 %: measured on this grid and on
-/// the paper-reference 10 and 5 mm grids, up to 1e-1 of F(d) at 8 cells, 1.5e-3 at 100–200
-/// cells, at most 5.5e-4 from 300 cells on, whether the cubic runs on F or on ln F and with 25
-/// or 40 base steps (docs/physics.md, "How accurate the curve is"). There the curve is held to
-/// [`LOW_LOAD_ERROR`] of its end force.
+/// the paper-reference 10 and 5 mm grids, up to 1e-1 of F(d) at 8 cells and 1.5e-3 at 100–200
+/// cells whether the cubic runs on F or on ln F, with 25 or 40 base steps; from 300 cells on
+/// the cubic on ln F stays within 5.5e-4 (docs/physics.md, "How accurate the curve is").
+/// Below, the curve is held to [`LOW_LOAD_ERROR`] of its end force.
 const MIN_CONTACT_CELLS: f64 = 300.0;
 /// Error allowed below [`MIN_CONTACT_CELLS`], as a share of the end force.
 const LOW_LOAD_ERROR: f64 = 1e-4;

@@ -65,12 +65,12 @@ fn open_loop_writes_the_series_it_wrote_before_the_controller() {
     // The hashes of these files as the build before the controller wrote them (commit
     // a46442f, the same command line): open loop is the paper's drive, bit for bit. Re-taken
     // when the curve's interpolant became the cubic of ln F over ln d, which evaluates the
-    // line F = 4e8 d through exp and ln: every column moved by rounding only (at most 6e-15
+    // line F = 4e8 d through exp and ln: every column moved by rounding only (at most 5.5e-15
     // of its peak against the build before).
     for (path, hash) in [
-        (&series, 0x3f96_f29b_843a_465b_u64),
-        (&forces, 0x752d_65ab_a387_22d1),
-        (&transfer, 0x1218_835c_6fc0_e10e),
+        (&series, 0x283d_9b72_cb46_7b8f_u64),
+        (&forces, 0x6393_6c66_7802_9ae7),
+        (&transfer, 0x7df3_593d_1bb1_0e9f),
     ] {
         let bytes = std::fs::read(path).unwrap();
         assert_eq!(fnv1a(&bytes), hash, "{} changed", path.display());

@@ -11,9 +11,9 @@ use crate::contact::ForceDisplacement;
 use crate::error::Result;
 
 /// The stored energy ∫₀ᵈ F(s) ds of a force–displacement curve by three-point Gauss–Legendre
-/// per piece of its interpolant: exact on its linear pieces (up to the first positive point,
-/// past the last, a whole straight-line curve), to sixth order in the piece length on the
-/// log–log cubic pieces between.
+/// per piece of its interpolant: exact on its polynomial pieces (the cubic up to the first
+/// positive point, the line past the last, a whole straight-line curve), to sixth order in the
+/// piece length on the log–log cubic pieces between.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CurveEnergy {
     displacement_m: Vec<f64>,
