@@ -63,11 +63,14 @@ fn open_loop_writes_the_series_it_wrote_before_the_controller() {
     ]);
     ok(&args);
     // The hashes of these files as the build before the controller wrote them (commit
-    // a46442f, the same command line): open loop is the paper's drive, bit for bit.
+    // a46442f, the same command line): open loop is the paper's drive, bit for bit. Re-taken
+    // when the curve's interpolant became the cubic of ln F over ln d, which evaluates the
+    // line F = 4e8 d through exp and ln: every column moved by rounding only (at most 5.5e-15
+    // of its peak against the build before).
     for (path, hash) in [
-        (&series, 0x1fcb_5872_c635_caf6_u64),
-        (&forces, 0xd96d_c1eb_d712_2ea6),
-        (&transfer, 0xbd42_347f_d637_3836),
+        (&series, 0x283d_9b72_cb46_7b8f_u64),
+        (&forces, 0x6393_6c66_7802_9ae7),
+        (&transfer, 0x7df3_593d_1bb1_0e9f),
     ] {
         let bytes = std::fs::read(path).unwrap();
         assert_eq!(fnv1a(&bytes), hash, "{} changed", path.display());

@@ -10,8 +10,10 @@ use super::sweep::Drive;
 use crate::contact::ForceDisplacement;
 use crate::error::Result;
 
-/// The stored energy ∫₀ᵈ F(s) ds of a force–displacement curve, exact for its piecewise
-/// cubic interpolant and its linear continuation (three-point Gauss–Legendre per piece).
+/// The stored energy ∫₀ᵈ F(s) ds of a force–displacement curve by three-point Gauss–Legendre
+/// per piece of its interpolant: exact on its polynomial pieces (the cubic up to the first
+/// positive point, the line past the last, a whole straight-line curve), to sixth order in the
+/// piece length on the log–log cubic pieces between.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CurveEnergy {
     displacement_m: Vec<f64>,

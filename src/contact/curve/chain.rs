@@ -37,7 +37,7 @@ impl Default for CurveOptions {
     fn default() -> Self {
         CurveOptions {
             max_force_n: 600e3,
-            steps: 40,
+            steps: 25,
             tolerance: Tolerance {
                 pressure_change: CURVE_PRESSURE_CHANGE,
                 gap: CURVE_GAP,
