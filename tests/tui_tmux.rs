@@ -143,14 +143,14 @@ fn a_user_session_in_tmux() {
         &session,
         Duration::from_secs(10),
         "the help overlay with the selected parameter's explanation",
-        |t| t.contains("Help (any key closes)") && t.contains("Raise it"),
+        |t| t.contains("Help (? every key, any other key closes)") && t.contains("Raise it"),
     );
     keys(&session, &["Escape"]);
     wait_for(
         &session,
         Duration::from_secs(10),
         "the help to close",
-        |t| !t.contains("Help (any key closes)"),
+        |t| !t.contains("Help (? every key, any other key closes)"),
     );
 
     keys(&session, &["q"]);
