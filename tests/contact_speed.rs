@@ -5,16 +5,13 @@
 //! b, c and the flat plate wherever the grid's curve is smooth (enough cells touch), and the
 //! single-precision search must not move any force by more than 1e-5.
 
+mod common;
+
+use common::contact::{COLS, E_STAR, ROWS, surfaces, tight_double};
 use vibrocontact::contact::{CurveOptions, Tolerance, compute_curve, forces_at_displacements};
 use vibrocontact::monitor::Monitor;
-use vibrocontact::surface::{PaperProfile, Surface, paper_profile};
+use vibrocontact::surface::{PaperProfile, paper_profile};
 
-const E_STAR: f64 = 363e6;
-/// The paper's 1.0 m × 1.8 m plate on 64 × 115 cells: large enough that the curve is planned
-/// on a coarser grid (32 × 58) and solved in parallel chains, small enough for CI.
-const ROWS: usize = 64;
-const COLS: usize = 115;
-const SPACING_M: f64 = 1.0 / 64.0;
 /// Points of the dense reference curve.
 const DENSE_POINTS: usize = 120;
 /// The fast curve is held to this share of F(d) at every dense point where at least
@@ -31,25 +28,6 @@ const MIN_CONTACT_CELLS: f64 = 300.0;
 /// Error allowed below [`MIN_CONTACT_CELLS`], as a share of the end force.
 const LOW_LOAD_ERROR: f64 = 1e-4;
 
-fn surfaces() -> Vec<(&'static str, Surface)> {
-    let rough = |profile| paper_profile(profile, 1, ROWS, COLS, SPACING_M, 0.01, 1e-3).unwrap();
-    vec![
-        ("a", rough(PaperProfile::A)),
-        ("b", rough(PaperProfile::B)),
-        ("c", rough(PaperProfile::C)),
-        ("flat", Surface::flat(ROWS, COLS, SPACING_M).unwrap()),
-    ]
-}
-
-fn tight_double() -> Tolerance {
-    Tolerance {
-        pressure_change: 1e-9,
-        gap: 1e-9,
-        single_precision_search: false,
-        ..Tolerance::default()
-    }
-}
-
 #[test]
 fn fast_curve_is_within_a_thousandth_of_a_dense_tight_curve() {
     let mut failures = Vec::new();
@@ -61,9 +39,14 @@ fn fast_curve_is_within_a_thousandth_of_a_dense_tight_curve() {
         let dense: Vec<f64> = (1..=DENSE_POINTS)
             .map(|k| d_end * k as f64 / DENSE_POINTS as f64)
             .collect();
-        let reference =
-            forces_at_displacements(&surface, E_STAR, &dense, &tight_double(), &Monitor::none())
-                .unwrap();
+        let reference = forces_at_displacements(
+            &surface,
+            E_STAR,
+            &dense,
+            &tight_double(1e-9),
+            &Monitor::none(),
+        )
+        .unwrap();
         let f_max = curve.max_force_n();
         let cells = (ROWS * COLS) as f64;
         let (mut worst_relative, mut worst_low) = (0.0f64, 0.0f64);
@@ -130,9 +113,14 @@ fn paper_reference_curve_is_within_a_thousandth_of_a_dense_tight_curve() {
         let curve = &run.curve;
         let d_end = curve.displacement_m()[curve.len() - 1];
         let dense: Vec<f64> = (1..=150).map(|k| d_end * k as f64 / 150.0).collect();
-        let reference =
-            forces_at_displacements(&surface, E_STAR, &dense, &tight_double(), &Monitor::none())
-                .unwrap();
+        let reference = forces_at_displacements(
+            &surface,
+            E_STAR,
+            &dense,
+            &tight_double(1e-9),
+            &Monitor::none(),
+        )
+        .unwrap();
         let cells = (rows * cols) as f64;
         let (mut worst_relative, mut worst_all) = (0.0f64, 0.0f64);
         for (&d, r) in dense.iter().zip(&reference.reports) {

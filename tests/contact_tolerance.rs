@@ -5,38 +5,14 @@
 //! of an all-f64 solve converged to 1e-10 at the same displacement, on profiles a, b, c and the
 //! flat plate.
 
-use vibrocontact::contact::{CurveOptions, Tolerance, compute_curve, forces_at_displacements};
-use vibrocontact::monitor::Monitor;
-use vibrocontact::surface::{PaperProfile, Surface, paper_profile};
+mod common;
 
-const E_STAR: f64 = 363e6;
-/// The paper's 1.0 m × 1.8 m plate on 64 × 115 cells: planned on a coarser grid (32 × 58) and
-/// solved in parallel chains like the full-size curves, small enough for CI.
-const ROWS: usize = 64;
-const COLS: usize = 115;
-const SPACING_M: f64 = 1.0 / 64.0;
+use common::contact::{E_STAR, surfaces, tight_double};
+use vibrocontact::contact::{CurveOptions, compute_curve, forces_at_displacements};
+use vibrocontact::monitor::Monitor;
+
 /// Largest relative force error a curve point may have against the tight solve.
 const FORCE_BAR: f64 = 2e-6;
-
-fn surfaces() -> Vec<(&'static str, Surface)> {
-    let rough = |profile| paper_profile(profile, 1, ROWS, COLS, SPACING_M, 0.01, 1e-3).unwrap();
-    vec![
-        ("a", rough(PaperProfile::A)),
-        ("b", rough(PaperProfile::B)),
-        ("c", rough(PaperProfile::C)),
-        ("flat", Surface::flat(ROWS, COLS, SPACING_M).unwrap()),
-    ]
-}
-
-/// Converged far past any criterion a curve uses, all in f64.
-fn tight_double() -> Tolerance {
-    Tolerance {
-        pressure_change: 1e-10,
-        gap: 1e-10,
-        single_precision_search: false,
-        ..Tolerance::default()
-    }
-}
 
 #[test]
 fn every_curve_force_is_within_2e_6_of_a_1e_10_solve() {
@@ -47,7 +23,7 @@ fn every_curve_force_is_within_2e_6_of_a_1e_10_solve() {
         let d = &run.curve.displacement_m()[1..];
         let f = &run.curve.force_n()[1..];
         let reference =
-            forces_at_displacements(&surface, E_STAR, d, &tight_double(), &Monitor::none())
+            forces_at_displacements(&surface, E_STAR, d, &tight_double(1e-10), &Monitor::none())
                 .unwrap();
         let worst = f
             .iter()
