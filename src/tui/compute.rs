@@ -10,7 +10,8 @@ use vibrocontact::dynamics::winkler::static_force_n;
 use vibrocontact::error::{Error, Result};
 use vibrocontact::monitor::Monitor;
 use vibrocontact::pipeline::{
-    Capacity, CurveKey, DynamicModel, DynamicsRequest, Pipeline, Recent, StagedSummaries,
+    Capacity, CurveKey, DynamicModel, DynamicsRequest, FlatPunchKey, Pipeline, Recent,
+    StagedSummaries,
 };
 use vibrocontact::scenario::{Scenario, SurfaceKind, VibratorKind};
 use vibrocontact::spectra::{SpectraOptions, window_of, wrapped_phase_deg};
@@ -25,7 +26,11 @@ use super::worker::{self, Context, Job, Stamped};
 
 mod field_spectra;
 mod forces;
+#[cfg(test)]
+mod latency;
 mod signature;
+#[cfg(test)]
+mod tests;
 
 /// The explorer's worker.
 pub type Worker = worker::Worker<Explorer>;
@@ -39,9 +44,10 @@ pub const PREVIEW_SPACING_M: f64 = 0.02;
 /// Entries kept per kind: the preview and the full resolution of the current scenario, and
 /// a preset's variants.
 const RECENT_ENTRIES: usize = 12;
-/// Level runs kept whole: the last passes' (a preview's three and up to nine levels at full
-/// resolution), so that the Signature and Field spectra views of a changed receiver need no run
-/// again; a 13 s run at 2 kHz holds about 2 MB (ten series of 26 000 samples), so 25 MB in all.
+/// Level runs kept whole: the last passes' (a preview's two or three and up to nine levels at
+/// full resolution), so that the Signature and Field spectra views of a changed receiver need
+/// no run again; a 13 s run at 2 kHz holds about 2 MB (ten series of 26 000 samples), so 25 MB
+/// in all.
 const RECENT_LEVEL_RUNS: usize = 12;
 /// Level summaries kept: every level of the preview, the full resolution and the variants
 /// (their time series are dropped, so cached levels cost kilobytes, not megabytes).
@@ -52,7 +58,7 @@ const MAX_SPECTRUM_POINTS: usize = 150;
 /// Where the Fig. 5 window starts unless the view says otherwise: three quarters into the
 /// sweep (late, as in the paper), the default of the spectra.
 pub const DEFAULT_WINDOW_FRACTION: f64 = 0.75;
-/// Drive levels of the preview pass: the lowest, a middle one and the highest.
+/// Drive levels of the preview pass at most: the lowest, a middle one and the highest.
 const PREVIEW_LEVELS: usize = 3;
 
 /// What the contact map depends on: the curve and the load it is drawn at.
@@ -62,12 +68,12 @@ struct MapKey {
     load_bits: u64,
 }
 
-/// Results of earlier requests that later ones may reuse: the pipeline's stages, and the
-/// explorer's own two (the flat-plate reference and the contact map).
+/// Results of earlier requests that later ones may reuse: the pipeline's stages (the flat-plate
+/// reference among them, by grid alone), and the explorer's own (the contact map, the
+/// signatures and Fig. 8).
 #[derive(Debug)]
 pub struct Cache {
     pipeline: Pipeline,
-    flat_stiffness: Recent<CurveKey, f64>,
     maps: Recent<MapKey, Arc<ContactMap>>,
     run_views: signature::RunViewCache,
 }
@@ -80,7 +86,6 @@ impl Default for Cache {
                 runs: RECENT_LEVEL_RUNS,
                 summaries: RECENT_RUNS,
             }),
-            flat_stiffness: Recent::with_capacity(RECENT_ENTRIES),
             maps: Recent::with_capacity(RECENT_ENTRIES),
             run_views: Recent::with_capacity(RECENT_RUNS),
         }
@@ -197,14 +202,6 @@ fn curve_points(run: &CurveRun) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// Stiffness F/d of the flat plate on the same footprint and materials, from one solve.
-fn flat_stiffness(surface: &Surface, e_star: f64, monitor: &Monitor) -> Result<f64> {
-    let flat = Surface::flat(surface.rows(), surface.cols(), surface.spacing_m())?;
-    let d = 1e-4;
-    let run = forces_at_displacements(&flat, e_star, &[d], &Tolerance::default(), monitor)?;
-    Ok(run.reports[0].force_n / d)
-}
-
 /// The pressure under the plate at `load_n`, from one solve at the curve's displacement for it.
 fn contact_map(
     surface: &Surface,
@@ -299,8 +296,8 @@ impl RequestRun<'_> {
         (self.send)(self.results.clone());
     }
 
-    /// The curve, the dynamics and the contact map of `scenario` at one resolution, each sent
-    /// as soon as it is ready.
+    /// The curve, the dynamics and the contact map of `scenario` at one resolution, and at full
+    /// resolution its signatures and Fig. 8, each sent as soon as it is ready.
     fn resolution_pass(
         &mut self,
         scenario: &Scenario,
@@ -313,16 +310,15 @@ impl RequestRun<'_> {
         let (cache, monitor, results) = (&mut *self.cache, self.monitor, &mut self.results);
         let curve = self.phases.timed(&format!("curve ({label})"), || {
             let curve = cache.pipeline.curve(&s, monitor)?;
-            let stiffness = cache.flat_stiffness.get_or_try(curve.key.clone(), || {
-                flat_stiffness(&curve.surface, curve.contact_modulus_pa, monitor)
-            })?;
+            let footprint = FlatPunchKey::on(&curve.surface, curve.contact_modulus_pa);
+            let stiffness = cache.pipeline.flat_punch_of(footprint, monitor)?;
             results.set_curve(resolution, curve_points(&curve.run), stiffness);
             Ok::<_, Error>(curve)
         })?;
         self.publish();
         self.checkpoint()?;
         let levels = if preview {
-            preview_levels(&s.drive_levels_pct)
+            preview_levels(&s.drive_levels_pct, preview_level_count())
         } else {
             s.drive_levels_pct.clone()
         };
@@ -347,6 +343,11 @@ impl RequestRun<'_> {
         })?;
         self.results.contact_map = Some((*map).clone());
         self.publish();
+        // The signatures and Fig. 8 wait for the full pass: a preview's would delay it by a
+        // fifth of the preview, and their views say "computing" until then.
+        if preview {
+            return Ok(());
+        }
         self.run_views_pass(&s, &levels, &label)
     }
 
@@ -403,18 +404,25 @@ fn variant_results(
     })
 }
 
-/// The preview's levels: lowest, middle and highest of the scenario's.
-fn preview_levels(levels: &[f64]) -> Vec<f64> {
-    if levels.len() <= PREVIEW_LEVELS {
+/// How many levels the preview runs: one round of runs on the worker's threads, so that none
+/// waits for a core (on two cores a third level would add a second round, 40 ms of the
+/// 5 mm preview, with one core idle), and at least the lowest and the highest.
+fn preview_level_count() -> usize {
+    rayon::current_num_threads().clamp(2, PREVIEW_LEVELS)
+}
+
+/// The preview's `count` levels of the scenario's: the lowest, the highest and (for three)
+/// the middle one.
+fn preview_levels(levels: &[f64], count: usize) -> Vec<f64> {
+    if levels.len() <= count {
         return levels.to_vec();
     }
     let mut sorted = levels.to_vec();
     sorted.sort_by(f64::total_cmp);
-    vec![
-        sorted[0],
-        sorted[sorted.len() / 2],
-        sorted[sorted.len() - 1],
-    ]
+    let last = sorted.len() - 1;
+    (0..count)
+        .map(|k| sorted[(k as f64 * last as f64 / (count - 1).max(1) as f64).round() as usize])
+        .collect()
 }
 
 /// Fit (or reuse) the model, resolve (or reuse) its damping, run (or reuse) each level
