@@ -25,7 +25,7 @@ use rayon::prelude::*;
 use super::convolution::{HalfSpaceKernel, PARALLEL_MIN_CELLS, Threads};
 use super::force_displacement::ForceDisplacement;
 use super::solver::{SolveReport, Tolerance};
-use crate::error::{Error, Result, require_positive};
+use crate::error::{Error, Result, number_text, require_positive};
 use crate::monitor::Monitor;
 use crate::resources::ensure_fits;
 use crate::surface::Surface;
@@ -35,7 +35,7 @@ mod plan;
 
 use chain::{Chain, MAX_COARSE_FACTOR};
 pub use chain::{CurveOptions, LevelStats};
-use plan::{Plan, extend_to_max_force, plan_steps};
+use plan::{extend_to_max_force, plan_steps};
 
 /// Coarse grids keep at least this many cells across their smaller side.
 const MIN_COARSE_CELLS: usize = 32;
@@ -72,6 +72,11 @@ fn planning_factor(surface: &Surface, max_factor: usize) -> usize {
         factor *= 2;
     }
     factor
+}
+
+/// The spacing in m of the grid [`plan_curve`] plans the curve of `surface` on.
+pub fn planning_spacing_m(surface: &Surface, options: &CurveOptions) -> f64 {
+    surface.spacing_m() * planning_factor(surface, options.max_coarse_factor.max(1)) as f64
 }
 
 /// Bilinear prolongation from a grid coarsened by `factor` (same footprint, see
@@ -141,13 +146,49 @@ fn chain_count(surface: &Surface, points: usize) -> usize {
 }
 
 /// The force–displacement curve of a rigid flat plate pressed onto `surface`, from first
-/// contact until the force exceeds `options.max_force_n`.
+/// contact until the force exceeds `options.max_force_n`: [`plan_curve`], then
+/// [`solve_planned`].
 pub fn compute_curve(
     surface: &Surface,
     contact_modulus_pa: f64,
     options: &CurveOptions,
     monitor: &Monitor,
 ) -> Result<CurveRun> {
+    let plan = plan_curve(surface, contact_modulus_pa, options, monitor)?;
+    solve_planned(surface, &plan, monitor)
+}
+
+/// Step 1 of a curve, the plan: its displacements solved on the planning grid.
+#[derive(Debug, Clone)]
+pub struct CurvePlan {
+    /// The planning grid: the requested surface coarsened by `factor` (itself for 1).
+    pub coarse_surface: Surface,
+    /// The coarsening factor (1: the plan is solved on the requested grid).
+    pub factor: usize,
+    /// The planned displacements d_k in m, increasing.
+    pub displacements_m: Vec<f64>,
+    /// Scaled pressure p / E* on the planning grid at each planned displacement.
+    pub scaled_pressures: Vec<Vec<f64>>,
+    /// The planning grid's solve at each planned displacement.
+    pub reports: Vec<SolveReport>,
+    /// The planned points as a curve on the planning grid (for factor 1 the finished curve,
+    /// extended to the maximum force).
+    pub planned: CurveRun,
+    /// What the plan was made for.
+    contact_modulus_pa: f64,
+    options: CurveOptions,
+    fine_grid: (usize, usize, f64),
+}
+
+/// Plan the curve of `surface` ([`compute_curve`]'s step 1) on the grid coarsened ×2 or ×4,
+/// after checking that the whole curve fits in memory. On a grid too small to coarsen the
+/// plan is the whole curve.
+pub fn plan_curve(
+    surface: &Surface,
+    contact_modulus_pa: f64,
+    options: &CurveOptions,
+    monitor: &Monitor,
+) -> Result<CurvePlan> {
     validate(options, contact_modulus_pa)?;
     let factor = planning_factor(surface, options.max_coarse_factor.max(1));
     let coarse_surface = surface.coarsened(factor)?;
@@ -186,34 +227,92 @@ pub fn compute_curve(
     )?;
     coarse.stats.elapsed = plan_started.elapsed();
     let mut points = vec![(0.0, 0.0, 0.0)];
-    let (mut finest, mut levels) = if factor == 1 {
-        points.extend(
-            plan.displacements
-                .iter()
-                .zip(&plan.reports)
-                .map(|(&d, r)| (d, r.force_n, r.contact_fraction)),
-        );
-        coarse.current = plan.pressures.last().cloned().unwrap_or_default();
+    points.extend(
+        plan.displacements
+            .iter()
+            .zip(&plan.reports)
+            .map(|(&d, r)| (d, r.force_n, r.contact_fraction)),
+    );
+    let final_scaled_pressure = plan.pressures.last().cloned().unwrap_or_default();
+    let planned = if factor == 1 {
+        // The plan is the requested grid's curve: extend it on the same chain, whose
+        // warm-start state the extension continues.
+        coarse.current = final_scaled_pressure;
         coarse.history = plan.displacements.clone();
-        (coarse, Vec::new())
-    } else {
-        let (chain, reports) = solve_fine_chains(
-            surface,
-            &coarse_surface,
-            factor,
-            &plan,
+        finished_run(
+            coarse,
+            points,
+            Vec::new(),
             contact_modulus_pa,
             options,
             monitor,
-        )?;
-        points.extend(
-            plan.displacements
-                .iter()
-                .zip(&reports)
-                .map(|(&d, r)| (d, r.force_n, r.contact_fraction)),
-        );
-        (chain, vec![coarse.stats])
+        )?
+    } else {
+        CurveRun {
+            curve: curve_of(points)?,
+            levels: vec![coarse.stats],
+            final_scaled_pressure,
+        }
     };
+    Ok(CurvePlan {
+        coarse_surface,
+        factor,
+        displacements_m: plan.displacements,
+        scaled_pressures: plan.pressures,
+        reports: plan.reports,
+        planned,
+        contact_modulus_pa,
+        options: options.clone(),
+        fine_grid: (surface.rows(), surface.cols(), surface.spacing_m()),
+    })
+}
+
+/// Step 2 of a curve ([`compute_curve`]'s): solve `plan`'s displacements on `surface`, the
+/// surface it was planned for (checked), and extend the curve if it ends below the maximum force.
+pub fn solve_planned(surface: &Surface, plan: &CurvePlan, monitor: &Monitor) -> Result<CurveRun> {
+    let grid = (surface.rows(), surface.cols(), surface.spacing_m());
+    if grid != plan.fine_grid || surface.coarsened(plan.factor)? != plan.coarse_surface {
+        let (rows, cols, spacing_m) = plan.fine_grid;
+        return Err(Error::invalid(
+            "curve plan",
+            format!(
+                "the plan of another surface ({rows} x {cols} at {} m)",
+                number_text(spacing_m)
+            ),
+            "the plan of this surface (plan_curve)",
+        ));
+    }
+    if plan.factor == 1 {
+        return Ok(plan.planned.clone());
+    }
+    let (chain, reports) = solve_fine_chains(surface, plan, monitor)?;
+    let mut points = vec![(0.0, 0.0, 0.0)];
+    points.extend(
+        plan.displacements_m
+            .iter()
+            .zip(&reports)
+            .map(|(&d, r)| (d, r.force_n, r.contact_fraction)),
+    );
+    finished_run(
+        chain,
+        points,
+        plan.planned.levels.clone(),
+        plan.contact_modulus_pa,
+        &plan.options,
+        monitor,
+    )
+}
+
+/// Extend `points` on `finest` to the maximum force (step 3) and close the run: `levels` are
+/// the statistics of the grids before `finest`.
+fn finished_run(
+    mut finest: Chain,
+    mut points: Vec<(f64, f64, f64)>,
+    mut levels: Vec<LevelStats>,
+    contact_modulus_pa: f64,
+    options: &CurveOptions,
+    monitor: &Monitor,
+) -> Result<CurveRun> {
     let extension_started = Instant::now();
     extend_to_max_force(
         &mut finest,
@@ -224,30 +323,33 @@ pub fn compute_curve(
     )?;
     finest.stats.elapsed += extension_started.elapsed();
     levels.push(finest.stats.clone());
-    let (d, rest): (Vec<f64>, Vec<(f64, f64)>) =
-        points.into_iter().map(|(d, f, c)| (d, (f, c))).unzip();
-    let (f, c) = rest.into_iter().unzip();
     Ok(CurveRun {
-        curve: ForceDisplacement::new(d, f, c)?,
+        curve: curve_of(points)?,
         levels,
         final_scaled_pressure: finest.current,
     })
+}
+
+/// The curve through `(d, F, contact fraction)` points.
+fn curve_of(points: Vec<(f64, f64, f64)>) -> Result<ForceDisplacement> {
+    let (d, rest): (Vec<f64>, Vec<(f64, f64)>) =
+        points.into_iter().map(|(d, f, c)| (d, (f, c))).unzip();
+    let (f, c) = rest.into_iter().unzip();
+    ForceDisplacement::new(d, f, c)
 }
 
 /// Solve the planned displacements on the requested grid in parallel chains. Returns the last
 /// chain (to extend the curve from) with the statistics of all chains, and every report.
 fn solve_fine_chains(
     surface: &Surface,
-    coarse_surface: &Surface,
-    factor: usize,
-    plan: &Plan,
-    contact_modulus_pa: f64,
-    options: &CurveOptions,
+    plan: &CurvePlan,
     monitor: &Monitor,
 ) -> Result<(Chain, Vec<SolveReport>)> {
+    let (coarse_surface, factor) = (&plan.coarse_surface, plan.factor);
+    let (contact_modulus_pa, options) = (plan.contact_modulus_pa, &plan.options);
     let started = Instant::now();
     let kernel = HalfSpaceKernel::shared(surface.rows(), surface.cols(), surface.spacing_m());
-    let total = plan.displacements.len();
+    let total = plan.displacements_m.len();
     let ranges = balanced_ranges(&plan.reports, chain_count(surface, total));
     let chains = ranges.len();
     let done = std::sync::atomic::AtomicUsize::new(0);
@@ -261,7 +363,7 @@ fn solve_fine_chains(
             };
             let mut chain = Chain::new(surface, kernel.clone(), threads);
             let start = prolong(
-                &plan.pressures[range.start],
+                &plan.scaled_pressures[range.start],
                 coarse_surface.cols(),
                 factor,
                 surface.rows(),
@@ -271,7 +373,7 @@ fn solve_fine_chains(
             for k in range.clone() {
                 let first = (k == range.start).then_some(&start[..]);
                 reports.push(chain.solve_next(
-                    plan.displacements[k],
+                    plan.displacements_m[k],
                     first,
                     contact_modulus_pa,
                     &options.tolerance,

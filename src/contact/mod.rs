@@ -9,8 +9,8 @@ pub mod power_law;
 mod solver;
 
 pub use curve::{
-    CURVE_STEPS_RANGE, CurveOptions, CurveRun, DisplacementRun, LevelStats, check_steps,
-    compute_curve, forces_at_displacements,
+    CURVE_STEPS_RANGE, CurveOptions, CurvePlan, CurveRun, DisplacementRun, LevelStats, check_steps,
+    compute_curve, forces_at_displacements, plan_curve, planning_spacing_m, solve_planned,
 };
 pub use force_displacement::ForceDisplacement;
 pub use solver::{ContactSolver, Preconditioner, SolveReport, Tolerance};

@@ -19,7 +19,7 @@ use std::sync::Arc;
 
 use rayon::prelude::*;
 
-use crate::contact::{CurveRun, compute_curve};
+use crate::contact::{CurvePlan, CurveRun, compute_curve, plan_curve, solve_planned};
 use crate::dynamics::{Decoupling, LevelForces, LevelRun, level_forces};
 use crate::error::Result;
 use crate::monitor::Monitor;
@@ -79,6 +79,10 @@ impl Default for Capacity {
         }
     }
 }
+
+/// Curve plans kept for [`Pipeline::planned_curve`]: the current scenario's and the one
+/// before (a plan at 5 mm holds about 3 MB of coarse pressures).
+const PLANS_KEPT: usize = 2;
 
 /// A surface and its curve, as the curve stage hands them on.
 #[derive(Debug, Clone)]
@@ -217,6 +221,7 @@ impl StagedDynamics {
 pub struct Pipeline {
     surfaces: Recent<SurfaceKey, Arc<Surface>>,
     curves: Recent<CurveKey, Arc<CurveRun>>,
+    plans: Recent<CurveKey, Arc<CurvePlan>>,
     fits: Recent<FitKey, Arc<FittedModel>>,
     flat_punches: Recent<FlatPunchKey, f64>,
     damped: Recent<DampKey, Arc<DampedModel>>,
@@ -242,6 +247,7 @@ impl Pipeline {
         Pipeline {
             surfaces: Recent::with_capacity(capacity.models),
             curves: Recent::with_capacity(capacity.models),
+            plans: Recent::with_capacity(PLANS_KEPT),
             fits: Recent::with_capacity(capacity.models),
             flat_punches: Recent::with_capacity(capacity.models),
             damped: Recent::with_capacity(capacity.models),
@@ -258,21 +264,46 @@ impl Pipeline {
         })
     }
 
-    /// The surface and force–displacement curve of scenario `s`.
+    /// The surface and force–displacement curve of scenario `s`, solved from its kept plan
+    /// ([`Pipeline::planned_curve`]) if there is one: the same curve to the last bit.
     pub fn curve(&mut self, s: &Scenario, monitor: &Monitor) -> Result<StagedCurve> {
         let contact_modulus_pa = scenario_contact_modulus_pa(s)?;
         let surface = self.surface(s, monitor)?;
         let key = CurveKey::of(s);
+        let plans = &mut self.plans;
         let run = self.curves.get_or_try(key.clone(), || {
             monitor.timed(stage::CURVE, || {
-                compute_curve(&surface, contact_modulus_pa, &curve_options(s), monitor)
-                    .map(Arc::new)
+                match plans.get(&key) {
+                    Some(plan) => solve_planned(&surface, &plan, monitor),
+                    None => compute_curve(&surface, contact_modulus_pa, &curve_options(s), monitor),
+                }
+                .map(Arc::new)
             })
         })?;
         Ok(StagedCurve {
             key,
             surface,
             run,
+            contact_modulus_pa,
+        })
+    }
+
+    /// The plan of scenario `s`'s curve as a curve of its own: the planned points on the
+    /// planning grid (its surface coarsened, [`CurvePlan`]), kept so that a later
+    /// [`Pipeline::curve`] of `s` skips the plan.
+    pub fn planned_curve(&mut self, s: &Scenario, monitor: &Monitor) -> Result<StagedCurve> {
+        let contact_modulus_pa = scenario_contact_modulus_pa(s)?;
+        let surface = self.surface(s, monitor)?;
+        let key = CurveKey::of(s);
+        let plan = self.plans.get_or_try(key.clone(), || {
+            monitor.timed(stage::CURVE, || {
+                plan_curve(&surface, contact_modulus_pa, &curve_options(s), monitor).map(Arc::new)
+            })
+        })?;
+        Ok(StagedCurve {
+            key,
+            surface: Arc::new(plan.coarse_surface.clone()),
+            run: Arc::new(plan.planned.clone()),
             contact_modulus_pa,
         })
     }

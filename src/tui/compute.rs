@@ -4,14 +4,16 @@
 
 use std::sync::Arc;
 
-use vibrocontact::contact::{CurveRun, ForceDisplacement, Tolerance, forces_at_displacements};
+use vibrocontact::contact::{
+    CurveRun, ForceDisplacement, Tolerance, forces_at_displacements, planning_spacing_m,
+};
 use vibrocontact::dynamics::Decoupling;
 use vibrocontact::dynamics::winkler::static_force_n;
 use vibrocontact::error::{Error, Result};
 use vibrocontact::monitor::Monitor;
 use vibrocontact::pipeline::{
-    Capacity, CurveKey, DynamicModel, DynamicsRequest, FlatPunchKey, Pipeline, Recent,
-    StagedSummaries,
+    Basis, Capacity, CurveKey, DynamicModel, DynamicsRequest, FlatPunchKey, Pipeline, Recent,
+    StagedCurve, StagedSummaries, curve_options,
 };
 use vibrocontact::scenario::{Scenario, SurfaceKind, VibratorKind};
 use vibrocontact::spectra::{SpectraOptions, window_of, wrapped_phase_deg};
@@ -61,10 +63,17 @@ pub const DEFAULT_WINDOW_FRACTION: f64 = 0.75;
 /// Drive levels of the preview pass at most: the lowest, a middle one and the highest.
 const PREVIEW_LEVELS: usize = 3;
 
-/// What the contact map depends on: the curve and the load it is drawn at.
+/// A planning grid at least this fraction of the preview spacing serves as the preview (the
+/// full pass plans on it anyway); a finer one (a 2.2 mm grid plans at 8.8 mm) would slow the
+/// preview down, so the preview then generates its own surface at the preview spacing.
+const PLAN_AS_PREVIEW_MIN_FRACTION: f64 = 0.65;
+
+/// What the contact map depends on: the curve, whether it is the plan's (on the planning
+/// grid, under the full curve's key) and the load it is drawn at.
 #[derive(Debug, Clone, PartialEq)]
 struct MapKey {
     curve: CurveKey,
+    planned: bool,
     load_bits: u64,
 }
 
@@ -186,10 +195,48 @@ fn at_resolution(scenario: &Scenario, preview: bool) -> (Scenario, Resolution) {
     }
 }
 
+/// The scenario on the full pass's planning grid of `spacing_m`, as the preview.
+fn planned_resolution(scenario: &Scenario, spacing_m: f64) -> (Scenario, Resolution) {
+    let mut s = scenario.clone();
+    s.surface.grid_spacing_m = spacing_m;
+    let resolution = Resolution::Preview {
+        spacing_mm: spacing_m * 1e3,
+    };
+    (s, resolution)
+}
+
+/// What the pass's model stands on: the plan's curve (given whole), or the scenario's own.
+fn basis_of(curve: &StagedCurve, planned: bool) -> Basis {
+    match planned {
+        true => Basis::Curve(Arc::new(curve.run.curve.clone())),
+        false => Basis::Solved,
+    }
+}
+
 /// Whether a preview pass is worth running before the full one.
 fn wants_preview(scenario: &Scenario) -> bool {
     let (preview, _) = at_resolution(scenario, true);
     preview.surface.grid_spacing_m > scenario.surface.grid_spacing_m * 1.5
+}
+
+/// The spacing in m of the full pass's planning grid when it is coarse enough to be the
+/// preview: generated surfaces only (a power-law body needs its own preview spacing, an
+/// imported surface has no preview).
+fn plan_preview_spacing_m(
+    scenario: &Scenario,
+    pipeline: &mut Pipeline,
+    monitor: &Monitor,
+) -> Result<Option<f64>> {
+    if matches!(
+        scenario.surface.kind,
+        SurfaceKind::Imported | SurfaceKind::PowerLaw
+    ) {
+        return Ok(None);
+    }
+    let surface = pipeline.surface(scenario, monitor)?;
+    let spacing_m = planning_spacing_m(&surface, &curve_options(scenario));
+    let coarse_enough = spacing_m >= PLAN_AS_PREVIEW_MIN_FRACTION * PREVIEW_SPACING_M;
+    Ok((coarse_enough && spacing_m > surface.spacing_m()).then_some(spacing_m))
 }
 
 /// Points (mm, kN) of a curve.
@@ -304,12 +351,23 @@ impl RequestRun<'_> {
         preview: bool,
         view: &ViewSettings,
     ) -> Result<()> {
-        let (s, resolution) = at_resolution(scenario, preview);
-        let label = resolution.label();
         self.checkpoint()?;
-        let (cache, monitor, results) = (&mut *self.cache, self.monitor, &mut self.results);
+        let (cache, monitor) = (&mut *self.cache, self.monitor);
+        let planned = match preview {
+            true => plan_preview_spacing_m(scenario, &mut cache.pipeline, monitor)?,
+            false => None,
+        };
+        let (s, resolution) = match planned {
+            Some(spacing_m) => planned_resolution(scenario, spacing_m),
+            None => at_resolution(scenario, preview),
+        };
+        let label = resolution.label();
+        let results = &mut self.results;
         let curve = self.phases.timed(&format!("curve ({label})"), || {
-            let curve = cache.pipeline.curve(&s, monitor)?;
+            let curve = match planned {
+                Some(_) => cache.pipeline.planned_curve(scenario, monitor)?,
+                None => cache.pipeline.curve(&s, monitor)?,
+            };
             let footprint = FlatPunchKey::on(&curve.surface, curve.contact_modulus_pa);
             let stiffness = cache.pipeline.flat_punch_of(footprint, monitor)?;
             results.set_curve(resolution, curve_points(&curve.run), stiffness);
@@ -322,9 +380,11 @@ impl RequestRun<'_> {
         } else {
             s.drive_levels_pct.clone()
         };
+        let basis = basis_of(&curve, planned.is_some());
         let (cache, results) = (&mut *self.cache, &mut self.results);
         self.phases.timed(&format!("dynamics ({label})"), || {
-            dynamics_stage(&s, &curve.run.curve, &levels, cache, monitor, results)
+            let request = DynamicsRequest::of(&s).at_levels(&levels).on(basis);
+            dynamics_stage(&request, &curve.run.curve, cache, monitor, results)
         })?;
         self.results.dynamics_resolution = Some(resolution);
         self.publish();
@@ -332,6 +392,7 @@ impl RequestRun<'_> {
         let load_n = view.map_load_n.unwrap_or(s.loads.static_force_n);
         let key = MapKey {
             curve: curve.key.clone(),
+            planned: planned.is_some(),
             load_bits: load_n.to_bits(),
         };
         let maps = &mut self.cache.maps;
@@ -389,14 +450,8 @@ fn variant_results(
 ) -> Result<VariantResults> {
     let curve = cache.pipeline.curve(s, monitor)?;
     let mut scratch = Results::empty(0, s);
-    dynamics_stage(
-        s,
-        &curve.run.curve,
-        &s.drive_levels_pct,
-        cache,
-        monitor,
-        &mut scratch,
-    )?;
+    let request = DynamicsRequest::of(s);
+    dynamics_stage(&request, &curve.run.curve, cache, monitor, &mut scratch)?;
     Ok(VariantResults {
         label: label.to_string(),
         curve: curve_points(&curve.run),
@@ -428,19 +483,17 @@ fn preview_levels(levels: &[f64], count: usize) -> Vec<f64> {
 /// Fit (or reuse) the model, resolve (or reuse) its damping, run (or reuse) each level
 /// through the pipeline and turn the runs into pane contents.
 fn dynamics_stage(
-    s: &Scenario,
+    request: &DynamicsRequest,
     curve: &ForceDisplacement,
-    levels: &[f64],
     cache: &mut Cache,
     monitor: &Monitor,
     results: &mut Results,
 ) -> Result<()> {
-    let request = DynamicsRequest::of(s).at_levels(levels);
     let staged = cache
         .pipeline
-        .summaries(&request, &SpectraOptions::default(), monitor)?;
+        .summaries(request, &SpectraOptions::default(), monitor)?;
     results.set_dynamics(&staged, curve);
-    results.full_vibrator = s.vibrator.kind == VibratorKind::Full;
+    results.full_vibrator = request.scenario.vibrator.kind == VibratorKind::Full;
     Ok(())
 }
 

@@ -3,11 +3,12 @@
 
 use std::cell::RefCell;
 
+use vibrocontact::contact::compute_curve;
 use vibrocontact::monitor::Monitor;
-use vibrocontact::pipeline::stage;
+use vibrocontact::pipeline::{curve_options, stage};
 use vibrocontact::scenario::Scenario;
 
-use super::{Cache, compute, preview_level_count, preview_levels};
+use super::{Cache, compute, curve_points, preview_level_count, preview_levels};
 use crate::tui::results::{Results, ViewSettings};
 
 /// The paper reference on a 10 mm grid: a preview at 20 mm, then the full pass.
@@ -99,4 +100,54 @@ fn the_preview_runs_the_extreme_levels_and_for_three_the_middle_one() {
     assert_eq!(preview_levels(&levels[..4], 3), [10.0, 50.0, 90.0]);
     assert_eq!(preview_levels(&levels[..2], 3), [50.0, 10.0]);
     assert!((2..=3).contains(&preview_level_count()));
+}
+
+#[test]
+fn the_preview_is_the_full_passs_plan_and_the_full_curve_is_solved_from_it() {
+    let s = with_preview();
+    let mut cache = Cache::default();
+    let (sent, _) = publishes(&s, &mut cache);
+    let none = Monitor::none();
+    // Both are cached now: neither call solves anything.
+    let plan = cache
+        .pipeline
+        .planned_curve(&s, &none)
+        .expect("the kept plan");
+    let full = cache.pipeline.curve(&s, &none).expect("the cached curve");
+    // The preview: the 10 mm surface coarsened x2, its curve the plan's points.
+    let preview = sent
+        .iter()
+        .find(|r| !r.curve_resolution.is_full())
+        .expect("a preview");
+    assert_eq!(preview.curve_resolution.label(), "preview 20 mm");
+    assert_eq!(preview.curve, curve_points(&plan.run));
+    let map = sent
+        .iter()
+        .filter(|r| !r.curve_resolution.is_full())
+        .find_map(|r| r.contact_map.as_ref())
+        .expect("the preview's contact map");
+    assert_eq!(
+        (map.rows, map.cols),
+        (plan.surface.rows(), plan.surface.cols())
+    );
+    assert_eq!(
+        (plan.surface.rows() * 2, plan.surface.cols() * 2),
+        (full.surface.rows(), full.surface.cols())
+    );
+    // The full pass solved from that plan (its planning grid's statistics, wall time
+    // included, are the plan's) and its curve is compute_curve's to the last bit.
+    assert_eq!(full.run.levels[0], plan.run.levels[0]);
+    let reference = compute_curve(
+        &full.surface,
+        full.contact_modulus_pa,
+        &curve_options(&s),
+        &none,
+    )
+    .expect("the reference curve");
+    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+    let (a, b) = (&full.run.curve, &reference.curve);
+    assert_eq!(bits(a.displacement_m()), bits(b.displacement_m()));
+    assert_eq!(bits(a.force_n()), bits(b.force_n()));
+    let last = sent.last().expect("results");
+    assert_eq!(last.curve, curve_points(&full.run));
 }

@@ -1,0 +1,112 @@
+//! The curve in its two steps (docs/model.md#quasistatic-contact-solver, "A curve"): a plan
+//! made once and solved from later gives `compute_curve`'s curve to the last bit, and the
+//! plan's own curve is its planned points on the planning grid.
+
+use vibrocontact::contact::{
+    CurveOptions, CurveRun, compute_curve, plan_curve, planning_spacing_m, solve_planned,
+};
+use vibrocontact::error::Error;
+use vibrocontact::monitor::Monitor;
+use vibrocontact::surface::{PaperProfile, Surface, paper_profile};
+
+const E_STAR: f64 = 363e6;
+
+/// Profile b of the paper's 1.0 m × 1.8 m plate on `rows` cells across.
+fn plate(rows: usize, seed: u64) -> Surface {
+    let cols = rows * 9 / 5;
+    paper_profile(
+        PaperProfile::B,
+        seed,
+        rows,
+        cols,
+        1.0 / rows as f64,
+        0.01,
+        1e-3,
+    )
+    .unwrap()
+}
+
+fn bits(values: &[f64]) -> Vec<u64> {
+    values.iter().map(|v| v.to_bits()).collect()
+}
+
+/// Same displacements, forces, contact fractions and final pressure, bit for bit.
+fn assert_same_curve(a: &CurveRun, b: &CurveRun) {
+    assert_eq!(
+        bits(a.curve.displacement_m()),
+        bits(b.curve.displacement_m())
+    );
+    assert_eq!(bits(a.curve.force_n()), bits(b.curve.force_n()));
+    assert_eq!(
+        bits(a.curve.contact_fraction()),
+        bits(b.curve.contact_fraction())
+    );
+    assert_eq!(
+        bits(&a.final_scaled_pressure),
+        bits(&b.final_scaled_pressure)
+    );
+}
+
+#[test]
+fn a_plan_solved_later_gives_compute_curves_curve_to_the_last_bit() {
+    let options = CurveOptions::default();
+    let monitor = Monitor::none();
+    // 64 rows plan on 32 × 58 cells (factor 2); 40 rows plan on the requested grid itself.
+    for (rows, factor) in [(64, 2), (40, 1)] {
+        let surface = plate(rows, 3);
+        let plan = plan_curve(&surface, E_STAR, &options, &monitor).unwrap();
+        assert_eq!(plan.factor, factor);
+        let other = plate(rows, 4);
+        let other_run = compute_curve(&other, E_STAR, &options, &monitor).unwrap();
+        let reference = compute_curve(&surface, E_STAR, &options, &monitor).unwrap();
+        // Solved twice from the one plan, with another curve in between: no state carries over.
+        for _ in 0..2 {
+            let run = solve_planned(&surface, &plan, &monitor).unwrap();
+            assert_same_curve(&run, &reference);
+            // The plan's grid statistics are the plan's own: it was not planned again.
+            assert_eq!(run.levels[0], plan.planned.levels[0]);
+            assert_eq!(run.levels.len(), reference.levels.len());
+        }
+        assert!(other_run.curve.force_n() != reference.curve.force_n());
+    }
+}
+
+#[test]
+fn the_plans_curve_is_its_planned_points_on_the_planning_grid() {
+    let options = CurveOptions::default();
+    let surface = plate(64, 5);
+    let plan = plan_curve(&surface, E_STAR, &options, &Monitor::none()).unwrap();
+    assert_eq!(plan.coarse_surface, surface.coarsened(2).unwrap());
+    assert_eq!(
+        planning_spacing_m(&surface, &options).to_bits(),
+        plan.coarse_surface.spacing_m().to_bits()
+    );
+    let curve = &plan.planned.curve;
+    assert_eq!(curve.displacement_m()[0], 0.0);
+    assert_eq!(
+        bits(&curve.displacement_m()[1..]),
+        bits(&plan.displacements_m)
+    );
+    let forces: Vec<f64> = plan.reports.iter().map(|r| r.force_n).collect();
+    assert_eq!(bits(&curve.force_n()[1..]), bits(&forces));
+    assert!(curve.max_force_n() >= options.max_force_n);
+    assert_eq!(plan.scaled_pressures.len(), plan.displacements_m.len());
+    assert_eq!(
+        bits(&plan.planned.final_scaled_pressure),
+        bits(&plan.scaled_pressures[plan.scaled_pressures.len() - 1])
+    );
+    assert_eq!(plan.planned.levels.len(), 1);
+    assert_eq!(plan.planned.levels[0].rows, plan.coarse_surface.rows());
+}
+
+#[test]
+fn a_plan_is_refused_for_another_surface() {
+    let options = CurveOptions::default();
+    let plan = plan_curve(&plate(64, 6), E_STAR, &options, &Monitor::none()).unwrap();
+    for other in [plate(64, 7), plate(80, 6)] {
+        match solve_planned(&other, &plan, &Monitor::none()) {
+            Err(Error::InvalidParameter { name, .. }) => assert_eq!(name, "curve plan"),
+            other => panic!("expected a refusal, got {other:?}"),
+        }
+    }
+}
