@@ -4,18 +4,16 @@
 
 use std::sync::Arc;
 
-use vibrocontact::contact::{
-    CurveRun, ForceDisplacement, Tolerance, forces_at_displacements, planning_spacing_m,
-};
+use vibrocontact::contact::{CurveRun, ForceDisplacement, Tolerance, forces_at_displacements};
 use vibrocontact::dynamics::Decoupling;
 use vibrocontact::dynamics::winkler::static_force_n;
 use vibrocontact::error::{Error, Result};
 use vibrocontact::monitor::Monitor;
 use vibrocontact::pipeline::{
-    Basis, Capacity, CurveKey, DynamicModel, DynamicsRequest, FlatPunchKey, Pipeline, Recent,
-    StagedCurve, StagedSummaries, curve_options,
+    Capacity, CurveKey, DynamicModel, DynamicsRequest, FlatPunchKey, Pipeline, Recent,
+    StagedSummaries,
 };
-use vibrocontact::scenario::{Scenario, SurfaceKind, VibratorKind};
+use vibrocontact::scenario::{Scenario, VibratorKind};
 use vibrocontact::spectra::{SpectraOptions, window_of, wrapped_phase_deg};
 use vibrocontact::surface::Surface;
 
@@ -25,11 +23,16 @@ use super::results::{
     ContactMap, LevelSpectrum, LevelWindow, Resolution, Results, VariantResults, ViewSettings,
 };
 use super::worker::{self, Context, Job, Stamped};
+use preview::{
+    at_resolution, basis_of, plan_preview_spacing_m, planned_resolution, preview_level_count,
+    preview_levels, wants_preview,
+};
 
 mod field_spectra;
 mod forces;
 #[cfg(test)]
 mod latency;
+mod preview;
 mod signature;
 #[cfg(test)]
 mod tests;
@@ -38,10 +41,6 @@ mod tests;
 pub type Worker = worker::Worker<Explorer>;
 /// What the explorer's worker reports.
 pub type Update = worker::Update<Box<Results>>;
-
-/// Preview grids are at least this coarse, in m: a 1.8 × 1.0 m plate is then 90 × 50 cells
-/// and its curve takes a few tens of milliseconds.
-pub const PREVIEW_SPACING_M: f64 = 0.02;
 
 /// Entries kept per kind: the preview and the full resolution of the current scenario, and
 /// a preset's variants.
@@ -60,14 +59,6 @@ const MAX_SPECTRUM_POINTS: usize = 150;
 /// Where the Fig. 5 window starts unless the view says otherwise: three quarters into the
 /// sweep (late, as in the paper), the default of the spectra.
 pub const DEFAULT_WINDOW_FRACTION: f64 = 0.75;
-/// Drive levels of the preview pass at most: the lowest, a middle one and the highest.
-const PREVIEW_LEVELS: usize = 3;
-
-/// A planning grid at least this fraction of the preview spacing serves as the preview (the
-/// full pass plans on it anyway); a finer one (a 2.2 mm grid plans at 8.8 mm) would slow the
-/// preview down, so the preview then generates its own surface at the preview spacing.
-const PLAN_AS_PREVIEW_MIN_FRACTION: f64 = 0.65;
-
 /// What the contact map depends on: the curve, whether it is the plan's (on the planning
 /// grid, under the full curve's key) and the load it is drawn at.
 #[derive(Debug, Clone, PartialEq)]
@@ -165,78 +156,6 @@ impl Worker {
     pub fn submit(&mut self, scenario: Scenario, view: ViewSettings) -> u64 {
         self.request(Request { scenario, view })
     }
-}
-
-/// The scenario at a resolution: the preview coarsens the grid, never refines it.
-fn at_resolution(scenario: &Scenario, preview: bool) -> (Scenario, Resolution) {
-    let mut s = scenario.clone();
-    let spacing = s.surface.grid_spacing_m;
-    if preview && s.surface.kind != SurfaceKind::Imported {
-        s.surface.grid_spacing_m = spacing.max(PREVIEW_SPACING_M);
-        if s.surface.kind == SurfaceKind::PowerLaw {
-            s.surface.grid_spacing_m = s
-                .surface
-                .grid_spacing_m
-                .min(s.surface.power_law_alpha_m / 8.0);
-        }
-        (
-            s.clone(),
-            Resolution::Preview {
-                spacing_mm: s.surface.grid_spacing_m * 1e3,
-            },
-        )
-    } else {
-        (
-            s,
-            Resolution::Full {
-                spacing_mm: spacing * 1e3,
-            },
-        )
-    }
-}
-
-/// The scenario on the full pass's planning grid of `spacing_m`, as the preview.
-fn planned_resolution(scenario: &Scenario, spacing_m: f64) -> (Scenario, Resolution) {
-    let mut s = scenario.clone();
-    s.surface.grid_spacing_m = spacing_m;
-    let resolution = Resolution::Preview {
-        spacing_mm: spacing_m * 1e3,
-    };
-    (s, resolution)
-}
-
-/// What the pass's model stands on: the plan's curve (given whole), or the scenario's own.
-fn basis_of(curve: &StagedCurve, planned: bool) -> Basis {
-    match planned {
-        true => Basis::Curve(Arc::new(curve.run.curve.clone())),
-        false => Basis::Solved,
-    }
-}
-
-/// Whether a preview pass is worth running before the full one.
-fn wants_preview(scenario: &Scenario) -> bool {
-    let (preview, _) = at_resolution(scenario, true);
-    preview.surface.grid_spacing_m > scenario.surface.grid_spacing_m * 1.5
-}
-
-/// The spacing in m of the full pass's planning grid when it is coarse enough to be the
-/// preview: generated surfaces only (a power-law body needs its own preview spacing, an
-/// imported surface has no preview).
-fn plan_preview_spacing_m(
-    scenario: &Scenario,
-    pipeline: &mut Pipeline,
-    monitor: &Monitor,
-) -> Result<Option<f64>> {
-    if matches!(
-        scenario.surface.kind,
-        SurfaceKind::Imported | SurfaceKind::PowerLaw
-    ) {
-        return Ok(None);
-    }
-    let surface = pipeline.surface(scenario, monitor)?;
-    let spacing_m = planning_spacing_m(&surface, &curve_options(scenario));
-    let coarse_enough = spacing_m >= PLAN_AS_PREVIEW_MIN_FRACTION * PREVIEW_SPACING_M;
-    Ok((coarse_enough && spacing_m > surface.spacing_m()).then_some(spacing_m))
 }
 
 /// Points (mm, kN) of a curve.
@@ -457,27 +376,6 @@ fn variant_results(
         curve: curve_points(&curve.run),
         spectra: scratch.spectra,
     })
-}
-
-/// How many levels the preview runs: one round of runs on the worker's threads, so that none
-/// waits for a core (on two cores a third level would add a second round, 40 ms of the
-/// 5 mm preview, with one core idle), and at least the lowest and the highest.
-fn preview_level_count() -> usize {
-    rayon::current_num_threads().clamp(2, PREVIEW_LEVELS)
-}
-
-/// The preview's `count` levels of the scenario's: the lowest, the highest and (for three)
-/// the middle one.
-fn preview_levels(levels: &[f64], count: usize) -> Vec<f64> {
-    if levels.len() <= count {
-        return levels.to_vec();
-    }
-    let mut sorted = levels.to_vec();
-    sorted.sort_by(f64::total_cmp);
-    let last = sorted.len() - 1;
-    (0..count)
-        .map(|k| sorted[(k as f64 * last as f64 / (count - 1).max(1) as f64).round() as usize])
-        .collect()
 }
 
 /// Fit (or reuse) the model, resolve (or reuse) its damping, run (or reuse) each level
