@@ -109,4 +109,10 @@ fn a_plan_is_refused_for_another_surface() {
             other => panic!("expected a refusal, got {other:?}"),
         }
     }
+    let mut truncated = plan.clone();
+    truncated.scaled_pressures.pop();
+    assert!(matches!(
+        solve_planned(&plate(64, 6), &truncated, &Monitor::none()),
+        Err(Error::InvalidParameter { .. })
+    ));
 }

@@ -13,6 +13,9 @@
 //! 3. **Extend**: if the fine grid is softer than the coarse one and the last force is still
 //!    below the maximum, keep stepping until it is exceeded.
 //!
+//! [`plan_curve`] is step 1 (on a grid too small to coarsen, all three), [`solve_planned`]
+//! steps 2–3 from a plan that may be kept and solved later; [`compute_curve`] runs both.
+//!
 //! Measured on the paper-reference surface: starting a fine step from the previous fine
 //! solution plus the prolonged coarse increment needs more iterations than plain linear
 //! extrapolation (the coarse grid's own extrapolation error does not transfer), so the coarse
@@ -271,6 +274,21 @@ pub fn plan_curve(
 /// surface it was planned for (checked), and extend the curve if it ends below the maximum force.
 pub fn solve_planned(surface: &Surface, plan: &CurvePlan, monitor: &Monitor) -> Result<CurveRun> {
     let grid = (surface.rows(), surface.cols(), surface.spacing_m());
+    let coarse_cells = cells(&plan.coarse_surface);
+    let consistent = !plan.displacements_m.is_empty()
+        && plan.reports.len() == plan.displacements_m.len()
+        && plan.scaled_pressures.len() == plan.displacements_m.len()
+        && plan
+            .scaled_pressures
+            .iter()
+            .all(|p| p.len() == coarse_cells);
+    if !consistent {
+        return Err(Error::invalid(
+            "curve plan",
+            "displacements, reports and pressures that do not match",
+            "one report and one planning-grid pressure per planned displacement",
+        ));
+    }
     if grid != plan.fine_grid || surface.coarsened(plan.factor)? != plan.coarse_surface {
         let (rows, cols, spacing_m) = plan.fine_grid;
         return Err(Error::invalid(
