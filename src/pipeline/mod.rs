@@ -290,7 +290,8 @@ impl Pipeline {
 
     /// The plan of scenario `s`'s curve as a curve of its own: the planned points on the
     /// planning grid (its surface coarsened, [`CurvePlan`]), kept so that a later
-    /// [`Pipeline::curve`] of `s` skips the plan.
+    /// [`Pipeline::curve`] of `s` skips the plan. Its key is the curve's own: whatever is
+    /// cached under it must tell the two apart.
     pub fn planned_curve(&mut self, s: &Scenario, monitor: &Monitor) -> Result<StagedCurve> {
         let contact_modulus_pa = scenario_contact_modulus_pa(s)?;
         let surface = self.surface(s, monitor)?;
