@@ -13,7 +13,7 @@ use vibrocontact::pipeline::{
     Capacity, CurveKey, DynamicModel, DynamicsRequest, FlatPunchKey, Pipeline, Recent,
     StagedSummaries,
 };
-use vibrocontact::scenario::{Scenario, SurfaceKind, VibratorKind};
+use vibrocontact::scenario::{Scenario, VibratorKind};
 use vibrocontact::spectra::{SpectraOptions, window_of, wrapped_phase_deg};
 use vibrocontact::surface::Surface;
 
@@ -23,11 +23,16 @@ use super::results::{
     ContactMap, LevelSpectrum, LevelWindow, Resolution, Results, VariantResults, ViewSettings,
 };
 use super::worker::{self, Context, Job, Stamped};
+use preview::{
+    at_resolution, basis_of, plan_preview_spacing_m, planned_resolution, preview_level_count,
+    preview_levels, wants_preview,
+};
 
 mod field_spectra;
 mod forces;
 #[cfg(test)]
 mod latency;
+mod preview;
 mod signature;
 #[cfg(test)]
 mod tests;
@@ -36,10 +41,6 @@ mod tests;
 pub type Worker = worker::Worker<Explorer>;
 /// What the explorer's worker reports.
 pub type Update = worker::Update<Box<Results>>;
-
-/// Preview grids are at least this coarse, in m: a 1.8 × 1.0 m plate is then 90 × 50 cells
-/// and its curve takes a few tens of milliseconds.
-pub const PREVIEW_SPACING_M: f64 = 0.02;
 
 /// Entries kept per kind: the preview and the full resolution of the current scenario, and
 /// a preset's variants.
@@ -58,13 +59,12 @@ const MAX_SPECTRUM_POINTS: usize = 150;
 /// Where the Fig. 5 window starts unless the view says otherwise: three quarters into the
 /// sweep (late, as in the paper), the default of the spectra.
 pub const DEFAULT_WINDOW_FRACTION: f64 = 0.75;
-/// Drive levels of the preview pass at most: the lowest, a middle one and the highest.
-const PREVIEW_LEVELS: usize = 3;
-
-/// What the contact map depends on: the curve and the load it is drawn at.
+/// What the contact map depends on: the curve, whether it is the plan's (on the planning
+/// grid, under the full curve's key) and the load it is drawn at.
 #[derive(Debug, Clone, PartialEq)]
 struct MapKey {
     curve: CurveKey,
+    planned: bool,
     load_bits: u64,
 }
 
@@ -156,40 +156,6 @@ impl Worker {
     pub fn submit(&mut self, scenario: Scenario, view: ViewSettings) -> u64 {
         self.request(Request { scenario, view })
     }
-}
-
-/// The scenario at a resolution: the preview coarsens the grid, never refines it.
-fn at_resolution(scenario: &Scenario, preview: bool) -> (Scenario, Resolution) {
-    let mut s = scenario.clone();
-    let spacing = s.surface.grid_spacing_m;
-    if preview && s.surface.kind != SurfaceKind::Imported {
-        s.surface.grid_spacing_m = spacing.max(PREVIEW_SPACING_M);
-        if s.surface.kind == SurfaceKind::PowerLaw {
-            s.surface.grid_spacing_m = s
-                .surface
-                .grid_spacing_m
-                .min(s.surface.power_law_alpha_m / 8.0);
-        }
-        (
-            s.clone(),
-            Resolution::Preview {
-                spacing_mm: s.surface.grid_spacing_m * 1e3,
-            },
-        )
-    } else {
-        (
-            s,
-            Resolution::Full {
-                spacing_mm: spacing * 1e3,
-            },
-        )
-    }
-}
-
-/// Whether a preview pass is worth running before the full one.
-fn wants_preview(scenario: &Scenario) -> bool {
-    let (preview, _) = at_resolution(scenario, true);
-    preview.surface.grid_spacing_m > scenario.surface.grid_spacing_m * 1.5
 }
 
 /// Points (mm, kN) of a curve.
@@ -304,12 +270,23 @@ impl RequestRun<'_> {
         preview: bool,
         view: &ViewSettings,
     ) -> Result<()> {
-        let (s, resolution) = at_resolution(scenario, preview);
-        let label = resolution.label();
         self.checkpoint()?;
-        let (cache, monitor, results) = (&mut *self.cache, self.monitor, &mut self.results);
+        let (cache, monitor) = (&mut *self.cache, self.monitor);
+        let planned = match preview {
+            true => plan_preview_spacing_m(scenario, &mut cache.pipeline, monitor)?,
+            false => None,
+        };
+        let (s, resolution) = match planned {
+            Some(spacing_m) => planned_resolution(scenario, spacing_m),
+            None => at_resolution(scenario, preview),
+        };
+        let label = resolution.label();
+        let results = &mut self.results;
         let curve = self.phases.timed(&format!("curve ({label})"), || {
-            let curve = cache.pipeline.curve(&s, monitor)?;
+            let curve = match planned {
+                Some(_) => cache.pipeline.planned_curve(scenario, monitor)?,
+                None => cache.pipeline.curve(&s, monitor)?,
+            };
             let footprint = FlatPunchKey::on(&curve.surface, curve.contact_modulus_pa);
             let stiffness = cache.pipeline.flat_punch_of(footprint, monitor)?;
             results.set_curve(resolution, curve_points(&curve.run), stiffness);
@@ -322,9 +299,11 @@ impl RequestRun<'_> {
         } else {
             s.drive_levels_pct.clone()
         };
+        let basis = basis_of(&curve, planned.is_some());
         let (cache, results) = (&mut *self.cache, &mut self.results);
         self.phases.timed(&format!("dynamics ({label})"), || {
-            dynamics_stage(&s, &curve.run.curve, &levels, cache, monitor, results)
+            let request = DynamicsRequest::of(&s).at_levels(&levels).on(basis);
+            dynamics_stage(&request, &curve.run.curve, cache, monitor, results)
         })?;
         self.results.dynamics_resolution = Some(resolution);
         self.publish();
@@ -332,6 +311,7 @@ impl RequestRun<'_> {
         let load_n = view.map_load_n.unwrap_or(s.loads.static_force_n);
         let key = MapKey {
             curve: curve.key.clone(),
+            planned: planned.is_some(),
             load_bits: load_n.to_bits(),
         };
         let maps = &mut self.cache.maps;
@@ -389,14 +369,8 @@ fn variant_results(
 ) -> Result<VariantResults> {
     let curve = cache.pipeline.curve(s, monitor)?;
     let mut scratch = Results::empty(0, s);
-    dynamics_stage(
-        s,
-        &curve.run.curve,
-        &s.drive_levels_pct,
-        cache,
-        monitor,
-        &mut scratch,
-    )?;
+    let request = DynamicsRequest::of(s);
+    dynamics_stage(&request, &curve.run.curve, cache, monitor, &mut scratch)?;
     Ok(VariantResults {
         label: label.to_string(),
         curve: curve_points(&curve.run),
@@ -404,43 +378,20 @@ fn variant_results(
     })
 }
 
-/// How many levels the preview runs: one round of runs on the worker's threads, so that none
-/// waits for a core (on two cores a third level would add a second round, 40 ms of the
-/// 5 mm preview, with one core idle), and at least the lowest and the highest.
-fn preview_level_count() -> usize {
-    rayon::current_num_threads().clamp(2, PREVIEW_LEVELS)
-}
-
-/// The preview's `count` levels of the scenario's: the lowest, the highest and (for three)
-/// the middle one.
-fn preview_levels(levels: &[f64], count: usize) -> Vec<f64> {
-    if levels.len() <= count {
-        return levels.to_vec();
-    }
-    let mut sorted = levels.to_vec();
-    sorted.sort_by(f64::total_cmp);
-    let last = sorted.len() - 1;
-    (0..count)
-        .map(|k| sorted[(k as f64 * last as f64 / (count - 1).max(1) as f64).round() as usize])
-        .collect()
-}
-
 /// Fit (or reuse) the model, resolve (or reuse) its damping, run (or reuse) each level
 /// through the pipeline and turn the runs into pane contents.
 fn dynamics_stage(
-    s: &Scenario,
+    request: &DynamicsRequest,
     curve: &ForceDisplacement,
-    levels: &[f64],
     cache: &mut Cache,
     monitor: &Monitor,
     results: &mut Results,
 ) -> Result<()> {
-    let request = DynamicsRequest::of(s).at_levels(levels);
     let staged = cache
         .pipeline
-        .summaries(&request, &SpectraOptions::default(), monitor)?;
+        .summaries(request, &SpectraOptions::default(), monitor)?;
     results.set_dynamics(&staged, curve);
-    results.full_vibrator = s.vibrator.kind == VibratorKind::Full;
+    results.full_vibrator = request.scenario.vibrator.kind == VibratorKind::Full;
     Ok(())
 }
 
