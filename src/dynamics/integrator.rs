@@ -48,8 +48,9 @@ impl Rk4 {
         offset(&mut self.stage, state, h_s, &self.k3);
         system.rate(t_s + h_s, &self.stage, &mut self.k4);
         let sixth = h_s / 6.0;
-        for (i, y) in state.iter_mut().enumerate() {
-            *y += sixth * (self.k1[i] + 2.0 * (self.k2[i] + self.k3[i]) + self.k4[i]);
+        let stages = self.k1.iter().zip(&self.k2).zip(&self.k3).zip(&self.k4);
+        for (y, (((k1, k2), k3), k4)) in state.iter_mut().zip(stages) {
+            *y += sixth * (k1 + 2.0 * (k2 + k3) + k4);
         }
     }
 

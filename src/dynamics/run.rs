@@ -2,6 +2,8 @@
 //! ([`ContactModel`]), the run's numerical settings and their limits, the integration from the
 //! static equilibrium with decoupling tracking, and the bisection of the automatic dampings.
 
+use std::cell::Cell;
+
 use super::controller::actuator::{Actuation, GroundForceLoop};
 use super::controller::{ControlReport, ControlSpec, PhaseReference};
 use super::force_series::{ForceSample, ForceSeries};
@@ -78,15 +80,39 @@ struct Driven<'a, M: ContactModel> {
     model: &'a M,
     drive: &'a Drive,
     actuation: Option<Actuation>,
+    /// The last force computed, (t in s, F in N): RK4 asks for the force twice at t + h/2 and
+    /// again at the next step's start, t + h, and each costs a sine (NaN: none yet).
+    last_force: Cell<(f64, f64)>,
 }
 
-impl<M: ContactModel> Driven<'_, M> {
+impl<'a, M: ContactModel> Driven<'a, M> {
+    fn new(model: &'a M, drive: &'a Drive, actuation: Option<Actuation>) -> Self {
+        Driven {
+            model,
+            drive,
+            actuation,
+            last_force: Cell::new((f64::NAN, 0.0)),
+        }
+    }
+
     /// The actuator force at `t_s`, in N.
     fn force_n(&self, t_s: f64) -> f64 {
-        match &self.actuation {
+        let (last_t_s, last_n) = self.last_force.get();
+        if t_s == last_t_s {
+            return last_n;
+        }
+        let force_n = match &self.actuation {
             None => self.drive.force_n(t_s),
             Some(a) => a.force_n(self.drive.sweep(), t_s),
-        }
+        };
+        self.last_force.set((t_s, force_n));
+        force_n
+    }
+
+    /// Hold the controller's new command from here on.
+    fn set_actuation(&mut self, actuation: Actuation) {
+        self.actuation = Some(actuation);
+        self.last_force.set((f64::NAN, 0.0));
     }
 }
 
@@ -371,11 +397,11 @@ fn integrate<M: ContactModel>(
     let samples = sweep.sample_count();
     let mut control = ground_force_loop(model, drive)?;
     let mut stepper = Stepper {
-        system: Driven {
+        system: Driven::new(
             model,
             drive,
-            actuation: control.as_ref().map(GroundForceLoop::actuation),
-        },
+            control.as_ref().map(GroundForceLoop::actuation),
+        ),
         rk: Rk4::new(model.dimension()),
         step_s: sweep.sample_interval_s() / steps_per_sample as f64,
         steps_per_sample,
@@ -408,12 +434,13 @@ fn integrate<M: ContactModel>(
         if mode == Mode::Record {
             at_sample.copy_from_slice(&state);
         }
+        // The force at the sample before its steps (the same command holds through them).
+        let drive_force_n = stepper.system.force_n(t);
         if k + 1 < samples {
             stepper.advance(t, &mut state, contact, &mut sample_rate);
         } else {
             stepper.finish(t, &state, contact, &mut sample_rate);
         }
-        let drive_force_n = stepper.system.force_n(t);
         let sample = (mode == Mode::Record || control.is_some())
             .then(|| model.force_sample(drive_force_n, &at_sample, &sample_rate));
         if let (Some(control), Some(sample)) = (control.as_mut(), sample) {
@@ -427,7 +454,7 @@ fn integrate<M: ContactModel>(
                 sample.weighted_sum_force_n,
                 reference_n.unwrap_or(0.0),
             );
-            stepper.system.actuation = Some(control.actuation());
+            stepper.system.set_actuation(control.actuation());
         }
         if let (Mode::Record, Some(sample)) = (mode, sample) {
             for (series, value) in
