@@ -597,23 +597,23 @@ impl Winkler {
     fn contact_at(&self, x: f64, y: &[f64]) -> Contact {
         let n = self.unit_count();
         let (y, gap, k_c) = (&y[..n], &self.gap_m[..n], &self.k_contact_n_per_m[..n]);
-        let overlap = |i: usize| x - y[i] - gap[i];
         let whole = n - n % SUM_LANES;
         let mut force_n = [0.0; SUM_LANES];
         let mut separation_m = [f64::INFINITY; SUM_LANES];
         for start in (0..whole).step_by(SUM_LANES) {
+            let r = start..start + SUM_LANES;
+            let (y, gap, k_c) = (&y[r.clone()], &gap[r.clone()], &k_c[r]);
             for lane in 0..SUM_LANES {
-                let o = overlap(start + lane);
-                force_n[lane] += k_c[start + lane] * o.max(0.0);
-                separation_m[lane] = separation_m[lane].min(-o);
+                let overlap = x - y[lane] - gap[lane];
+                force_n[lane] += k_c[lane] * overlap.max(0.0);
+                separation_m[lane] = separation_m[lane].min(-overlap);
             }
         }
-        let mut rest_n = 0.0;
-        let mut rest_m = f64::INFINITY;
+        let (mut rest_n, mut rest_m) = (0.0, f64::INFINITY);
         for i in whole..n {
-            let o = overlap(i);
-            rest_n += k_c[i] * o.max(0.0);
-            rest_m = rest_m.min(-o);
+            let overlap = x - y[i] - gap[i];
+            rest_n += k_c[i] * overlap.max(0.0);
+            rest_m = rest_m.min(-overlap);
         }
         Contact {
             force_n: (force_n[0] + force_n[1]) + (force_n[2] + force_n[3]) + rest_n,
