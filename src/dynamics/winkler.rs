@@ -525,11 +525,23 @@ impl Winkler {
         (partial[0] + partial[1]) + (partial[2] + partial[3]) + rest
     }
 
-    /// Σ (k_g y_i + c_g ẏ_i), the force into the deeper ground, in N.
+    /// Σ (k_g y_i + c_g ẏ_i), the force into the deeper ground, in N ([`SUM_LANES`] units side
+    /// by side, as in [`Winkler::unit_forces`]).
     fn ground_force(&self, y: &[f64], w: &[f64]) -> f64 {
-        (0..self.unit_count())
-            .map(|i| self.k_ground_n_per_m[i] * y[i] + self.c_ground_ns_per_m[i] * w[i])
-            .sum()
+        let n = self.unit_count();
+        let (y, w) = (&y[..n], &w[..n]);
+        let (k_g, c_g) = (&self.k_ground_n_per_m[..n], &self.c_ground_ns_per_m[..n]);
+        let whole = n - n % SUM_LANES;
+        let mut partial = [0.0; SUM_LANES];
+        for start in (0..whole).step_by(SUM_LANES) {
+            let r = start..start + SUM_LANES;
+            let (y, w, k_g, c_g) = (&y[r.clone()], &w[r.clone()], &k_g[r.clone()], &c_g[r]);
+            for lane in 0..SUM_LANES {
+                partial[lane] += k_g[lane] * y[lane] + c_g[lane] * w[lane];
+            }
+        }
+        let rest: f64 = (whole..n).map(|i| k_g[i] * y[i] + c_g[i] * w[i]).sum();
+        (partial[0] + partial[1]) + (partial[2] + partial[3]) + rest
     }
 
     /// The fastest unit rate and the plate's under the units' contact springs plus
