@@ -38,8 +38,6 @@ const MIN_RELATIVE_LOAD: f64 = 0.01;
 const AUTO_START_RATIO: f64 = 0.5;
 const AUTO_LIMIT_RATIO: f64 = 2.0;
 const AUTO_RELATIVE_TOLERANCE: f64 = 5e-3;
-/// Units summed side by side in [`Winkler::unit_forces`] (two SSE2 or one AVX vector).
-const SUM_LANES: usize = 4;
 
 /// One contact unit: spring, gap, ground mass, ground spring and damper.
 #[derive(Debug, Clone, Copy, PartialEq, serde::Serialize, serde::Deserialize)]
@@ -478,72 +476,6 @@ impl Winkler {
             .sum()
     }
 
-    /// The unit forces at plate displacement `x` with ground states `y`, `w`; their rates go
-    /// into `dy`, `dw`; returns Σ f_i.
-    ///
-    /// The hot loop of every Winkler run, written so the compiler vectorises it: slices of
-    /// equal length (no bounds checks) taken [`SUM_LANES`] units at a time, each lane with its
-    /// own partial sum of f_i (one sequential sum would chain every addition on the last). The
-    /// total differs from a sequential sum by rounding only.
-    fn unit_forces(&self, x: f64, y: &[f64], w: &[f64], dy: &mut [f64], dw: &mut [f64]) -> f64 {
-        let n = self.unit_count();
-        let (y, w, dy, dw) = (&y[..n], &w[..n], &mut dy[..n], &mut dw[..n]);
-        let (gap, k_c) = (&self.gap_m[..n], &self.k_contact_n_per_m[..n]);
-        let (k_g, c_g) = (&self.k_ground_n_per_m[..n], &self.c_ground_ns_per_m[..n]);
-        let inverse_mass = &self.inverse_mass_per_kg[..n];
-        dy.copy_from_slice(w);
-        let unit = |i: usize, dw: &mut f64| {
-            let f = k_c[i] * (x - y[i] - gap[i]).max(0.0);
-            *dw = (f - k_g[i] * y[i] - c_g[i] * w[i]) * inverse_mass[i];
-            f
-        };
-        let whole = n - n % SUM_LANES;
-        let mut partial = [0.0; SUM_LANES];
-        for (start, dw) in (0..whole)
-            .step_by(SUM_LANES)
-            .zip(dw.chunks_exact_mut(SUM_LANES))
-        {
-            // Slices of known length SUM_LANES: the lanes below index them unchecked.
-            let r = start..start + SUM_LANES;
-            let (y, w, gap, k_c) = (
-                &y[r.clone()],
-                &w[r.clone()],
-                &gap[r.clone()],
-                &k_c[r.clone()],
-            );
-            let (k_g, c_g, inverse_mass) = (&k_g[r.clone()], &c_g[r.clone()], &inverse_mass[r]);
-            for lane in 0..SUM_LANES {
-                let f = k_c[lane] * (x - y[lane] - gap[lane]).max(0.0);
-                dw[lane] = (f - k_g[lane] * y[lane] - c_g[lane] * w[lane]) * inverse_mass[lane];
-                partial[lane] += f;
-            }
-        }
-        let mut rest = 0.0;
-        for i in whole..n {
-            rest += unit(i, &mut dw[i]);
-        }
-        (partial[0] + partial[1]) + (partial[2] + partial[3]) + rest
-    }
-
-    /// Σ (k_g y_i + c_g ẏ_i), the force into the deeper ground, in N ([`SUM_LANES`] units side
-    /// by side, as in [`Winkler::unit_forces`]).
-    fn ground_force(&self, y: &[f64], w: &[f64]) -> f64 {
-        let n = self.unit_count();
-        let (y, w) = (&y[..n], &w[..n]);
-        let (k_g, c_g) = (&self.k_ground_n_per_m[..n], &self.c_ground_ns_per_m[..n]);
-        let whole = n - n % SUM_LANES;
-        let mut partial = [0.0; SUM_LANES];
-        for start in (0..whole).step_by(SUM_LANES) {
-            let r = start..start + SUM_LANES;
-            let (y, w, k_g, c_g) = (&y[r.clone()], &w[r.clone()], &k_g[r.clone()], &c_g[r]);
-            for lane in 0..SUM_LANES {
-                partial[lane] += k_g[lane] * y[lane] + c_g[lane] * w[lane];
-            }
-        }
-        let rest: f64 = (whole..n).map(|i| k_g[i] * y[i] + c_g[i] * w[i]).sum();
-        (partial[0] + partial[1]) + (partial[2] + partial[3]) + rest
-    }
-
     /// The fastest unit rate and the plate's under the units' contact springs plus
     /// `stiffness` and `damping` on a plate of `mass_kg`.
     fn fastest_rate(&self, mass_kg: f64, stiffness: f64, damping: f64) -> f64 {
@@ -602,38 +534,7 @@ impl ContactModel for Winkler {
     }
 }
 
-impl Winkler {
-    /// Total contact force and the separation of the nearest unit at plate displacement `x`
-    /// with ground displacements `y`: Σ k_c max(0, o_i) and min(−o_i), o_i = x − y_i − g_i.
-    /// [`SUM_LANES`] units side by side, as in [`Winkler::unit_forces`].
-    fn contact_at(&self, x: f64, y: &[f64]) -> Contact {
-        let n = self.unit_count();
-        let (y, gap, k_c) = (&y[..n], &self.gap_m[..n], &self.k_contact_n_per_m[..n]);
-        let whole = n - n % SUM_LANES;
-        let mut force_n = [0.0; SUM_LANES];
-        let mut separation_m = [f64::INFINITY; SUM_LANES];
-        for start in (0..whole).step_by(SUM_LANES) {
-            let r = start..start + SUM_LANES;
-            let (y, gap, k_c) = (&y[r.clone()], &gap[r.clone()], &k_c[r]);
-            for lane in 0..SUM_LANES {
-                let overlap = x - y[lane] - gap[lane];
-                force_n[lane] += k_c[lane] * overlap.max(0.0);
-                separation_m[lane] = separation_m[lane].min(-overlap);
-            }
-        }
-        let (mut rest_n, mut rest_m) = (0.0, f64::INFINITY);
-        for i in whole..n {
-            let overlap = x - y[i] - gap[i];
-            rest_n += k_c[i] * overlap.max(0.0);
-            rest_m = rest_m.min(-overlap);
-        }
-        Contact {
-            force_n: (force_n[0] + force_n[1]) + (force_n[2] + force_n[3]) + rest_n,
-            separation_m: separation_m.into_iter().fold(rest_m, f64::min),
-        }
-    }
-}
-
 mod mounted;
 #[cfg(test)]
 mod tests;
+mod unit_loops;
