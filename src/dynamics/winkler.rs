@@ -476,27 +476,6 @@ impl Winkler {
             .sum()
     }
 
-    /// The unit forces at plate displacement `x` with ground states `y`, `w`; their rates go
-    /// into `dy`, `dw`; returns Σ f_i.
-    fn unit_forces(&self, x: f64, y: &[f64], w: &[f64], dy: &mut [f64], dw: &mut [f64]) -> f64 {
-        let mut total = 0.0;
-        for i in 0..self.unit_count() {
-            let f = self.k_contact_n_per_m[i] * (x - y[i] - self.gap_m[i]).max(0.0);
-            total += f;
-            dy[i] = w[i];
-            dw[i] = (f - self.k_ground_n_per_m[i] * y[i] - self.c_ground_ns_per_m[i] * w[i])
-                * self.inverse_mass_per_kg[i];
-        }
-        total
-    }
-
-    /// Σ (k_g y_i + c_g ẏ_i), the force into the deeper ground, in N.
-    fn ground_force(&self, y: &[f64], w: &[f64]) -> f64 {
-        (0..self.unit_count())
-            .map(|i| self.k_ground_n_per_m[i] * y[i] + self.c_ground_ns_per_m[i] * w[i])
-            .sum()
-    }
-
     /// The fastest unit rate and the plate's under the units' contact springs plus
     /// `stiffness` and `damping` on a plate of `mass_kg`.
     fn fastest_rate(&self, mass_kg: f64, stiffness: f64, damping: f64) -> f64 {
@@ -555,24 +534,7 @@ impl ContactModel for Winkler {
     }
 }
 
-impl Winkler {
-    /// Total contact force and the separation of the nearest unit at plate displacement `x`
-    /// with ground displacements `y`.
-    fn contact_at(&self, x: f64, y: &[f64]) -> Contact {
-        let mut force_n = 0.0;
-        let mut separation_m = f64::INFINITY;
-        for ((y, gap), k_c) in y.iter().zip(&self.gap_m).zip(&self.k_contact_n_per_m) {
-            let overlap = x - y - gap;
-            force_n += k_c * overlap.max(0.0);
-            separation_m = separation_m.min(-overlap);
-        }
-        Contact {
-            force_n,
-            separation_m,
-        }
-    }
-}
-
 mod mounted;
 #[cfg(test)]
 mod tests;
+mod unit_loops;
