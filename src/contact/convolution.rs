@@ -18,7 +18,7 @@ use transforms::{ConvolutionBuffers, Layout, Plans, Scratch};
 
 /// Grids with fewer cells than this are convolved on one thread: below it rayon's overhead
 /// costs more than the second core gives (measured: 100 × 180 runs no faster on two threads).
-pub(crate) const PARALLEL_MIN_CELLS: usize = 40_000;
+const PARALLEL_MIN_CELLS: usize = 40_000;
 
 /// Kernels kept by [`HalfSpaceKernel::shared`].
 const CACHED_KERNELS: usize = 6;

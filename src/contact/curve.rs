@@ -25,7 +25,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::convolution::{HalfSpaceKernel, PARALLEL_MIN_CELLS, Threads};
+use super::convolution::{HalfSpaceKernel, Threads};
 use super::force_displacement::ForceDisplacement;
 use super::solver::{SolveReport, Tolerance};
 use crate::error::{Error, Result, number_text, require_positive};
@@ -45,6 +45,12 @@ const MIN_COARSE_CELLS: usize = 32;
 /// Tolerance of the planning grid when it is coarser than the requested one: its forces only
 /// lay out the steps and its pressures only start the fine chains.
 const PLAN_TOLERANCE: f64 = 1e-4;
+/// From this many cells a curve runs one chain with its transforms on every core instead of one
+/// chain per core. Measured on a quiet 2-core machine (paper-reference, wall time): at 5 mm
+/// (72,000 cells) two chains 0.40–0.45 s against one 0.57 s — a split transform keeps the
+/// second core only partly busy; at 2.2 mm (372,000 cells) one chain 3.75–3.88 s and 108 MB
+/// against two 3.58–3.65 s and 200 MB, so half the memory for 5 % of the time.
+const ONE_CHAIN_MIN_CELLS: usize = 200_000;
 /// Chains shorter than this are not worth their cold start.
 const MIN_STEPS_PER_CHAIN: usize = 10;
 
@@ -137,12 +143,10 @@ fn cells(surface: &Surface) -> usize {
     surface.rows() * surface.cols()
 }
 
-/// How many chains to run on `points` fine steps of `surface`: one where a single operator
-/// already spreads its transforms over all threads (measured faster in wall and CPU time at
-/// 5 and 2.2 mm: one prolonged coarse start instead of several, and no chain waits for
-/// another), else one per core.
+/// How many chains to run on `points` fine steps of `surface`: one per core, except on grids of
+/// [`ONE_CHAIN_MIN_CELLS`] and more, where one chain spreads its transforms over the cores.
 fn chain_count(surface: &Surface, points: usize) -> usize {
-    if cells(surface) >= PARALLEL_MIN_CELLS {
+    if cells(surface) >= ONE_CHAIN_MIN_CELLS {
         return 1;
     }
     rayon::current_num_threads().clamp(1, (points / MIN_STEPS_PER_CHAIN).max(1))
