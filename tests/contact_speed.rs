@@ -8,9 +8,12 @@
 mod common;
 
 use common::contact::{COLS, E_STAR, ROWS, surfaces, tight_double};
-use vibrocontact::contact::{CurveOptions, Tolerance, compute_curve, forces_at_displacements};
+use vibrocontact::contact::{
+    CurveOptions, DisplacementRun, ForceDisplacement, Tolerance, compute_curve,
+    forces_at_displacements,
+};
 use vibrocontact::monitor::Monitor;
-use vibrocontact::surface::{PaperProfile, paper_profile};
+use vibrocontact::surface::{PaperProfile, Surface, paper_profile};
 
 /// Points of the dense reference curve.
 const DENSE_POINTS: usize = 120;
@@ -28,25 +31,34 @@ const MIN_CONTACT_CELLS: f64 = 300.0;
 /// Error allowed below [`MIN_CONTACT_CELLS`], as a share of the end force.
 const LOW_LOAD_ERROR: f64 = 1e-4;
 
+/// The fast curve of `surface` (`CurveOptions::default()`), `points` evenly spaced
+/// displacements up to its end, and the all-f64 solves converged to 1e-9 there.
+fn fast_and_dense(
+    surface: &Surface,
+    points: usize,
+) -> (ForceDisplacement, Vec<f64>, DisplacementRun) {
+    let run = compute_curve(surface, E_STAR, &CurveOptions::default(), &Monitor::none()).unwrap();
+    let d_end = run.curve.displacement_m()[run.curve.len() - 1];
+    let dense: Vec<f64> = (1..=points)
+        .map(|k| d_end * k as f64 / points as f64)
+        .collect();
+    let reference = forces_at_displacements(
+        surface,
+        E_STAR,
+        &dense,
+        &tight_double(1e-9),
+        &Monitor::none(),
+    )
+    .unwrap();
+    (run.curve, dense, reference)
+}
+
 #[test]
 fn fast_curve_is_within_a_thousandth_of_a_dense_tight_curve() {
     let mut failures = Vec::new();
     for (name, surface) in surfaces() {
-        let run =
-            compute_curve(&surface, E_STAR, &CurveOptions::default(), &Monitor::none()).unwrap();
-        let curve = &run.curve;
-        let d_end = curve.displacement_m()[curve.len() - 1];
-        let dense: Vec<f64> = (1..=DENSE_POINTS)
-            .map(|k| d_end * k as f64 / DENSE_POINTS as f64)
-            .collect();
-        let reference = forces_at_displacements(
-            &surface,
-            E_STAR,
-            &dense,
-            &tight_double(1e-9),
-            &Monitor::none(),
-        )
-        .unwrap();
+        let (curve, dense, reference) = fast_and_dense(&surface, DENSE_POINTS);
+        let curve = &curve;
         let f_max = curve.max_force_n();
         let cells = (ROWS * COLS) as f64;
         let (mut worst_relative, mut worst_low) = (0.0f64, 0.0f64);
@@ -108,19 +120,8 @@ fn paper_reference_curve_is_within_a_thousandth_of_a_dense_tight_curve() {
             (1.8 / spacing_m).round() as usize,
         );
         let surface = paper_profile(PaperProfile::C, 1, rows, cols, spacing_m, 0.01, 1e-3).unwrap();
-        let run =
-            compute_curve(&surface, E_STAR, &CurveOptions::default(), &Monitor::none()).unwrap();
-        let curve = &run.curve;
-        let d_end = curve.displacement_m()[curve.len() - 1];
-        let dense: Vec<f64> = (1..=150).map(|k| d_end * k as f64 / 150.0).collect();
-        let reference = forces_at_displacements(
-            &surface,
-            E_STAR,
-            &dense,
-            &tight_double(1e-9),
-            &Monitor::none(),
-        )
-        .unwrap();
+        let (curve, dense, reference) = fast_and_dense(&surface, 150);
+        let curve = &curve;
         let cells = (rows * cols) as f64;
         let (mut worst_relative, mut worst_all) = (0.0f64, 0.0f64);
         for (&d, r) in dense.iter().zip(&reference.reports) {

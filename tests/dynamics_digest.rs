@@ -4,10 +4,13 @@
 //! "Performance"). The units are the paper-reference fit stored in `tests/data`, so the
 //! digest does not depend on the contact solver.
 
+mod common;
+
 use std::path::Path;
 
+use common::paper_sweep;
 use vibrocontact::dynamics::files::read_units_csv;
-use vibrocontact::dynamics::{Drive, RunOptions, Sweep, SweepSpec, Winkler, run_level};
+use vibrocontact::dynamics::{Drive, RunOptions, Winkler, run_level};
 use vibrocontact::monitor::Monitor;
 use vibrocontact::spectra::{SpectraOptions, level_spectra};
 
@@ -24,18 +27,6 @@ struct Digest {
     transfer_m_per_n: [f64; 4],
     /// Plate displacement at samples 6000, 12000, 18000 and 24000, in m.
     displacement_m: [f64; 4],
-}
-
-fn paper_sweep() -> Sweep {
-    Sweep::new(&SweepSpec {
-        start_hz: 8.0,
-        end_hz: 80.0,
-        duration_s: 12.0,
-        taper_s: 0.25,
-        tail_s: 1.0,
-        sample_rate_hz: 2000.0,
-    })
-    .unwrap()
 }
 
 fn digest(model: &Winkler, level_pct: f64) -> Digest {

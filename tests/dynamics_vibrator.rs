@@ -11,29 +11,17 @@ use vibrocontact::contact::ForceDisplacement;
 use vibrocontact::dynamics::winkler::fit_units;
 use vibrocontact::dynamics::{
     Bodies, ContactModel, Drive, EnergyModel, FullVibratorSpec, GroundImpedance, HoldDown,
-    LevelRun, Radiation, RunOptions, SeriesGround, SingleSpring, Support, Sweep, Vibrator, Winkler,
+    LevelRun, Radiation, RunOptions, SeriesGround, SingleSpring, Support, Vibrator, Winkler,
     WinklerFitOptions, energy_balance, run_level,
 };
 use vibrocontact::material::Material;
 use vibrocontact::monitor::Monitor;
-use vibrocontact::scenario::SweepSpec;
 use vibrocontact::spectra::{SpectraOptions, level_spectra};
+
+use common::paper_sweep;
 
 const PLATE_KG: f64 = 2000.0;
 const STATIC_N: f64 = 320e3;
-
-/// The paper's sweep: 8-80 Hz in 12 s, 0.25 s tapers, 1 s tail, 2 kHz.
-fn sweep() -> Sweep {
-    Sweep::new(&SweepSpec {
-        start_hz: 8.0,
-        end_hz: 80.0,
-        duration_s: 12.0,
-        taper_s: 0.25,
-        tail_s: 1.0,
-        sample_rate_hz: 2000.0,
-    })
-    .unwrap()
-}
 
 fn full(hold_down: HoldDown) -> Bodies {
     Bodies::full(PLATE_KG, STATIC_N, &FullVibratorSpec::typical(hold_down)).unwrap()
@@ -79,7 +67,7 @@ fn radiating_units() -> Winkler {
 }
 
 fn sweep_run<M: ContactModel>(model: &M, amplitude_n: f64) -> LevelRun {
-    let drive = Drive::with_amplitude(sweep(), 50.0, amplitude_n).unwrap();
+    let drive = Drive::with_amplitude(paper_sweep(), 50.0, amplitude_n).unwrap();
     run_level(model, &drive, &RunOptions::default(), &Monitor::none()).unwrap()
 }
 
@@ -113,7 +101,7 @@ fn a_linear_full_vibrator_has_the_closed_form_three_body_response() {
     let model = Vibrator::new(bodies, spring).unwrap();
     let run = sweep_run(&model, 10e3);
     assert!(!run.decoupling.decoupled);
-    let spectra = level_spectra(&run, &sweep(), &SpectraOptions::default()).unwrap();
+    let spectra = level_spectra(&run, &paper_sweep(), &SpectraOptions::default()).unwrap();
     let t = &spectra.transfer;
     let mut worst: f64 = 0.0;
     for (j, &f) in t.frequency_hz.iter().enumerate() {
@@ -154,7 +142,7 @@ fn a_rigid_mass_on_lysmers_spring_and_dashpot_has_the_closed_form_peak_and_width
     let (k, c) = (z.lysmer_stiffness_n_per_m, z.lysmer_dashpot_ns_per_m);
     let model = SingleSpring::new(common::line(k), mass_kg, 3e5, c).unwrap();
     let run = sweep_run(&model, 1e4);
-    let spectra = level_spectra(&run, &sweep(), &SpectraOptions::default()).unwrap();
+    let spectra = level_spectra(&run, &paper_sweep(), &SpectraOptions::default()).unwrap();
     let t = &spectra.transfer;
     let (peak, low, high) = peak_and_half_power(&t.frequency_hz, &t.amplitude_m_per_n);
     // |H|² = 1 / ((K − M ω²)² + (C ω)²): the peak at ω_n √(1 − 2ζ²), and the half-power
@@ -234,7 +222,7 @@ fn the_weighted_sum_is_the_dynamic_contact_force_less_the_isolation_force() {
 }
 
 fn check_energy<M: ContactModel + EnergyModel>(model: &M, amplitude_n: f64) {
-    let drive = Drive::with_amplitude(sweep(), 50.0, amplitude_n).unwrap();
+    let drive = Drive::with_amplitude(paper_sweep(), 50.0, amplitude_n).unwrap();
     let balance = energy_balance(model, &drive, &RunOptions::default()).unwrap();
     assert!(balance.actuator_work_j > 0.0 && balance.dissipated_j > 0.0);
     assert!(
