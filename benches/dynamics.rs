@@ -7,29 +7,23 @@
 //!
 //! Run with `cargo bench --bench dynamics`.
 
+mod common;
+
 use std::path::Path;
 
+use common::damped_model;
 use criterion::{Criterion, criterion_group, criterion_main};
 use vibrocontact::contact::ForceDisplacement;
 use vibrocontact::monitor::Monitor;
 use vibrocontact::pipeline::{
-    DampingRule, DriveSettings, damp_model, fit_model, run_dynamics, run_levels, spectra_of_runs,
-    surface_and_curve,
+    DriveSettings, run_dynamics, run_levels, spectra_of_runs, surface_and_curve,
 };
 use vibrocontact::scenario::{ModelKind, Scenario};
 use vibrocontact::spectra::SpectraOptions;
 
 /// Fit, damp and run every level of a scenario: what a change of model parameters costs.
 fn model_and_levels(scenario: &Scenario, curve: &ForceDisplacement) {
-    let settings = DriveSettings::of(scenario).expect("settings");
-    let fitted = fit_model(scenario, curve).expect("fit");
-    let damped = damp_model(
-        &fitted,
-        DampingRule::of(scenario),
-        &settings,
-        &Monitor::none(),
-    )
-    .expect("damping");
+    let (settings, damped) = damped_model(scenario, curve);
     run_levels(
         &damped.model,
         &settings,

@@ -7,14 +7,17 @@
 //!
 //! Run with `cargo bench --bench experiment`.
 
+mod common;
+
 use std::path::Path;
 
+use common::damped_model;
 use criterion::{Criterion, criterion_group, criterion_main};
 use rayon::prelude::*;
 use vibrocontact::contact::ForceDisplacement;
 use vibrocontact::dynamics::ControlKind;
 use vibrocontact::monitor::Monitor;
-use vibrocontact::pipeline::{DampingRule, DriveSettings, damp_model, fit_model, run_levels};
+use vibrocontact::pipeline::run_levels;
 use vibrocontact::records::{MeasurementNoise, SyntheticRecordSpec, synthetic_record};
 use vibrocontact::scenario::Scenario;
 
@@ -23,15 +26,7 @@ const TAKES: u64 = 10;
 
 /// Fit, damp and run the levels, then write every take: the experiment after its curve.
 fn experiment(scenario: &Scenario, curve: &ForceDisplacement, write: bool) -> usize {
-    let settings = DriveSettings::of(scenario).expect("settings");
-    let fitted = fit_model(scenario, curve).expect("fit");
-    let damped = damp_model(
-        &fitted,
-        DampingRule::of(scenario),
-        &settings,
-        &Monitor::none(),
-    )
-    .expect("damping");
+    let (settings, damped) = damped_model(scenario, curve);
     let runs = run_levels(&damped.model, &settings, &LEVELS_PCT, &Monitor::none()).expect("runs");
     if !write {
         return runs.len();

@@ -14,39 +14,44 @@ fn stiff_line(dir: &std::path::Path) -> String {
     path.display().to_string()
 }
 
+/// After `--curve FILE`: the full vibrator under a constant hold-down on a stiff linear spring,
+/// at 10 and 90 % drive.
+const LINEAR_FULL_VIBRATOR: [&str; 10] = [
+    "--model",
+    "spring",
+    "--damping-ns-per-m",
+    "2e5",
+    "--vibrator",
+    "full",
+    "--hold-down",
+    "constant-force",
+    "--levels",
+    "10,90",
+];
+
 #[test]
 fn sweep_writes_the_signature_of_a_linear_contact() {
     let dir = tempfile::tempdir().unwrap();
     let curve = stiff_line(dir.path());
     let csv = dir.path().join("sig.csv");
     let figures = dir.path().join("fig11");
-    let out = ok(&[
-        "sweep",
-        "--curve",
-        &curve,
-        "--model",
-        "spring",
-        "--damping-ns-per-m",
-        "2e5",
-        "--vibrator",
-        "full",
-        "--hold-down",
-        "constant-force",
-        "--levels",
-        "10,90",
+    let (transfer, summary) = (dir.path().join("t.csv"), dir.path().join("summary.json"));
+    let mut args = vec!["sweep", "--curve", &curve];
+    args.extend(LINEAR_FULL_VIBRATOR);
+    args.extend([
         "--out",
-        dir.path().join("t.csv").to_str().unwrap(),
+        transfer.to_str().unwrap(),
         "--signature",
         csv.to_str().unwrap(),
         "--signature-figures",
         figures.to_str().unwrap(),
         "--summary",
-        dir.path().join("summary.json").to_str().unwrap(),
+        summary.to_str().unwrap(),
         "--timing",
     ]);
+    let out = ok(&args);
     let summary: serde_json::Value =
-        serde_json::from_str(&std::fs::read_to_string(dir.path().join("summary.json")).unwrap())
-            .unwrap();
+        serde_json::from_str(&std::fs::read_to_string(&summary).unwrap()).unwrap();
     let signature = &summary["signature"];
     assert_eq!(signature["receiver_depth_m"], 850.0);
     assert!(signature["quality_factor"].is_null());
@@ -98,22 +103,9 @@ fn records_carry_the_geophone_and_analyze_finds_its_arrival() {
     let dir = tempfile::tempdir().unwrap();
     let curve = stiff_line(dir.path());
     let record = dir.path().join("record.csv");
-    let linear = [
-        "--curve",
-        &curve,
-        "--model",
-        "spring",
-        "--damping-ns-per-m",
-        "2e5",
-        "--vibrator",
-        "full",
-        "--hold-down",
-        "constant-force",
-        "--levels",
-        "10,90",
-        "--receiver-depth-m",
-        "300",
-    ];
+    let mut linear = vec!["--curve", curve.as_str()];
+    linear.extend(LINEAR_FULL_VIBRATOR);
+    linear.extend(["--receiver-depth-m", "300"]);
     let mut sweep = vec![
         "sweep",
         "--record-out",

@@ -8,7 +8,7 @@ pub mod contact;
 use std::sync::OnceLock;
 
 use vibrocontact::contact::ForceDisplacement;
-use vibrocontact::dynamics::{Sweep, SweepSpec};
+use vibrocontact::dynamics::Sweep;
 use vibrocontact::monitor::Monitor;
 use vibrocontact::pipeline::surface_and_curve;
 use vibrocontact::scenario::Scenario;
@@ -35,15 +35,8 @@ pub fn line(stiffness_n_per_m: f64) -> ForceDisplacement {
     .expect("a valid line")
 }
 
-/// The paper's sweep: 8-80 Hz in 12 s, 0.25 s tapers, 1 s tail, 2 kHz.
+/// The paper's sweep, as the paper-reference scenario sets it: 8-80 Hz in 12 s, 0.25 s tapers,
+/// 1 s tail, 2 kHz.
 pub fn paper_sweep() -> Sweep {
-    Sweep::new(&SweepSpec {
-        start_hz: 8.0,
-        end_hz: 80.0,
-        duration_s: 12.0,
-        taper_s: 0.25,
-        tail_s: 1.0,
-        sample_rate_hz: 2000.0,
-    })
-    .unwrap()
+    Sweep::new(&Scenario::paper_reference().sweep).unwrap()
 }
