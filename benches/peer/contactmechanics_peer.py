@@ -59,21 +59,26 @@ def vibrocontact_curve(binary, grid_mm, workdir, repeat):
 
 
 def contactmechanics_curve(heights_m, contact_modulus_pa, displacements_m, gap_tolerance):
-    """Forces at each displacement by ContactMechanics, warm-started; returns forces, time."""
+    """Forces at each displacement by ContactMechanics, warm-started.
+
+    Returns the forces, the total time, and the part of it spent in warm starts that did not
+    converge (their cold restarts are counted in the total either way)."""
     rows, cols = heights_m.shape
     substrate = FreeFFTElasticHalfSpace((rows, cols), contact_modulus_pa, PLATE_M)
     # Same gap as vibrocontact: g0 = max(h) - h; ContactMechanics puts first contact at offset 0
     # when the rigid body's highest point is at 0.
     topography = heights_m - heights_m.max()
-    forces, disp = [], None
+    forces, disp, failed_s = [], None, 0.0
     started = time.perf_counter()
     for d in displacements_m:
+        attempt = time.perf_counter()
         result = constrained_conjugate_gradients(
             substrate, topography, offset=d, initial_displacements=disp,
             pentol=gap_tolerance * d, maxiter=MAX_ITERATIONS)
         if not result.success and disp is not None:
             # Measured: from some warm starts the iteration cycles without converging; a cold
             # start converges (and its time is counted).
+            failed_s += time.perf_counter() - attempt
             print(f"  d = {d:.4e} m: no convergence from the warm start, cold start",
                   file=sys.stderr, flush=True)
             result = constrained_conjugate_gradients(
@@ -86,7 +91,7 @@ def contactmechanics_curve(heights_m, contact_modulus_pa, displacements_m, gap_t
         forces.append(result.jac[:rows, :cols].sum())
         print(f"  d = {d:.4e} m: {result.nit} iterations, {time.perf_counter() - started:.1f} s",
               file=sys.stderr, flush=True)
-    return np.array(forces), time.perf_counter() - started
+    return np.array(forces), time.perf_counter() - started, failed_s
 
 
 def main():
@@ -101,17 +106,19 @@ def main():
     # paper-reference scenario: 1/E* = (1 - nu1)/(2 G1) + (1 - nu2)/(2 G2) (docs/physics.md).
     contact_modulus_pa = 1.0 / ((1 - 0.3) / (2 * 80e9) + (1 - 0.45) / (2 * 100e6))
     with tempfile.TemporaryDirectory() as workdir:
-        print("grid     points  vibrocontact  ContactMechanics  ratio  max |dF|/F")
+        print("grid     points  vibrocontact  ContactMechanics  ratio  max |dF|/F"
+              "  (without failed warm starts: time, ratio)")
         for grid in args.grids_mm.split(","):
             heights, curve, rust_s = vibrocontact_curve(args.binary, grid, workdir, args.repeat)
             points = [(d, f) for d, f in curve if d > 0.0]
             d = np.array([p[0] for p in points])
             f_rust = np.array([p[1] for p in points])
-            f_peer, peer_s = contactmechanics_curve(heights, contact_modulus_pa, d,
+            f_peer, peer_s, failed_s = contactmechanics_curve(heights, contact_modulus_pa, d,
                                                     args.gap_tolerance)
             worst = np.max(np.abs(f_peer - f_rust) / f_rust)
             print(f"{grid:>4} mm  {len(points):>6}  {rust_s:>10.3f} s  {peer_s:>14.2f} s"
-                  f"  {peer_s / rust_s:>5.0f}x  {worst:.1e}")
+                  f"  {peer_s / rust_s:>5.0f}x  {worst:.1e}"
+                  f"  ({peer_s - failed_s:.2f} s, {(peer_s - failed_s) / rust_s:.0f}x)")
 
 
 if __name__ == "__main__":
