@@ -25,7 +25,7 @@ pub struct CurveArgs {
     /// Stop once the force exceeds this, in kN [default: the preset's, 600]
     #[arg(long, allow_hyphen_values = true, value_name = "F", value_parser = registry_value("curve.max_force_n", "kN", 1e3))]
     max_force_kn: Option<f64>,
-    /// Base number of displacement steps; more are added where the curve bends [default: the preset's, 40]
+    /// Base number of displacement steps; more are added where the curve bends [default: the preset's, 25]
     #[arg(long, allow_hyphen_values = true, value_name = "N", value_parser = whole_in(CURVE_STEPS_RANGE[0], CURVE_STEPS_RANGE[1]))]
     steps: Option<usize>,
     /// Write the CSV here instead of standard output
@@ -147,4 +147,34 @@ pub fn default_summary() -> Result<()> {
         started.elapsed().as_secs_f64()
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use clap::CommandFactory;
+    use vibrocontact::scenario::Scenario;
+
+    use crate::cli::Cli;
+
+    /// The defaults `curve --help` states are the default preset's (its step count once said
+    /// 40 after the presets moved to 25).
+    #[test]
+    fn the_help_states_the_default_presets_steps_and_force() {
+        let reference = Scenario::paper_reference();
+        let mut command = Cli::command();
+        let help = command
+            .find_subcommand_mut("curve")
+            .map(|curve| curve.render_long_help().to_string())
+            .unwrap_or_default();
+        let help = help.split_whitespace().collect::<Vec<_>>().join(" ");
+        for stated in [
+            format!("[default: the preset's, {}]", reference.curve.steps),
+            format!(
+                "[default: the preset's, {}]",
+                reference.curve.max_force_n / 1e3
+            ),
+        ] {
+            assert!(help.contains(&stated), "{stated} not in: {help}");
+        }
+    }
 }
