@@ -11,6 +11,21 @@ pub trait System {
     fn dimension(&self) -> usize;
     /// Write f(t, y) into `rate`.
     fn rate(&self, t_s: f64, state: &[f64], rate: &mut [f64]);
+    /// Write f(t, y + a k) into `rate`: one RK4 stage. `stage` has room for y + a k; a system
+    /// may instead form the stage state unit by unit inside its own rate loop (one pass over
+    /// the states instead of two), with the same sums.
+    fn stage_rate(
+        &self,
+        t_s: f64,
+        state: &[f64],
+        a: f64,
+        k: &[f64],
+        stage: &mut [f64],
+        rate: &mut [f64],
+    ) {
+        offset(stage, state, a, k);
+        self.rate(t_s, stage, rate);
+    }
 }
 
 /// Stage buffers of the classical RK4 scheme.
@@ -39,18 +54,31 @@ impl Rk4 {
     /// Advance `state` from `t_s` by `h_s`:
     /// y ← y + h/6 (k1 + 2 k2 + 2 k3 + k4).
     pub fn step<S: System>(&mut self, system: &S, t_s: f64, state: &mut [f64], h_s: f64) {
-        let half = 0.5 * h_s;
         system.rate(t_s, state, &mut self.k1);
-        offset(&mut self.stage, state, half, &self.k1);
-        system.rate(t_s + half, &self.stage, &mut self.k2);
-        offset(&mut self.stage, state, half, &self.k2);
-        system.rate(t_s + half, &self.stage, &mut self.k3);
-        offset(&mut self.stage, state, h_s, &self.k3);
-        system.rate(t_s + h_s, &self.stage, &mut self.k4);
+        self.step_from_start_rate(system, t_s, state, h_s);
+    }
+
+    /// The same step with its first stage, k1 = f(t, y), already written into
+    /// [`Rk4::start_rate_mut`] (a caller that evaluates it together with something else,
+    /// e.g. the contact state, which takes the same overlaps).
+    pub fn step_from_start_rate<S: System>(
+        &mut self,
+        system: &S,
+        t_s: f64,
+        state: &mut [f64],
+        h_s: f64,
+    ) {
+        let half = 0.5 * h_s;
+        let stage = &mut self.stage;
+        system.stage_rate(t_s + half, state, half, &self.k1, stage, &mut self.k2);
+        system.stage_rate(t_s + half, state, half, &self.k2, stage, &mut self.k3);
+        system.stage_rate(t_s + h_s, state, h_s, &self.k3, stage, &mut self.k4);
         let sixth = h_s / 6.0;
-        let stages = self.k1.iter().zip(&self.k2).zip(&self.k3).zip(&self.k4);
-        for (y, (((k1, k2), k3), k4)) in state.iter_mut().zip(stages) {
-            *y += sixth * (k1 + 2.0 * (k2 + k3) + k4);
+        // Slices of one length: the loop runs without bounds checks and vectorises.
+        let n = state.len();
+        let (k1, k2, k3, k4) = (&self.k1[..n], &self.k2[..n], &self.k3[..n], &self.k4[..n]);
+        for i in 0..n {
+            state[i] += sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
         }
     }
 
@@ -59,12 +87,20 @@ impl Rk4 {
     pub fn start_rate(&self) -> &[f64] {
         &self.k1
     }
+
+    /// Room for the first stage of the next step, f(t, y), before
+    /// [`Rk4::step_from_start_rate`].
+    pub fn start_rate_mut(&mut self) -> &mut [f64] {
+        &mut self.k1
+    }
 }
 
-/// out = y + a · k
-fn offset(out: &mut [f64], y: &[f64], a: f64, k: &[f64]) {
-    for ((o, &yi), &ki) in out.iter_mut().zip(y).zip(k) {
-        *o = yi + a * ki;
+/// out = y + a · k (slices of one length: no bounds checks, vectorised).
+pub fn offset(out: &mut [f64], y: &[f64], a: f64, k: &[f64]) {
+    let n = out.len();
+    let (y, k) = (&y[..n], &k[..n]);
+    for i in 0..n {
+        out[i] = y[i] + a * k[i];
     }
 }
 

@@ -7,7 +7,7 @@ use std::cell::Cell;
 use super::controller::actuator::{Actuation, GroundForceLoop};
 use super::controller::{ControlReport, ControlSpec, PhaseReference};
 use super::force_series::{ForceSample, ForceSeries};
-use super::integrator::{Rk4, System};
+use super::integrator::{Rk4, System, offset};
 use super::sweep::{Drive, Sweep};
 use crate::error::{Error, Result};
 use crate::monitor::Monitor;
@@ -57,6 +57,26 @@ pub trait ContactModel: Sync {
     fn rate(&self, drive_force_n: f64, state: &[f64], rate: &mut [f64]);
     /// The contact force and separation of a state.
     fn contact(&self, state: &[f64]) -> Contact;
+    /// [`ContactModel::rate`] and [`ContactModel::contact`] of one state together (a model
+    /// may take both from one pass over its contacts, with the same sums).
+    fn rate_and_contact(&self, drive_force_n: f64, state: &[f64], rate: &mut [f64]) -> Contact {
+        self.rate(drive_force_n, state, rate);
+        self.contact(state)
+    }
+    /// The rate at the RK4 stage state y + a k ([`System::stage_rate`]; `stage` has room for
+    /// it, which a model that forms it inside its own rate loop leaves unused).
+    fn stage_rate(
+        &self,
+        drive_force_n: f64,
+        state: &[f64],
+        a: f64,
+        k: &[f64],
+        stage: &mut [f64],
+        rate: &mut [f64],
+    ) {
+        offset(stage, state, a, k);
+        self.rate(drive_force_n, stage, rate);
+    }
     /// Static hold-down force F_s in N.
     fn static_force_n(&self) -> f64;
     /// An estimate from above of the fastest rate of the linearised model with every contact
@@ -123,6 +143,19 @@ impl<M: ContactModel> System for Driven<'_, M> {
 
     fn rate(&self, t_s: f64, state: &[f64], rate: &mut [f64]) {
         self.model.rate(self.force_n(t_s), state, rate);
+    }
+
+    fn stage_rate(
+        &self,
+        t_s: f64,
+        state: &[f64],
+        a: f64,
+        k: &[f64],
+        stage: &mut [f64],
+        rate: &mut [f64],
+    ) {
+        self.model
+            .stage_rate(self.force_n(t_s), state, a, k, stage, rate);
     }
 }
 
@@ -358,30 +391,48 @@ struct Stepper<'a, M: ContactModel> {
 }
 
 impl<M: ContactModel> Stepper<'_, M> {
-    /// Advance `state` from sample time `t_s` to the next sample, tracking the contact at every
-    /// step; writes the rate at `t_s` (the first stage of the first step) into `sample_rate`.
-    fn advance(&mut self, t_s: f64, state: &mut [f64], contact: Contact, sample_rate: &mut [f64]) {
-        let sweep = self.system.drive.sweep();
-        for s in 0..self.steps_per_sample {
-            let t = t_s + s as f64 * self.step_s;
-            let c = if s == 0 {
-                contact
-            } else {
-                self.system.model.contact(state)
-            };
-            self.tracker.observe(t, self.step_s, c, sweep);
-            self.rk.step(&self.system, t, state, self.step_s);
-            if s == 0 {
-                sample_rate.copy_from_slice(self.rk.start_rate());
-            }
-        }
+    /// The first stage of the step from `t_s`, f(t, y), written into the integrator, with the
+    /// contact state of `state`, taken from the same pass over the contacts.
+    fn start_rate_and_contact(&mut self, t_s: f64, state: &[f64]) -> Contact {
+        let drive_force_n = self.system.force_n(t_s);
+        self.system
+            .model
+            .rate_and_contact(drive_force_n, state, self.rk.start_rate_mut())
     }
 
-    /// The last sample: no step follows; writes the rate there into `sample_rate`.
-    fn finish(&mut self, t_s: f64, state: &[f64], contact: Contact, sample_rate: &mut [f64]) {
+    /// One step from `t_s`, the contact state at its start tracked; returns that state.
+    fn step(&mut self, t_s: f64, state: &mut [f64]) -> Contact {
+        let contact = self.start_rate_and_contact(t_s, state);
+        self.tracker
+            .observe(t_s, self.step_s, contact, self.system.drive.sweep());
+        self.rk
+            .step_from_start_rate(&self.system, t_s, state, self.step_s);
+        contact
+    }
+
+    /// Advance `state` from sample time `t_s` to the next sample, tracking the contact at every
+    /// step; writes the rate at `t_s` (the first stage of the first step) into `sample_rate`
+    /// and returns the contact state there.
+    fn advance(&mut self, t_s: f64, state: &mut [f64], sample_rate: &mut [f64]) -> Contact {
+        let contact = self.step(t_s, state);
+        sample_rate.copy_from_slice(self.rk.start_rate());
+        for s in 1..self.steps_per_sample {
+            self.step(t_s + s as f64 * self.step_s, state);
+        }
+        contact
+    }
+
+    /// The last sample: no step follows; writes the rate there into `sample_rate` and returns
+    /// the contact state there.
+    fn finish(&mut self, t_s: f64, state: &[f64], sample_rate: &mut [f64]) -> Contact {
+        let drive_force_n = self.system.force_n(t_s);
+        let contact = self
+            .system
+            .model
+            .rate_and_contact(drive_force_n, state, sample_rate);
         self.tracker
             .observe(t_s, 0.0, contact, self.system.drive.sweep());
-        self.system.rate(t_s, state, sample_rate);
+        contact
     }
 }
 
@@ -429,18 +480,17 @@ fn integrate<M: ContactModel>(
             );
         }
         let t = sweep.time_s(k);
-        let contact = model.contact(&state);
         let (x, v) = (state[0], state[1]);
         if mode == Mode::Record {
             at_sample.copy_from_slice(&state);
         }
         // The force at the sample before its steps (the same command holds through them).
         let drive_force_n = stepper.system.force_n(t);
-        if k + 1 < samples {
-            stepper.advance(t, &mut state, contact, &mut sample_rate);
+        let contact = if k + 1 < samples {
+            stepper.advance(t, &mut state, &mut sample_rate)
         } else {
-            stepper.finish(t, &state, contact, &mut sample_rate);
-        }
+            stepper.finish(t, &state, &mut sample_rate)
+        };
         let sample = (mode == Mode::Record || control.is_some())
             .then(|| model.force_sample(drive_force_n, &at_sample, &sample_rate));
         if let (Some(control), Some(sample)) = (control.as_mut(), sample) {

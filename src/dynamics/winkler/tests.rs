@@ -1,6 +1,7 @@
 //! Unit tests of the Winkler fit and model.
 
 use super::*;
+use crate::dynamics::run_level;
 
 fn unit(gap_m: f64) -> Unit {
     Unit {
@@ -48,4 +49,64 @@ fn bad_units_name_the_unit_and_field() {
         .to_string();
     assert!(err.contains("unit 2 mass_kg"), "{err}");
     assert!(Winkler::new(2000.0, 1e5, &[]).is_err());
+}
+
+/// The same units seen only through the required model methods: the integrator's generic
+/// path (stage states formed beforehand, the contact state taken by its own pass).
+struct Unfused(Winkler);
+
+impl ContactModel for Unfused {
+    fn dimension(&self) -> usize {
+        self.0.dimension()
+    }
+    fn static_state(&self) -> Vec<f64> {
+        self.0.static_state()
+    }
+    fn rate(&self, drive_force_n: f64, state: &[f64], rate: &mut [f64]) {
+        self.0.rate(drive_force_n, state, rate);
+    }
+    fn contact(&self, state: &[f64]) -> Contact {
+        self.0.contact(state)
+    }
+    fn static_force_n(&self) -> f64 {
+        self.0.static_force_n()
+    }
+    fn fastest_rate_per_s(&self) -> f64 {
+        self.0.fastest_rate_per_s()
+    }
+    fn force_sample(&self, drive_force_n: f64, state: &[f64], rate: &[f64]) -> ForceSample {
+        self.0.force_sample(drive_force_n, state, rate)
+    }
+}
+
+/// Taking each step's contact state from its first RK4 stage and forming the stage states
+/// inside the unit loop leave a run that loses contact bit for bit as it was (two steps per
+/// sample, 22 units: whole lanes and a remainder).
+#[test]
+fn fused_run_repeats_the_generic_one_bit_for_bit() {
+    let units: Vec<Unit> = (0..22)
+        .map(|i| Unit {
+            c_ground_ns_per_m: 2e4,
+            ..unit(i as f64 * 4e-5)
+        })
+        .collect();
+    let model = Winkler::new(2000.0, 1e5, &units).unwrap();
+    let sweep = crate::dynamics::sweep::paper_sweep();
+    let drive = Drive::new(sweep, 90.0, 2e5).unwrap();
+    let options = RunOptions::default();
+    let fused = run_level(&model, &drive, &options, &Monitor::none()).unwrap();
+    let generic = run_level(&Unfused(model), &drive, &options, &Monitor::none()).unwrap();
+    assert!(fused.decoupling.decoupled, "{:?}", fused.decoupling);
+    assert_eq!(fused.decoupling, generic.decoupling);
+    let bits = |series: &[f64]| series.iter().map(|v| v.to_bits()).collect::<Vec<u64>>();
+    assert_eq!(bits(&fused.displacement_m), bits(&generic.displacement_m));
+    assert_eq!(bits(&fused.contact_force_n), bits(&generic.contact_force_n));
+    assert_eq!(
+        bits(&fused.acceleration_m_per_s2),
+        bits(&generic.acceleration_m_per_s2)
+    );
+    assert_eq!(
+        bits(&fused.forces.ground_force_n),
+        bits(&generic.forces.ground_force_n)
+    );
 }

@@ -19,14 +19,99 @@ fn lane_total(partial: [f64; SUM_LANES]) -> f64 {
     partial.iter().sum()
 }
 
+/// The first `whole` values in chunks of [`SUM_LANES`].
+fn lane_chunks(values: &[f64], whole: usize) -> std::slice::ChunksExact<'_, f64> {
+    values[..whole].chunks_exact(SUM_LANES)
+}
+
+/// The unit states a pass reads: the ground displacements y and velocities w, or, in an RK4
+/// stage, y + a k_y and w + a k_w formed unit by unit (`a`, `k_y`, `k_w` are read only then).
+#[derive(Clone, Copy)]
+pub(super) struct UnitStates<'a> {
+    pub y: &'a [f64],
+    pub w: &'a [f64],
+    pub a: f64,
+    pub k_y: &'a [f64],
+    pub k_w: &'a [f64],
+}
+
+impl<'a> UnitStates<'a> {
+    /// The states y, w themselves.
+    pub fn at(y: &'a [f64], w: &'a [f64]) -> Self {
+        UnitStates {
+            y,
+            w,
+            a: 0.0,
+            k_y: y,
+            k_w: w,
+        }
+    }
+}
+
+/// What a pass adds up: the force of each lane's units and the smallest separation.
+struct LaneSums {
+    force_n: [f64; SUM_LANES],
+    separation_m: [f64; SUM_LANES],
+}
+
+impl LaneSums {
+    fn new() -> Self {
+        LaneSums {
+            force_n: [0.0; SUM_LANES],
+            separation_m: [f64::INFINITY; SUM_LANES],
+        }
+    }
+}
+
+impl LaneSums {
+    /// Add a unit's force (and with `SEPARATION` its separation −overlap) to `lane`.
+    #[inline(always)]
+    fn add<const SEPARATION: bool>(&mut self, lane: usize, force_n: f64, overlap_m: f64) {
+        self.force_n[lane] += force_n;
+        if SEPARATION {
+            self.separation_m[lane] = self.separation_m[lane].min(-overlap_m);
+        }
+    }
+}
+
+/// One unit's gap (m), contact and ground springs (N/m), ground damper (N s/m) and 1 / mass
+/// (1/kg).
+struct UnitParameters {
+    gap_m: f64,
+    k_contact: f64,
+    k_ground: f64,
+    c_ground: f64,
+    inverse_mass: f64,
+}
+
+impl UnitParameters {
+    /// The unit at plate displacement `x` with states `[y, w, k_y, k_w]` (with `STAGE` its
+    /// stage state is y + a k_y, w + a k_w): writes ẏ and ẇ, returns its force f and overlap o.
+    #[inline(always)]
+    fn rates<const STAGE: bool>(
+        &self,
+        x: f64,
+        a: f64,
+        [y, w, k_y, k_w]: [f64; 4],
+        dy: &mut f64,
+        dw: &mut f64,
+    ) -> (f64, f64) {
+        let (y, w) = if STAGE {
+            (y + a * k_y, w + a * k_w)
+        } else {
+            (y, w)
+        };
+        let overlap = x - y - self.gap_m;
+        let f = self.k_contact * overlap.max(0.0);
+        *dy = w;
+        *dw = (f - self.k_ground * y - self.c_ground * w) * self.inverse_mass;
+        (f, overlap)
+    }
+}
+
 impl Winkler {
     /// The unit forces at plate displacement `x` with ground states `y`, `w`; their rates go
     /// into `dy`, `dw`; returns Σ f_i.
-    ///
-    /// The hot loop of every Winkler run, written so the compiler vectorises it: slices of
-    /// equal length (no bounds checks) taken [`SUM_LANES`] units at a time, each lane with its
-    /// own partial sum of f_i (one sequential sum would chain every addition on the last). The
-    /// total differs from a sequential sum by rounding only.
     pub(super) fn unit_forces(
         &self,
         x: f64,
@@ -35,40 +120,144 @@ impl Winkler {
         dy: &mut [f64],
         dw: &mut [f64],
     ) -> f64 {
+        self.unit_pass::<false, false>(x, UnitStates::at(y, w), dy, dw)
+            .force_n
+    }
+
+    /// [`Winkler::unit_forces`] with the contact state of the same overlaps: Σ f_i and the
+    /// nearest unit's separation min(−o_i), as [`Winkler::contact_at`] gives them.
+    pub(super) fn unit_forces_and_contact(
+        &self,
+        x: f64,
+        y: &[f64],
+        w: &[f64],
+        dy: &mut [f64],
+        dw: &mut [f64],
+    ) -> Contact {
+        self.unit_pass::<false, true>(x, UnitStates::at(y, w), dy, dw)
+    }
+
+    /// [`Winkler::unit_forces`] at an RK4 stage state: plate displacement `x`, the units'
+    /// states y + a k_y, w + a k_w formed inside the loop (one pass instead of two).
+    pub(super) fn stage_unit_forces(
+        &self,
+        x: f64,
+        states: UnitStates,
+        dy: &mut [f64],
+        dw: &mut [f64],
+    ) -> f64 {
+        self.unit_pass::<true, false>(x, states, dy, dw).force_n
+    }
+
+    /// The hot loop of every Winkler run: the unit forces f_i = k_c max(0, o_i),
+    /// o_i = x − y_i − g_i, their rates ẏ_i = w_i and ẇ_i = (f_i − k_g y_i − c_g w_i) / m_i, Σ f_i
+    /// and (with `SEPARATION`) min(−o_i); with `STAGE` the unit states are those of an RK4
+    /// stage.
+    ///
+    /// Written so the compiler vectorises it: every slice cut into chunks of [`SUM_LANES`]
+    /// units (no bounds checks), each lane with its own partial sum of f_i (one sequential sum
+    /// would chain every addition on the last), the last `n mod SUM_LANES` units summed after.
+    /// The total differs from a sequential sum by rounding only, and is the same at any vector
+    /// width.
+    fn unit_pass<const STAGE: bool, const SEPARATION: bool>(
+        &self,
+        x: f64,
+        states: UnitStates,
+        dy: &mut [f64],
+        dw: &mut [f64],
+    ) -> Contact {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2, checked just above.
+            return unsafe { self.unit_pass_avx2::<STAGE, SEPARATION>(x, states, dy, dw) };
+        }
+        self.unit_pass_lanes::<STAGE, SEPARATION>(x, states, dy, dw)
+    }
+
+    /// [`Winkler::unit_pass`] compiled for AVX2: the four lanes in one vector (the same
+    /// operations in the same order, so the same sums).
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn unit_pass_avx2<const STAGE: bool, const SEPARATION: bool>(
+        &self,
+        x: f64,
+        states: UnitStates,
+        dy: &mut [f64],
+        dw: &mut [f64],
+    ) -> Contact {
+        self.unit_pass_lanes::<STAGE, SEPARATION>(x, states, dy, dw)
+    }
+
+    /// The body of [`Winkler::unit_pass`].
+    #[inline(always)]
+    fn unit_pass_lanes<const STAGE: bool, const SEPARATION: bool>(
+        &self,
+        x: f64,
+        states: UnitStates,
+        dy: &mut [f64],
+        dw: &mut [f64],
+    ) -> Contact {
         let n = self.unit_count();
-        let (y, w, dy, dw) = (&y[..n], &w[..n], &mut dy[..n], &mut dw[..n]);
-        let (gap, k_c) = (&self.gap_m[..n], &self.k_contact_n_per_m[..n]);
-        let (k_g, c_g) = (&self.k_ground_n_per_m[..n], &self.c_ground_ns_per_m[..n]);
-        let inverse_mass = &self.inverse_mass_per_kg[..n];
-        dy.copy_from_slice(w);
         let whole = n - n % SUM_LANES;
-        let mut partial = [0.0; SUM_LANES];
-        for (start, dw) in (0..whole)
-            .step_by(SUM_LANES)
-            .zip(dw.chunks_exact_mut(SUM_LANES))
+        let lanes = |values| lane_chunks(values, whole);
+        let parameters = lanes(&self.gap_m)
+            .zip(lanes(&self.k_contact_n_per_m))
+            .zip(lanes(&self.k_ground_n_per_m))
+            .zip(lanes(&self.c_ground_ns_per_m))
+            .zip(lanes(&self.inverse_mass_per_kg));
+        let unit_states = lanes(states.y)
+            .zip(lanes(states.w))
+            .zip(lanes(states.k_y))
+            .zip(lanes(states.k_w));
+        let rates = dy[..whole]
+            .chunks_exact_mut(SUM_LANES)
+            .zip(dw[..whole].chunks_exact_mut(SUM_LANES));
+        let mut sums = LaneSums::new();
+        for ((((((gap, k_c), k_g), c_g), inverse_mass), (((y, w), k_y), k_w)), (dy, dw)) in
+            parameters.zip(unit_states).zip(rates)
         {
-            // Slices of known length SUM_LANES: the lanes below index them unchecked.
-            let r = start..start + SUM_LANES;
-            let (y, w, gap, k_c) = (
-                &y[r.clone()],
-                &w[r.clone()],
-                &gap[r.clone()],
-                &k_c[r.clone()],
-            );
-            let (k_g, c_g, inverse_mass) = (&k_g[r.clone()], &c_g[r.clone()], &inverse_mass[r]);
             for lane in 0..SUM_LANES {
-                let f = k_c[lane] * (x - y[lane] - gap[lane]).max(0.0);
-                dw[lane] = (f - k_g[lane] * y[lane] - c_g[lane] * w[lane]) * inverse_mass[lane];
-                partial[lane] += f;
+                let unit = UnitParameters {
+                    gap_m: gap[lane],
+                    k_contact: k_c[lane],
+                    k_ground: k_g[lane],
+                    c_ground: c_g[lane],
+                    inverse_mass: inverse_mass[lane],
+                };
+                let at = [y[lane], w[lane], k_y[lane], k_w[lane]];
+                let (f, overlap) =
+                    unit.rates::<STAGE>(x, states.a, at, &mut dy[lane], &mut dw[lane]);
+                sums.add::<SEPARATION>(lane, f, overlap);
             }
         }
-        let mut rest = 0.0;
-        for i in whole..n {
-            let f = k_c[i] * (x - y[i] - gap[i]).max(0.0);
-            dw[i] = (f - k_g[i] * y[i] - c_g[i] * w[i]) * inverse_mass[i];
-            rest += f;
+        let mut rest = LaneSums::new();
+        for (lane, i) in (whole..n).enumerate() {
+            let at = [states.y[i], states.w[i], states.k_y[i], states.k_w[i]];
+            let (f, overlap) = self
+                .parameters(i)
+                .rates::<STAGE>(x, states.a, at, &mut dy[i], &mut dw[i]);
+            rest.add::<SEPARATION>(lane, f, overlap);
         }
-        lane_total(partial) + rest
+        Contact {
+            force_n: lane_total(sums.force_n) + lane_total(rest.force_n),
+            separation_m: sums
+                .separation_m
+                .into_iter()
+                .chain(rest.separation_m)
+                .fold(f64::INFINITY, f64::min),
+        }
+    }
+
+    /// The parameters of unit `i`.
+    #[inline(always)]
+    fn parameters(&self, i: usize) -> UnitParameters {
+        UnitParameters {
+            gap_m: self.gap_m[i],
+            k_contact: self.k_contact_n_per_m[i],
+            k_ground: self.k_ground_n_per_m[i],
+            c_ground: self.c_ground_ns_per_m[i],
+            inverse_mass: self.inverse_mass_per_kg[i],
+        }
     }
 
     /// Σ (k_g y_i + c_g ẏ_i), the force into the deeper ground, in N ([`SUM_LANES`] units side
@@ -178,6 +367,60 @@ mod tests {
             let contact = model.contact_at(x, &y);
             prop_assert!(close(contact.force_n, total_ref, force_scale));
             prop_assert_eq!(contact.separation_m, separation_ref);
+        }
+
+        /// The fused passes give the bits of the separate ones: the rates with the contact
+        /// state are those of `unit_forces` and `contact_at`; a stage pass is `unit_forces` at
+        /// y + a k_y, w + a k_w formed beforehand; the vector path is the portable one.
+        #[test]
+        fn fused_passes_repeat_the_separate_ones_bit_for_bit(
+            n in 1usize..14,
+            x in -2e-3..4e-3f64,
+            a in 0.0..1e-3f64,
+            seed in prop::collection::vec(
+                (0.0..3e-3f64, -1e-3..1e-3f64, -0.5..0.5f64, -1.0..1.0f64, -1e3..1e3f64),
+                14,
+            ),
+        ) {
+            let units: Vec<Unit> = (0..n)
+                .map(|i| Unit {
+                    gap_m: seed[i].0,
+                    k_contact_n_per_m: 4e7 * (1.0 + i as f64 / 7.0),
+                    k_ground_n_per_m: 1.4e7,
+                    c_ground_ns_per_m: 9e3,
+                    mass_kg: 44.0,
+                })
+                .collect();
+            let model = Winkler::new(2200.0, 320e3, &units).unwrap();
+            let column = |f: fn(&(f64, f64, f64, f64, f64)) -> f64| -> Vec<f64> {
+                seed[..n].iter().map(f).collect()
+            };
+            let (y, w, k_y, k_w) = (column(|s| s.1), column(|s| s.2), column(|s| s.3), column(|s| s.4));
+            let rates = |pass: &dyn Fn(&mut [f64], &mut [f64]) -> f64| {
+                let (mut dy, mut dw) = (vec![0.0; n], vec![0.0; n]);
+                let total = pass(&mut dy, &mut dw);
+                (total.to_bits(), dy, dw)
+            };
+            let separate = rates(&|dy, dw| model.unit_forces(x, &y, &w, dy, dw));
+            let (mut dy, mut dw) = (vec![0.0; n], vec![0.0; n]);
+            let with_rates = model.unit_forces_and_contact(x, &y, &w, &mut dy, &mut dw);
+            let alone = model.contact_at(x, &y);
+            prop_assert_eq!(&separate, &(with_rates.force_n.to_bits(), dy, dw));
+            prop_assert_eq!(with_rates.force_n.to_bits(), alone.force_n.to_bits());
+            prop_assert_eq!(with_rates.separation_m.to_bits(), alone.separation_m.to_bits());
+
+            let y_stage: Vec<f64> = y.iter().zip(&k_y).map(|(y, k)| y + a * k).collect();
+            let w_stage: Vec<f64> = w.iter().zip(&k_w).map(|(w, k)| w + a * k).collect();
+            let formed = rates(&|dy, dw| model.unit_forces(x, &y_stage, &w_stage, dy, dw));
+            let states = UnitStates { y: &y, w: &w, a, k_y: &k_y, k_w: &k_w };
+            let staged = rates(&|dy, dw| model.stage_unit_forces(x, states, dy, dw));
+            prop_assert_eq!(&formed, &staged);
+            let portable = rates(&|dy, dw| {
+                model
+                    .unit_pass_lanes::<true, false>(x, states, dy, dw)
+                    .force_n
+            });
+            prop_assert_eq!(&staged, &portable);
         }
     }
 }
