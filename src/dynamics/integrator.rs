@@ -73,13 +73,7 @@ impl Rk4 {
         system.stage_rate(t_s + half, state, half, &self.k1, stage, &mut self.k2);
         system.stage_rate(t_s + half, state, half, &self.k2, stage, &mut self.k3);
         system.stage_rate(t_s + h_s, state, h_s, &self.k3, stage, &mut self.k4);
-        let sixth = h_s / 6.0;
-        // Slices of one length: the loop runs without bounds checks and vectorises.
-        let n = state.len();
-        let (k1, k2, k3, k4) = (&self.k1[..n], &self.k2[..n], &self.k3[..n], &self.k4[..n]);
-        for i in 0..n {
-            state[i] += sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
-        }
+        update(state, h_s / 6.0, [&self.k1, &self.k2, &self.k3, &self.k4]);
     }
 
     /// The rate f(t, y) at the start of the last step (its first stage), e.g. the acceleration
@@ -92,6 +86,35 @@ impl Rk4 {
     /// [`Rk4::step_from_start_rate`].
     pub fn start_rate_mut(&mut self) -> &mut [f64] {
         &mut self.k1
+    }
+}
+
+/// y ← y + h/6 (k1 + 2 k2 + 2 k3 + k4), `sixth` = h/6: with AVX2 where the processor has it
+/// (the same operations in the same order, so the same values).
+fn update(state: &mut [f64], sixth: f64, stages: [&[f64]; 4]) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor has AVX2, checked just above.
+        return unsafe { update_avx2(state, sixth, stages) };
+    }
+    update_portable(state, sixth, stages);
+}
+
+/// [`update`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn update_avx2(state: &mut [f64], sixth: f64, stages: [&[f64]; 4]) {
+    update_portable(state, sixth, stages);
+}
+
+/// The body of [`update`]: slices of one length, so the loop runs without bounds checks and
+/// vectorises.
+#[inline(always)]
+fn update_portable(state: &mut [f64], sixth: f64, [k1, k2, k3, k4]: [&[f64]; 4]) {
+    let n = state.len();
+    let (k1, k2, k3, k4) = (&k1[..n], &k2[..n], &k3[..n], &k4[..n]);
+    for i in 0..n {
+        state[i] += sixth * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
     }
 }
 

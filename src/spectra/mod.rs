@@ -353,9 +353,20 @@ pub fn distortion(run: &LevelRun, sweep: &Sweep, options: &SpectraOptions) -> Di
         overall: 0.0,
     };
     let (mut fundamental_energy, mut harmonic_energy) = (0.0, 0.0);
+    // The windows overlap (a hop shorter than a window): each sample's phasor once.
+    let origin = first - half;
+    let phasors: Vec<Complex64> = (origin..end)
+        .map(|k| sweep_phasor(sweep, run.time_s(k)))
+        .collect();
     let mut centre = first;
     while centre + half < end {
-        let amplitudes = harmonic_amplitudes(run, sweep, centre - half, &weights, highest);
+        let start = centre - half;
+        let amplitudes = harmonic_amplitudes(
+            &run.acceleration_m_per_s2[start..],
+            &phasors[start - origin..],
+            &weights,
+            highest,
+        );
         let a1 = amplitudes[0] / weight_sum;
         let harmonics: Vec<f64> = amplitudes[1..].iter().map(|a| a / weight_sum).collect();
         let energy: f64 = harmonics.iter().map(|a| a * a).sum();
@@ -379,20 +390,23 @@ fn ratio(a: f64, b: f64) -> f64 {
     if b > 0.0 { a / b } else { 0.0 }
 }
 
-/// |Σ_j w_j a_(start+j) e^(−i 2π k φ)| for k = 1 … `highest`.
+/// e^(−i 2π φ(t)), the sweep's phasor at `t_s`.
+fn sweep_phasor(sweep: &Sweep, t_s: f64) -> Complex64 {
+    let phase = 2.0 * PI * sweep.phase_cycles(t_s);
+    Complex64::new(phase.cos(), -phase.sin())
+}
+
+/// |Σ_j w_j a_j e^(−i 2π k φ_j)| for k = 1 … `highest`, over the window's accelerations a_j
+/// and the sweep's phasors e^(−i 2π φ_j) from its first sample on.
 fn harmonic_amplitudes(
-    run: &LevelRun,
-    sweep: &Sweep,
-    start: usize,
+    acceleration_m_per_s2: &[f64],
+    phasors: &[Complex64],
     weights: &[f64],
     highest: usize,
 ) -> Vec<f64> {
     let mut sums = vec![Complex64::new(0.0, 0.0); highest];
-    for (j, w) in weights.iter().enumerate() {
-        let k = start + j;
-        let phase = 2.0 * PI * sweep.phase_cycles(run.time_s(k));
-        let base = Complex64::new(phase.cos(), -phase.sin());
-        let weighted = w * run.acceleration_m_per_s2[k];
+    for ((w, a), &base) in weights.iter().zip(acceleration_m_per_s2).zip(phasors) {
+        let weighted = w * a;
         let mut z = base;
         for sum in sums.iter_mut() {
             *sum += weighted * z;
