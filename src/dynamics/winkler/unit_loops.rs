@@ -24,6 +24,11 @@ fn lane_chunks(values: &[f64], whole: usize) -> std::slice::ChunksExact<'_, f64>
     values[..whole].chunks_exact(SUM_LANES)
 }
 
+/// The units from `whole` to `n` (fewer than [`SUM_LANES`]).
+fn tail_units(values: &[f64], whole: usize, n: usize) -> &[f64] {
+    &values[whole..n]
+}
+
 /// The unit states a pass reads: the ground displacements y and velocities w, or, in an RK4
 /// stage, y + a k_y and w + a k_w formed unit by unit (`a`, `k_y`, `k_w` are read only then).
 #[derive(Clone, Copy)]
@@ -230,12 +235,34 @@ impl Winkler {
                 sums.add::<SEPARATION>(lane, f, overlap);
             }
         }
+        let tail = |values| tail_units(values, whole, n);
+        let parameters = tail(&self.gap_m)
+            .iter()
+            .zip(tail(&self.k_contact_n_per_m))
+            .zip(tail(&self.k_ground_n_per_m))
+            .zip(tail(&self.c_ground_ns_per_m))
+            .zip(tail(&self.inverse_mass_per_kg));
+        let unit_states = tail(states.y)
+            .iter()
+            .zip(tail(states.w))
+            .zip(tail(states.k_y))
+            .zip(tail(states.k_w));
+        let rates = dy[whole..n].iter_mut().zip(&mut dw[whole..n]);
         let mut rest = LaneSums::new();
-        for (lane, i) in (whole..n).enumerate() {
-            let at = [states.y[i], states.w[i], states.k_y[i], states.k_w[i]];
-            let (f, overlap) = self
-                .parameters(i)
-                .rates::<STAGE>(x, states.a, at, &mut dy[i], &mut dw[i]);
+        for (
+            lane,
+            ((((((&gap_m, &k_contact), &k_ground), &c_ground), &inverse_mass), at), (dy, dw)),
+        ) in parameters.zip(unit_states).zip(rates).enumerate()
+        {
+            let (((&y, &w), &k_y), &k_w) = at;
+            let unit = UnitParameters {
+                gap_m,
+                k_contact,
+                k_ground,
+                c_ground,
+                inverse_mass,
+            };
+            let (f, overlap) = unit.rates::<STAGE>(x, states.a, [y, w, k_y, k_w], dy, dw);
             rest.add::<SEPARATION>(lane, f, overlap);
         }
         Contact {
@@ -245,18 +272,6 @@ impl Winkler {
                 .into_iter()
                 .chain(rest.separation_m)
                 .fold(f64::INFINITY, f64::min),
-        }
-    }
-
-    /// The parameters of unit `i`.
-    #[inline(always)]
-    fn parameters(&self, i: usize) -> UnitParameters {
-        UnitParameters {
-            gap_m: self.gap_m[i],
-            k_contact: self.k_contact_n_per_m[i],
-            k_ground: self.k_ground_n_per_m[i],
-            c_ground: self.c_ground_ns_per_m[i],
-            inverse_mass: self.inverse_mass_per_kg[i],
         }
     }
 
