@@ -391,48 +391,40 @@ struct Stepper<'a, M: ContactModel> {
 }
 
 impl<M: ContactModel> Stepper<'_, M> {
-    /// The first stage of the step from `t_s`, f(t, y), written into the integrator, with the
-    /// contact state of `state`, taken from the same pass over the contacts.
-    fn start_rate_and_contact(&mut self, t_s: f64, state: &[f64]) -> Contact {
+    /// The first stage of the step from `t_s`, f(t, y), written into the integrator (read it
+    /// with [`Rk4::start_rate`]), with the contact state of `state`, taken from the same pass
+    /// over the contacts.
+    fn start(&mut self, t_s: f64, state: &[f64]) -> Contact {
         let drive_force_n = self.system.force_n(t_s);
         self.system
             .model
             .rate_and_contact(drive_force_n, state, self.rk.start_rate_mut())
     }
 
-    /// One step from `t_s`, the contact state at its start tracked; returns that state.
-    fn step(&mut self, t_s: f64, state: &mut [f64]) -> Contact {
-        let contact = self.start_rate_and_contact(t_s, state);
+    /// The step from `t_s` whose first stage [`Stepper::start`] wrote, with the contact state
+    /// there tracked.
+    fn step_from_start(&mut self, t_s: f64, state: &mut [f64], contact: Contact) {
         self.tracker
             .observe(t_s, self.step_s, contact, self.system.drive.sweep());
         self.rk
             .step_from_start_rate(&self.system, t_s, state, self.step_s);
-        contact
     }
 
-    /// Advance `state` from sample time `t_s` to the next sample, tracking the contact at every
-    /// step; writes the rate at `t_s` (the first stage of the first step) into `sample_rate`
-    /// and returns the contact state there.
-    fn advance(&mut self, t_s: f64, state: &mut [f64], sample_rate: &mut [f64]) -> Contact {
-        let contact = self.step(t_s, state);
-        sample_rate.copy_from_slice(self.rk.start_rate());
+    /// Advance `state` from sample time `t_s`, where [`Stepper::start`] gave `contact`, to
+    /// the next sample, tracking the contact at every step.
+    fn advance(&mut self, t_s: f64, state: &mut [f64], contact: Contact) {
+        self.step_from_start(t_s, state, contact);
         for s in 1..self.steps_per_sample {
-            self.step(t_s + s as f64 * self.step_s, state);
+            let t = t_s + s as f64 * self.step_s;
+            let contact = self.start(t, state);
+            self.step_from_start(t, state, contact);
         }
-        contact
     }
 
-    /// The last sample: no step follows; writes the rate there into `sample_rate` and returns
-    /// the contact state there.
-    fn finish(&mut self, t_s: f64, state: &[f64], sample_rate: &mut [f64]) -> Contact {
-        let drive_force_n = self.system.force_n(t_s);
-        let contact = self
-            .system
-            .model
-            .rate_and_contact(drive_force_n, state, sample_rate);
+    /// The last sample, where [`Stepper::start`] gave `contact`: no step follows.
+    fn finish(&mut self, t_s: f64, contact: Contact) {
         self.tracker
             .observe(t_s, 0.0, contact, self.system.drive.sweep());
-        contact
     }
 }
 
@@ -462,8 +454,6 @@ fn integrate<M: ContactModel>(
     let capacity = if mode == Mode::Record { samples } else { 0 };
     let mut series: [Vec<f64>; 5] = std::array::from_fn(|_| Vec::with_capacity(capacity));
     let mut forces = ForceSeries::with_capacity(capacity);
-    let mut sample_rate = vec![0.0; model.dimension()];
-    let mut at_sample = vec![0.0; model.dimension()];
     for k in 0..samples {
         if k % CHECK_EVERY_SAMPLES == 0 {
             monitor.check()?;
@@ -481,23 +471,26 @@ fn integrate<M: ContactModel>(
         }
         let t = sweep.time_s(k);
         let (x, v) = (state[0], state[1]);
-        if mode == Mode::Record {
-            at_sample.copy_from_slice(&state);
-        }
         // The force at the sample before its steps (the same command holds through them).
         let drive_force_n = stepper.system.force_n(t);
-        let contact = if k + 1 < samples {
-            stepper.advance(t, &mut state, &mut sample_rate)
-        } else {
-            stepper.finish(t, &state, &mut sample_rate)
-        };
+        // The sample's rate is the first stage of its first step.
+        let contact = stepper.start(t, &state);
+        let sample_rate = stepper.rk.start_rate();
+        let acceleration_m_per_s2 = sample_rate[1];
         let sample = (mode == Mode::Record || control.is_some())
-            .then(|| model.force_sample(drive_force_n, &at_sample, &sample_rate));
-        if let (Some(control), Some(sample)) = (control.as_mut(), sample) {
-            let reference_n = match drive.control().phase_reference {
+            .then(|| model.force_sample(drive_force_n, &state, sample_rate));
+        let reference_n = control.as_ref().and(sample.as_ref()).and_then(|sample| {
+            match drive.control().phase_reference {
                 PhaseReference::WeightedSum => Some(sample.weighted_sum_force_n),
-                PhaseReference::ReactionMass => model.reaction_force_n(&at_sample, &sample_rate),
-            };
+                PhaseReference::ReactionMass => model.reaction_force_n(&state, sample_rate),
+            }
+        });
+        if k + 1 < samples {
+            stepper.advance(t, &mut state, contact);
+        } else {
+            stepper.finish(t, contact);
+        }
+        if let (Some(control), Some(sample)) = (control.as_mut(), sample) {
             control.observe(
                 t,
                 drive_force_n,
@@ -510,7 +503,7 @@ fn integrate<M: ContactModel>(
             for (series, value) in
                 series
                     .iter_mut()
-                    .zip([drive_force_n, x, v, sample_rate[1], contact.force_n])
+                    .zip([drive_force_n, x, v, acceleration_m_per_s2, contact.force_n])
             {
                 series.push(value);
             }
