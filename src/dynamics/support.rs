@@ -37,6 +37,18 @@ pub trait Support: Sync {
     ) -> PlatePush;
     /// The contact force and separation.
     fn support_contact(&self, x_m: f64, own: &[f64]) -> Contact;
+    /// [`Support::push_on_plate`] and [`Support::support_contact`] of one state together (a
+    /// support may take both from one pass over its contacts, with the same sums).
+    fn push_and_contact(
+        &self,
+        x_m: f64,
+        v_m_per_s: f64,
+        own: &[f64],
+        own_rate: &mut [f64],
+    ) -> (PlatePush, Contact) {
+        let push = self.push_on_plate(x_m, v_m_per_s, own, own_rate);
+        (push, self.support_contact(x_m, own))
+    }
     /// The force into the deeper ground, in N (docs/model.md#forces).
     fn ground_force_n(&self, x_m: f64, v_m_per_s: f64, own: &[f64]) -> f64;
     /// An estimate from above of the fastest rate of the linearised support under a plate of

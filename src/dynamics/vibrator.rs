@@ -22,7 +22,7 @@ use serde::{Deserialize, Serialize};
 use super::energy::EnergyModel;
 use super::force_series::ForceSample;
 use super::run::{Contact, ContactModel};
-use super::support::Support;
+use super::support::{PlatePush, Support};
 use crate::error::{Error, Result, number_text, require_in_range, require_positive};
 
 /// Standard gravity g in m/s² (the weights W = M g).
@@ -292,6 +292,34 @@ impl<G: Support> Vibrator<G> {
         &state[2..2 + self.support.support_dimension()]
     }
 
+    /// The rates of the plate and the bodies above it under the drive F_d (N) and the
+    /// support's `push` (the support's own rates are written by the support).
+    fn plate_and_body_rates(
+        &self,
+        drive_force_n: f64,
+        push: PlatePush,
+        state: &[f64],
+        rate: &mut [f64],
+    ) {
+        let mut plate =
+            self.bodies.static_force_n + drive_force_n - push.contact_n - push.dashpot_n;
+        let layout = self.layout();
+        if let (Some(body), Some(at)) = (self.bodies.reaction, layout.reaction) {
+            let s = Self::body_force(&body, at, state);
+            plate += s;
+            rate[at] = state[at + 1];
+            rate[at + 1] = (-drive_force_n - s) / body.mass_kg;
+        }
+        if let (Some(body), Some(at)) = (self.bodies.vehicle, layout.vehicle) {
+            let s = Self::body_force(&body, at, state);
+            plate += s;
+            rate[at] = state[at + 1];
+            rate[at + 1] = -s / body.mass_kg;
+        }
+        rate[0] = state[1];
+        rate[1] = plate / self.bodies.plate_mass_kg;
+    }
+
     /// The force of `body` at state index `at` on the plate (spring and damper), in N.
     fn body_force(body: &Attached, at: usize, state: &[f64]) -> f64 {
         body.stiffness_n_per_m * (state[at] - state[0])
@@ -316,27 +344,22 @@ impl<G: Support> ContactModel for Vibrator<G> {
 
     fn rate(&self, drive_force_n: f64, state: &[f64], rate: &mut [f64]) {
         let n = self.support.support_dimension();
-        let (x, v) = (state[0], state[1]);
-        let push = self
-            .support
-            .push_on_plate(x, v, &state[2..2 + n], &mut rate[2..2 + n]);
-        let mut plate =
-            self.bodies.static_force_n + drive_force_n - push.contact_n - push.dashpot_n;
-        let layout = self.layout();
-        if let (Some(body), Some(at)) = (self.bodies.reaction, layout.reaction) {
-            let s = Self::body_force(&body, at, state);
-            plate += s;
-            rate[at] = state[at + 1];
-            rate[at + 1] = (-drive_force_n - s) / body.mass_kg;
-        }
-        if let (Some(body), Some(at)) = (self.bodies.vehicle, layout.vehicle) {
-            let s = Self::body_force(&body, at, state);
-            plate += s;
-            rate[at] = state[at + 1];
-            rate[at + 1] = -s / body.mass_kg;
-        }
-        rate[0] = v;
-        rate[1] = plate / self.bodies.plate_mass_kg;
+        let push =
+            self.support
+                .push_on_plate(state[0], state[1], &state[2..2 + n], &mut rate[2..2 + n]);
+        self.plate_and_body_rates(drive_force_n, push, state, rate);
+    }
+
+    fn rate_and_contact(&self, drive_force_n: f64, state: &[f64], rate: &mut [f64]) -> Contact {
+        let n = self.support.support_dimension();
+        let (push, contact) = self.support.push_and_contact(
+            state[0],
+            state[1],
+            &state[2..2 + n],
+            &mut rate[2..2 + n],
+        );
+        self.plate_and_body_rates(drive_force_n, push, state, rate);
+        contact
     }
 
     fn contact(&self, state: &[f64]) -> Contact {

@@ -38,6 +38,24 @@ impl Support for Winkler {
         self.contact_at(x_m, &own[..self.unit_count()])
     }
 
+    fn push_and_contact(
+        &self,
+        x_m: f64,
+        _v: f64,
+        own: &[f64],
+        own_rate: &mut [f64],
+    ) -> (PlatePush, Contact) {
+        let n = self.unit_count();
+        let (y, w) = own.split_at(n);
+        let (dy, dw) = own_rate.split_at_mut(n);
+        let contact = self.unit_forces_and_contact(x_m, y, w, dy, dw);
+        let push = PlatePush {
+            contact_n: contact.force_n,
+            dashpot_n: 0.0,
+        };
+        (push, contact)
+    }
+
     fn ground_force_n(&self, _x_m: f64, _v: f64, own: &[f64]) -> f64 {
         let (y, w) = own.split_at(self.unit_count());
         self.ground_force(y, w)

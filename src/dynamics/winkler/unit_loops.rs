@@ -276,21 +276,47 @@ impl Winkler {
     }
 
     /// Σ (k_g y_i + c_g ẏ_i), the force into the deeper ground, in N ([`SUM_LANES`] units side
-    /// by side, as in [`Winkler::unit_forces`]).
+    /// by side, as in [`Winkler::unit_forces`], with AVX2 where the processor has it).
     pub(super) fn ground_force(&self, y: &[f64], w: &[f64]) -> f64 {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") {
+            // SAFETY: the processor has AVX2, checked just above.
+            return unsafe { self.ground_force_avx2(y, w) };
+        }
+        self.ground_force_lanes(y, w)
+    }
+
+    /// [`Winkler::ground_force`] compiled for AVX2.
+    #[cfg(target_arch = "x86_64")]
+    #[target_feature(enable = "avx2")]
+    fn ground_force_avx2(&self, y: &[f64], w: &[f64]) -> f64 {
+        self.ground_force_lanes(y, w)
+    }
+
+    /// The body of [`Winkler::ground_force`].
+    #[inline(always)]
+    fn ground_force_lanes(&self, y: &[f64], w: &[f64]) -> f64 {
         let n = self.unit_count();
-        let (y, w) = (&y[..n], &w[..n]);
-        let (k_g, c_g) = (&self.k_ground_n_per_m[..n], &self.c_ground_ns_per_m[..n]);
         let whole = n - n % SUM_LANES;
+        let lanes = |values| lane_chunks(values, whole);
         let mut partial = [0.0; SUM_LANES];
-        for start in (0..whole).step_by(SUM_LANES) {
-            let r = start..start + SUM_LANES;
-            let (y, w, k_g, c_g) = (&y[r.clone()], &w[r.clone()], &k_g[r.clone()], &c_g[r]);
+        let units = lanes(y)
+            .zip(lanes(w))
+            .zip(lanes(&self.k_ground_n_per_m))
+            .zip(lanes(&self.c_ground_ns_per_m));
+        for (((y, w), k_g), c_g) in units {
             for lane in 0..SUM_LANES {
                 partial[lane] += k_g[lane] * y[lane] + c_g[lane] * w[lane];
             }
         }
-        let rest: f64 = (whole..n).map(|i| k_g[i] * y[i] + c_g[i] * w[i]).sum();
+        let tail = |values| tail_units(values, whole, n);
+        let rest: f64 = tail(y)
+            .iter()
+            .zip(tail(w))
+            .zip(tail(&self.k_ground_n_per_m))
+            .zip(tail(&self.c_ground_ns_per_m))
+            .map(|(((y, w), k_g), c_g)| k_g * y + c_g * w)
+            .sum();
         lane_total(partial) + rest
     }
 
@@ -436,6 +462,10 @@ mod tests {
                     .force_n
             });
             prop_assert_eq!(&staged, &portable);
+            prop_assert_eq!(
+                model.ground_force(&y, &w).to_bits(),
+                model.ground_force_lanes(&y, &w).to_bits()
+            );
         }
     }
 }
