@@ -1,7 +1,8 @@
 //! Dynamics performance targets (dynamics issue), on the paper-reference curve (5 mm grid):
 //! the Winkler model (50 units) through 9 drive levels of the 12 s sweep plus its 1 s tail,
-//! with the preset's given damping and with the automatic damping search; the single spring
-//! with its automatic damping; the full vibrator (reaction mass, vehicle on air bags) on the
+//! with the preset's given damping and with the automatic damping search, and one of its levels
+//! alone (90 %, the hot path without the threads); the single spring with its automatic
+//! damping; the full vibrator (reaction mass, vehicle on air bags) on the
 //! radiating Winkler units (issue 10: target ≤ 0.4 s on 2 cores); and the spectra and
 //! resonance picks of 9 levels.
 //!
@@ -16,7 +17,7 @@ use criterion::{Criterion, criterion_group, criterion_main};
 use vibrocontact::contact::ForceDisplacement;
 use vibrocontact::monitor::Monitor;
 use vibrocontact::pipeline::{
-    DriveSettings, run_dynamics, run_levels, spectra_of_runs, surface_and_curve,
+    DriveSettings, run_dynamics, run_level, run_levels, spectra_of_runs, surface_and_curve,
 };
 use vibrocontact::scenario::{ModelKind, Scenario};
 use vibrocontact::spectra::SpectraOptions;
@@ -47,6 +48,10 @@ fn dynamics(c: &mut Criterion) {
     group.sample_size(10);
     group.bench_function("winkler 9 levels, given damping", |b| {
         b.iter(|| model_and_levels(&reference, &curve))
+    });
+    let (level_settings, damped) = damped_model(&reference, &curve);
+    group.bench_function("winkler one level (90 %), given damping", |b| {
+        b.iter(|| run_level(&damped.model, &level_settings, 90.0, &Monitor::none()).expect("run"))
     });
     group.bench_function("winkler 9 levels, automatic damping", |b| {
         b.iter(|| model_and_levels(&contact, &curve))

@@ -20,7 +20,6 @@ use super::{
 use crate::contact::ForceDisplacement;
 use crate::error::{Error, Result, require_in_range, require_non_negative, require_positive};
 use crate::monitor::Monitor;
-use unit_loops::UnitStates;
 
 /// Valid static stiffnesses of one unit, as a fraction of the curve's smallest tangent
 /// stiffness over the visited loads (below 0.001 a fit needs thousands of units).
@@ -536,14 +535,7 @@ impl ContactModel for Winkler {
         _stage: &mut [f64],
         rate: &mut [f64],
     ) {
-        let n = self.unit_count();
-        let (y, w) = state[2..].split_at(n);
-        let (k_y, k_w) = k[2..].split_at(n);
-        let (dy, dw) = rate[2..].split_at_mut(n);
-        let states = UnitStates { y, w, a, k_y, k_w };
-        let total = self.stage_unit_forces(state[0] + a * k[0], states, dy, dw);
-        rate[0] = state[1] + a * k[1];
-        rate[1] = (self.static_force_n + drive_force_n - total) / self.plate_mass_kg;
+        self.stage_rates(drive_force_n, state, a, k, rate);
     }
 
     fn static_force_n(&self) -> f64 {

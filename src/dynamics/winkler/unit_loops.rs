@@ -6,7 +6,8 @@
 //! compiler drops the bounds checks and vectorises it, and each lane keeps its own partial sum
 //! (one running sum would chain every addition on the last). The sums differ from a single
 //! sequential pass by rounding only; they are the same at any vector width, the lanes being
-//! fixed here (docs/dynamics.md, "Performance").
+//! fixed here, so the loops are compiled a second time for AVX2 (the four lanes in one vector)
+//! and chosen at run time with the same results (docs/dynamics.md, "Performance", round 2).
 
 use super::Winkler;
 use crate::dynamics::run::Contact;
@@ -32,17 +33,17 @@ fn tail_units(values: &[f64], whole: usize, n: usize) -> &[f64] {
 /// The unit states a pass reads: the ground displacements y and velocities w, or, in an RK4
 /// stage, y + a k_y and w + a k_w formed unit by unit (`a`, `k_y`, `k_w` are read only then).
 #[derive(Clone, Copy)]
-pub(super) struct UnitStates<'a> {
-    pub y: &'a [f64],
-    pub w: &'a [f64],
-    pub a: f64,
-    pub k_y: &'a [f64],
-    pub k_w: &'a [f64],
+struct UnitStates<'a> {
+    y: &'a [f64],
+    w: &'a [f64],
+    a: f64,
+    k_y: &'a [f64],
+    k_w: &'a [f64],
 }
 
 impl<'a> UnitStates<'a> {
     /// The states y, w themselves.
-    pub fn at(y: &'a [f64], w: &'a [f64]) -> Self {
+    fn at(y: &'a [f64], w: &'a [f64]) -> Self {
         UnitStates {
             y,
             w,
@@ -142,15 +143,29 @@ impl Winkler {
         self.unit_pass::<false, true>(x, UnitStates::at(y, w), dy, dw)
     }
 
+    /// The model's rates at the RK4 stage state y + a k (`ContactModel::stage_rate`), the
+    /// units' stage states formed inside the unit loop.
+    pub(super) fn stage_rates(
+        &self,
+        drive_force_n: f64,
+        state: &[f64],
+        a: f64,
+        k: &[f64],
+        rate: &mut [f64],
+    ) {
+        let n = self.unit_count();
+        let (y, w) = state[2..].split_at(n);
+        let (k_y, k_w) = k[2..].split_at(n);
+        let (dy, dw) = rate[2..].split_at_mut(n);
+        let states = UnitStates { y, w, a, k_y, k_w };
+        let total = self.stage_unit_forces(state[0] + a * k[0], states, dy, dw);
+        rate[0] = state[1] + a * k[1];
+        rate[1] = (self.static_force_n + drive_force_n - total) / self.plate_mass_kg;
+    }
+
     /// [`Winkler::unit_forces`] at an RK4 stage state: plate displacement `x`, the units'
     /// states y + a k_y, w + a k_w formed inside the loop (one pass instead of two).
-    pub(super) fn stage_unit_forces(
-        &self,
-        x: f64,
-        states: UnitStates,
-        dy: &mut [f64],
-        dw: &mut [f64],
-    ) -> f64 {
+    fn stage_unit_forces(&self, x: f64, states: UnitStates, dy: &mut [f64], dw: &mut [f64]) -> f64 {
         self.unit_pass::<true, false>(x, states, dy, dw).force_n
     }
 
