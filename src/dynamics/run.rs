@@ -1,13 +1,14 @@
 //! One drive level of any contact model: the model as the integrator sees it
 //! ([`ContactModel`]), the run's numerical settings and their limits, the integration from the
-//! static equilibrium with decoupling tracking, and the bisection of the automatic dampings.
+//! static equilibrium with decoupling tracking, and (in `damping_search`) the bisection of the
+//! automatic dampings.
 
 use std::cell::Cell;
 
 use super::controller::actuator::{Actuation, GroundForceLoop};
 use super::controller::{ControlReport, ControlSpec, PhaseReference};
 use super::force_series::{ForceSample, ForceSeries};
-use super::integrator::{Rk4, System};
+use super::integrator::{Rk4, System, offset};
 use super::sweep::{Drive, Sweep};
 use crate::error::{Error, Result};
 use crate::monitor::Monitor;
@@ -57,6 +58,26 @@ pub trait ContactModel: Sync {
     fn rate(&self, drive_force_n: f64, state: &[f64], rate: &mut [f64]);
     /// The contact force and separation of a state.
     fn contact(&self, state: &[f64]) -> Contact;
+    /// [`ContactModel::rate`] and [`ContactModel::contact`] of one state together (a model
+    /// may take both from one pass over its contacts, with the same sums).
+    fn rate_and_contact(&self, drive_force_n: f64, state: &[f64], rate: &mut [f64]) -> Contact {
+        self.rate(drive_force_n, state, rate);
+        self.contact(state)
+    }
+    /// The rate at the RK4 stage state y + a k ([`System::stage_rate`]; `stage` has room for
+    /// it, which a model that forms it inside its own rate loop leaves unused).
+    fn stage_rate(
+        &self,
+        drive_force_n: f64,
+        state: &[f64],
+        a: f64,
+        k: &[f64],
+        stage: &mut [f64],
+        rate: &mut [f64],
+    ) {
+        offset(stage, state, a, k);
+        self.rate(drive_force_n, stage, rate);
+    }
     /// Static hold-down force F_s in N.
     fn static_force_n(&self) -> f64;
     /// An estimate from above of the fastest rate of the linearised model with every contact
@@ -123,6 +144,19 @@ impl<M: ContactModel> System for Driven<'_, M> {
 
     fn rate(&self, t_s: f64, state: &[f64], rate: &mut [f64]) {
         self.model.rate(self.force_n(t_s), state, rate);
+    }
+
+    fn stage_rate(
+        &self,
+        t_s: f64,
+        state: &[f64],
+        a: f64,
+        k: &[f64],
+        stage: &mut [f64],
+        rate: &mut [f64],
+    ) {
+        self.model
+            .stage_rate(self.force_n(t_s), state, a, k, stage, rate);
     }
 }
 
@@ -358,30 +392,40 @@ struct Stepper<'a, M: ContactModel> {
 }
 
 impl<M: ContactModel> Stepper<'_, M> {
-    /// Advance `state` from sample time `t_s` to the next sample, tracking the contact at every
-    /// step; writes the rate at `t_s` (the first stage of the first step) into `sample_rate`.
-    fn advance(&mut self, t_s: f64, state: &mut [f64], contact: Contact, sample_rate: &mut [f64]) {
-        let sweep = self.system.drive.sweep();
-        for s in 0..self.steps_per_sample {
+    /// The first stage of the step from `t_s`, f(t, y), written into the integrator (read it
+    /// with [`Rk4::start_rate`]), with the contact state of `state`, taken from the same pass
+    /// over the contacts.
+    fn start(&mut self, t_s: f64, state: &[f64]) -> Contact {
+        let drive_force_n = self.system.force_n(t_s);
+        self.system
+            .model
+            .rate_and_contact(drive_force_n, state, self.rk.start_rate_mut())
+    }
+
+    /// The step from `t_s` whose first stage [`Stepper::start`] wrote, with the contact state
+    /// there tracked.
+    fn step_from_start(&mut self, t_s: f64, state: &mut [f64], contact: Contact) {
+        self.tracker
+            .observe(t_s, self.step_s, contact, self.system.drive.sweep());
+        self.rk
+            .step_from_start_rate(&self.system, t_s, state, self.step_s);
+    }
+
+    /// Advance `state` from sample time `t_s`, where [`Stepper::start`] gave `contact`, to
+    /// the next sample, tracking the contact at every step.
+    fn advance(&mut self, t_s: f64, state: &mut [f64], contact: Contact) {
+        self.step_from_start(t_s, state, contact);
+        for s in 1..self.steps_per_sample {
             let t = t_s + s as f64 * self.step_s;
-            let c = if s == 0 {
-                contact
-            } else {
-                self.system.model.contact(state)
-            };
-            self.tracker.observe(t, self.step_s, c, sweep);
-            self.rk.step(&self.system, t, state, self.step_s);
-            if s == 0 {
-                sample_rate.copy_from_slice(self.rk.start_rate());
-            }
+            let contact = self.start(t, state);
+            self.step_from_start(t, state, contact);
         }
     }
 
-    /// The last sample: no step follows; writes the rate there into `sample_rate`.
-    fn finish(&mut self, t_s: f64, state: &[f64], contact: Contact, sample_rate: &mut [f64]) {
+    /// The last sample, where [`Stepper::start`] gave `contact`: no step follows.
+    fn finish(&mut self, t_s: f64, contact: Contact) {
         self.tracker
             .observe(t_s, 0.0, contact, self.system.drive.sweep());
-        self.system.rate(t_s, state, sample_rate);
     }
 }
 
@@ -411,8 +455,6 @@ fn integrate<M: ContactModel>(
     let capacity = if mode == Mode::Record { samples } else { 0 };
     let mut series: [Vec<f64>; 5] = std::array::from_fn(|_| Vec::with_capacity(capacity));
     let mut forces = ForceSeries::with_capacity(capacity);
-    let mut sample_rate = vec![0.0; model.dimension()];
-    let mut at_sample = vec![0.0; model.dimension()];
     for k in 0..samples {
         if k % CHECK_EVERY_SAMPLES == 0 {
             monitor.check()?;
@@ -429,25 +471,27 @@ fn integrate<M: ContactModel>(
             );
         }
         let t = sweep.time_s(k);
-        let contact = model.contact(&state);
         let (x, v) = (state[0], state[1]);
-        if mode == Mode::Record {
-            at_sample.copy_from_slice(&state);
-        }
         // The force at the sample before its steps (the same command holds through them).
         let drive_force_n = stepper.system.force_n(t);
-        if k + 1 < samples {
-            stepper.advance(t, &mut state, contact, &mut sample_rate);
-        } else {
-            stepper.finish(t, &state, contact, &mut sample_rate);
-        }
+        // The sample's rate is the first stage of its first step.
+        let contact = stepper.start(t, &state);
+        let sample_rate = stepper.rk.start_rate();
+        let acceleration_m_per_s2 = sample_rate[1];
         let sample = (mode == Mode::Record || control.is_some())
-            .then(|| model.force_sample(drive_force_n, &at_sample, &sample_rate));
-        if let (Some(control), Some(sample)) = (control.as_mut(), sample) {
-            let reference_n = match drive.control().phase_reference {
+            .then(|| model.force_sample(drive_force_n, &state, sample_rate));
+        let reference_n = control.as_ref().and(sample.as_ref()).and_then(|sample| {
+            match drive.control().phase_reference {
                 PhaseReference::WeightedSum => Some(sample.weighted_sum_force_n),
-                PhaseReference::ReactionMass => model.reaction_force_n(&at_sample, &sample_rate),
-            };
+                PhaseReference::ReactionMass => model.reaction_force_n(&state, sample_rate),
+            }
+        });
+        if k + 1 < samples {
+            stepper.advance(t, &mut state, contact);
+        } else {
+            stepper.finish(t, contact);
+        }
+        if let (Some(control), Some(sample)) = (control.as_mut(), sample) {
             control.observe(
                 t,
                 drive_force_n,
@@ -460,7 +504,7 @@ fn integrate<M: ContactModel>(
             for (series, value) in
                 series
                     .iter_mut()
-                    .zip([drive_force_n, x, v, sample_rate[1], contact.force_n])
+                    .zip([drive_force_n, x, v, acceleration_m_per_s2, contact.force_n])
             {
                 series.push(value);
             }
@@ -516,67 +560,8 @@ fn ground_force_loop<M: ContactModel>(model: &M, drive: &Drive) -> Result<Option
     )))
 }
 
-/// The result of an automatic damping search (docs/model.md#single-nonlinear-spring,
-/// docs/model.md#winkler-multispring).
-#[derive(Debug, Clone, Copy, PartialEq, serde::Serialize)]
-pub struct AutoDamping {
-    /// The damping found (the model's unit: N s/m or a damping ratio).
-    pub value: f64,
-    /// False when even the search limit lets the plate decouple; `value` is then that limit
-    /// and the runs report the decoupling.
-    pub contact_kept: bool,
-    /// Sweeps run by the search.
-    pub runs: usize,
-}
-
-/// The smallest damping in [0, `limit`] for which `decouples(damping)` is false, by doubling
-/// from `start` to bracket it and bisecting to `relative_tolerance` of the value. Assumes that
-/// more damping never makes the plate lose contact sooner (checked in docs/dynamics.md).
-pub fn smallest_keeping_contact(
-    start: f64,
-    limit: f64,
-    relative_tolerance: f64,
-    mut decouples: impl FnMut(f64) -> Result<bool>,
-) -> Result<AutoDamping> {
-    let mut runs = 1;
-    if !decouples(0.0)? {
-        return Ok(AutoDamping {
-            value: 0.0,
-            contact_kept: true,
-            runs,
-        });
-    }
-    let (mut low, mut high) = (0.0, start.min(limit));
-    loop {
-        runs += 1;
-        if !decouples(high)? {
-            break;
-        }
-        if high >= limit {
-            return Ok(AutoDamping {
-                value: limit,
-                contact_kept: false,
-                runs,
-            });
-        }
-        low = high;
-        high = (2.0 * high).min(limit);
-    }
-    while high - low > relative_tolerance * high {
-        let mid = 0.5 * (low + high);
-        runs += 1;
-        if decouples(mid)? {
-            low = mid;
-        } else {
-            high = mid;
-        }
-    }
-    Ok(AutoDamping {
-        value: high,
-        contact_kept: true,
-        runs,
-    })
-}
+mod damping_search;
+pub use damping_search::{AutoDamping, smallest_keeping_contact};
 
 #[cfg(test)]
 mod tests;

@@ -515,6 +515,29 @@ impl ContactModel for Winkler {
         self.contact_at(state[0], &state[2..2 + n])
     }
 
+    fn rate_and_contact(&self, drive_force_n: f64, state: &[f64], rate: &mut [f64]) -> Contact {
+        let n = self.unit_count();
+        let x = state[0];
+        let (y, w) = state[2..].split_at(n);
+        let (dy, dw) = rate[2..].split_at_mut(n);
+        let contact = self.unit_forces_and_contact(x, y, w, dy, dw);
+        rate[0] = state[1];
+        rate[1] = (self.static_force_n + drive_force_n - contact.force_n) / self.plate_mass_kg;
+        contact
+    }
+
+    fn stage_rate(
+        &self,
+        drive_force_n: f64,
+        state: &[f64],
+        a: f64,
+        k: &[f64],
+        _stage: &mut [f64],
+        rate: &mut [f64],
+    ) {
+        self.stage_rates(drive_force_n, state, a, k, rate);
+    }
+
     fn static_force_n(&self) -> f64 {
         self.static_force_n
     }
