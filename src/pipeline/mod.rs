@@ -426,7 +426,7 @@ impl Pipeline {
                 level_spectra(spectra, &missing, &made_runs, &settings, options, monitor)?;
             let stroke_limit_m = request.scenario.vibrator.stroke_limit_m;
             made_runs
-                .iter()
+                .par_iter()
                 .zip(made_spectra)
                 .map(|(run, spectra)| {
                     LevelSummary::of(run, spectra, &settings, stroke_limit_m).map(Arc::new)
