@@ -117,6 +117,28 @@ fn prolong(
     out
 }
 
+/// The start of a fine chain at planned step `k`: the planning grid's pressure there,
+/// prolonged, and zero wherever the rigid plate does not reach the surface (g0 ≥ d), where no
+/// cell can be in contact (measured on the paper reference: the first step of the lowest
+/// chain 6 → 4 iterations at 10 mm, 6 → 2 at 5 mm; a chain starting at a tenth of the load
+/// one fewer).
+fn prolonged_start(surface: &Surface, plan: &CurvePlan, k: usize) -> Vec<f64> {
+    let d_m = plan.displacements_m[k];
+    let mut start = prolong(
+        &plan.scaled_pressures[k],
+        plan.coarse_surface.cols(),
+        plan.factor,
+        surface.rows(),
+        surface.cols(),
+    );
+    for (p, g0) in start.iter_mut().zip(surface.initial_gap_m()) {
+        if g0 >= d_m {
+            *p = 0.0;
+        }
+    }
+    start
+}
+
 /// Valid base numbers of displacement steps of a curve.
 pub const CURVE_STEPS_RANGE: [usize; 2] = [2, 10_000];
 
@@ -209,7 +231,7 @@ pub fn plan_curve(
                 surface.cols()
             )
         },
-        Chain::memory_estimate_bytes(coarse_surface.rows(), coarse_surface.cols())
+        2 * Chain::memory_estimate_bytes(coarse_surface.rows(), coarse_surface.cols())
             + chains as u64 * Chain::memory_estimate_bytes(surface.rows(), surface.cols())
             + history_bytes,
     )?;
@@ -218,7 +240,8 @@ pub fn plan_curve(
         coarse_surface.cols(),
         coarse_surface.spacing_m(),
     );
-    let mut coarse = Chain::new(&coarse_surface, coarse_kernel, Threads::Auto);
+    let mut low = Chain::new(&coarse_surface, coarse_kernel.clone(), Threads::One);
+    let mut coarse = Chain::new(&coarse_surface, coarse_kernel, Threads::One);
     let plan_started = Instant::now();
     let plan_tolerance = if factor > 1 {
         options.tolerance.loosened_to(PLAN_TOLERANCE)
@@ -226,12 +249,14 @@ pub fn plan_curve(
         options.tolerance
     };
     let plan = plan_steps(
+        &mut low,
         &mut coarse,
         options,
         &plan_tolerance,
         contact_modulus_pa,
         monitor,
     )?;
+    coarse.stats.absorb(&low.stats);
     coarse.stats.elapsed = plan_started.elapsed();
     let mut points = vec![(0.0, 0.0, 0.0)];
     points.extend(
@@ -244,7 +269,13 @@ pub fn plan_curve(
     let planned = if factor == 1 {
         // The plan is the requested grid's curve: extend it on the same chain, whose
         // warm-start state the extension continues.
+        let n = plan.displacements.len();
         coarse.current = final_scaled_pressure;
+        coarse.previous = if n > 1 {
+            plan.pressures[n - 2].clone()
+        } else {
+            vec![0.0; coarse.current.len()]
+        };
         coarse.history = plan.displacements.clone();
         finished_run(
             coarse,
@@ -367,7 +398,6 @@ fn solve_fine_chains(
     plan: &CurvePlan,
     monitor: &Monitor,
 ) -> Result<(Chain, Vec<SolveReport>)> {
-    let (coarse_surface, factor) = (&plan.coarse_surface, plan.factor);
     let (contact_modulus_pa, options) = (plan.contact_modulus_pa, &plan.options);
     let started = Instant::now();
     let kernel = HalfSpaceKernel::shared(surface.rows(), surface.cols(), surface.spacing_m());
@@ -384,13 +414,7 @@ fn solve_fine_chains(
                 Threads::Auto
             };
             let mut chain = Chain::new(surface, kernel.clone(), threads);
-            let start = prolong(
-                &plan.scaled_pressures[range.start],
-                coarse_surface.cols(),
-                factor,
-                surface.rows(),
-                surface.cols(),
-            );
+            let start = prolonged_start(surface, plan, range.start);
             let mut reports = Vec::with_capacity(range.len());
             for k in range.clone() {
                 let first = (k == range.start).then_some(&start[..]);
@@ -432,26 +456,60 @@ fn solve_fine_chains(
     Ok((last, reports))
 }
 
-/// Split the planned steps into `chains` contiguous ranges of about equal work, judged by
-/// the planning grid's iteration counts (a fine step costs in proportion to its coarse one).
-fn balanced_ranges(plan_reports: &[SolveReport], chains: usize) -> Vec<std::ops::Range<usize>> {
-    let weights: Vec<f64> = plan_reports
+/// The predicted cost of each planned step on the requested grid, from the planning grid's
+/// contact fraction c there: 1 + 1.5 √(c / c_last). Measured on the paper-reference curve
+/// (CPU time per fine step, 10 and 5 mm): a step at full load costs 1.9–2.4 times one near
+/// first contact, a step at a tenth of the last contact fraction about 1.3–1.4 times; the
+/// planning grid's iteration counts (near 9 throughout) do not show it.
+fn predicted_step_costs(plan_reports: &[SolveReport]) -> Vec<f64> {
+    let last_fraction = plan_reports
+        .last()
+        .map_or(0.0, |r| r.contact_fraction)
+        .max(f64::MIN_POSITIVE);
+    plan_reports
         .iter()
-        .map(|r| r.iterations as f64 + 1.0)
-        .collect();
-    let total: f64 = weights.iter().sum();
-    let mut ranges = Vec::with_capacity(chains);
-    let (mut start, mut acc) = (0, 0.0);
-    for (k, w) in weights.iter().enumerate() {
-        acc += w;
-        let boundary = total * (ranges.len() + 1) as f64 / chains as f64;
-        if acc >= boundary && ranges.len() + 1 < chains && k + 1 < weights.len() {
-            ranges.push(start..k + 1);
-            start = k + 1;
+        .map(|r| 1.0 + 1.5 * (r.contact_fraction / last_fraction).sqrt())
+        .collect()
+}
+
+/// Split the planned steps into at most `chains` contiguous ranges whose largest predicted
+/// cost is smallest ([`predicted_step_costs`]), each chain after the first paying its first
+/// step twice (a start from the prolonged planning-grid pressure takes about twice the work of
+/// an extrapolated one). The split depends on the plan only, not on timing.
+fn balanced_ranges(plan_reports: &[SolveReport], chains: usize) -> Vec<std::ops::Range<usize>> {
+    let costs = predicted_step_costs(plan_reports);
+    let fill = |capacity: f64| -> Vec<std::ops::Range<usize>> {
+        let mut ranges = Vec::with_capacity(chains);
+        let (mut start, mut load) = (0, 0.0);
+        for (k, &c) in costs.iter().enumerate() {
+            if k > start && load + c > capacity && ranges.len() + 1 < chains {
+                ranges.push(start..k);
+                (start, load) = (k, c);
+            }
+            load += c;
+        }
+        ranges.push(start..costs.len());
+        ranges
+    };
+    let load = |range: &std::ops::Range<usize>| -> f64 {
+        let own: f64 = costs[range.clone()].iter().sum();
+        own + if range.start > 0 {
+            costs[range.start]
+        } else {
+            0.0
+        }
+    };
+    let (mut low, mut high) = (0.0, 2.0 * costs.iter().sum::<f64>());
+    for _ in 0..60 {
+        let capacity = 0.5 * (low + high);
+        let ranges = fill(capacity);
+        if ranges.iter().all(|r| load(r) <= capacity) {
+            high = capacity;
+        } else {
+            low = capacity;
         }
     }
-    ranges.push(start..weights.len());
-    ranges
+    fill(high)
 }
 
 /// Solves at given displacements.

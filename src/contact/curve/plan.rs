@@ -23,50 +23,97 @@ pub(super) struct Plan {
     pub(super) reports: Vec<SolveReport>,
 }
 
+/// One solve of the plan: its report and the pressure it found.
+type Solved = (SolveReport, Vec<f64>);
+
+/// The plan on two chains of the planning grid, so that both cores work on it: the secant
+/// search for d_end on `high`, then the base steps below d_end split between `low` (upward from
+/// first contact) and `high` (downward from the search's solution at d_end, which is the last
+/// step), then the bend midpoints shared between the two. The split is fixed, so the plan is
+/// the same on any number of threads.
 pub(super) fn plan_steps(
-    coarse: &mut Chain,
+    low: &mut Chain,
+    high: &mut Chain,
     options: &CurveOptions,
     tol: &Tolerance,
     contact_modulus_pa: f64,
     monitor: &Monitor,
 ) -> Result<Plan> {
     let tol = *tol;
-    let d_end = find_end_displacement(coarse, options, &tol, contact_modulus_pa, monitor)?;
-    coarse.history.clear();
-    coarse.current.fill(0.0);
+    let (d_end, end_report) =
+        find_end_displacement(high, options, &tol, contact_modulus_pa, monitor)?;
+    let end = (end_report, high.current.clone());
     let k = options.steps;
     let mut displacements: Vec<f64> = (1..=k)
         .map(|i| d_end * (i as f64 / k as f64).powf(1.5))
         .collect();
-    let mut pressures = Vec::with_capacity(3 * k);
-    let mut reports = Vec::with_capacity(3 * k);
-    for &d in &displacements {
-        reports.push(coarse.solve_next(d, None, contact_modulus_pa, &tol, monitor)?);
-        pressures.push(coarse.current.clone());
-    }
+    let split = low_chain_steps(k);
+    low.history.clear();
+    low.current.fill(0.0);
+    let solve_all = |chain: &mut Chain, ds: &mut dyn Iterator<Item = f64>| -> Result<Vec<Solved>> {
+        ds.map(|d| {
+            let report = chain.solve_next(d, None, contact_modulus_pa, &tol, monitor)?;
+            Ok((report, chain.current.clone()))
+        })
+        .collect()
+    };
+    let (low_part, high_part) = rayon::join(
+        || solve_all(low, &mut displacements[..split].iter().copied()),
+        || solve_all(high, &mut displacements[split..k - 1].iter().rev().copied()),
+    );
+    let solved: Vec<Solved> = low_part?
+        .into_iter()
+        .chain(high_part?.into_iter().rev())
+        .chain(std::iter::once(end))
+        .collect();
+    let (mut reports, mut pressures): (Vec<SolveReport>, Vec<Vec<f64>>) =
+        solved.into_iter().unzip();
     for _pass in 0..2 {
         let inserts = bend_midpoints(&displacements, &reports);
         if inserts.is_empty() || displacements.len() + inserts.len() > 3 * k {
             break;
         }
-        for (at, d) in inserts.into_iter().rev() {
-            let start: Vec<f64> = if at == 0 {
-                pressures[0]
-                    .iter()
-                    .map(|p| p * d / displacements[0])
-                    .collect()
-            } else {
-                pressures[at - 1].clone()
-            };
-            coarse.current.copy_from_slice(&start);
-            let report =
-                coarse
-                    .solver
-                    .solve(d, &mut coarse.current, contact_modulus_pa, &tol, monitor)?;
-            coarse.stats.record(&report);
+        let starts: Vec<(f64, Vec<f64>)> = inserts
+            .iter()
+            .map(|&(at, d)| {
+                let start = if at == 0 {
+                    pressures[0]
+                        .iter()
+                        .map(|p| p * d / displacements[0])
+                        .collect()
+                } else {
+                    pressures[at - 1].clone()
+                };
+                (d, start)
+            })
+            .collect();
+        let half = starts.len().div_ceil(2);
+        let solve_from = |chain: &mut Chain, starts: &[(f64, Vec<f64>)]| -> Result<Vec<Solved>> {
+            starts
+                .iter()
+                .map(|(d, start)| {
+                    chain.current.copy_from_slice(start);
+                    let report = chain.solver.solve(
+                        *d,
+                        &mut chain.current,
+                        contact_modulus_pa,
+                        &tol,
+                        monitor,
+                    )?;
+                    chain.stats.record(&report);
+                    Ok((report, chain.current.clone()))
+                })
+                .collect()
+        };
+        let (first, second) = rayon::join(
+            || solve_from(low, &starts[..half]),
+            || solve_from(high, &starts[half..]),
+        );
+        let midpoints: Vec<Solved> = first?.into_iter().chain(second?).collect();
+        for ((at, d), (report, pressure)) in inserts.into_iter().zip(midpoints).rev() {
             displacements.insert(at, d);
             reports.insert(at, report);
-            pressures.insert(at, coarse.current.clone());
+            pressures.insert(at, pressure);
         }
     }
     Ok(Plan {
@@ -74,6 +121,13 @@ pub(super) fn plan_steps(
         pressures,
         reports,
     })
+}
+
+/// How many of the `steps` base steps the low chain solves: the low steps start closer to
+/// their solution (fewer cells in contact) and the high chain's first step is the secant
+/// search's, so the low chain takes a little over half of the rest.
+fn low_chain_steps(steps: usize) -> usize {
+    ((steps - 1) * 11).div_ceil(20).clamp(1, steps - 1)
 }
 
 /// Midpoints to insert where the normalised curve turns by more than the bend threshold:
@@ -110,14 +164,15 @@ fn bend_midpoints(d: &[f64], reports: &[SolveReport]) -> Vec<(usize, f64)> {
         .collect()
 }
 
-/// Secant search on the planning grid for d_end with F_max ≤ F(d_end) ≤ 1.03 F_max.
+/// Secant search on the planning grid for d_end with F_max ≤ F(d_end) ≤ 1.03 F_max: d_end and
+/// its solve, whose pressure is left in `chain.current`.
 fn find_end_displacement(
     chain: &mut Chain,
     options: &CurveOptions,
     tolerance: &Tolerance,
     contact_modulus_pa: f64,
     monitor: &Monitor,
-) -> Result<f64> {
+) -> Result<(f64, SolveReport)> {
     let target = 0.5 * (1.0 + END_FORCE_MARGIN) * options.max_force_n;
     let area = (chain.stats.rows * chain.stats.cols) as f64 * chain.stats.spacing_m.powi(2);
     let flat_stiffness = 1.13 * contact_modulus_pa * area.sqrt();
@@ -140,11 +195,10 @@ fn find_end_displacement(
     loop {
         iteration += 1;
         chain.history.clear();
-        let f = chain
-            .solve_next(d, None, contact_modulus_pa, tolerance, monitor)?
-            .force_n;
+        let report = chain.solve_next(d, None, contact_modulus_pa, tolerance, monitor)?;
+        let f = report.force_n;
         if f >= options.max_force_n && f <= END_FORCE_MARGIN * options.max_force_n {
-            return Ok(d);
+            return Ok((d, report));
         }
         let slope = match previous {
             Some((dp, fp)) if f != fp && d != dp => (f - fp) / (d - dp),
