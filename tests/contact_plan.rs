@@ -116,3 +116,38 @@ fn a_plan_is_refused_for_another_surface() {
         Err(Error::InvalidParameter { .. })
     ));
 }
+
+/// The plan runs on two chains of the planning grid whatever the thread count, so one thread
+/// and two give the same plan to the last bit; the curve solves the same displacements, its
+/// forces within the solver's tolerance of each other (one chain per core warm-starts
+/// differently).
+#[test]
+fn the_plan_is_the_same_on_one_thread_and_on_two() {
+    let options = CurveOptions::default();
+    let monitor = Monitor::none();
+    let surface = plate(64, 8);
+    let on_threads = |threads: usize| {
+        rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap()
+            .install(|| {
+                let plan = plan_curve(&surface, E_STAR, &options, &monitor).unwrap();
+                let run = solve_planned(&surface, &plan, &monitor).unwrap();
+                (plan, run)
+            })
+    };
+    let ((plan_1, run_1), (plan_2, run_2)) = (on_threads(1), on_threads(2));
+    assert_eq!(bits(&plan_1.displacements_m), bits(&plan_2.displacements_m));
+    for (a, b) in plan_1.scaled_pressures.iter().zip(&plan_2.scaled_pressures) {
+        assert_eq!(bits(a), bits(b));
+    }
+    assert_eq!(plan_1.reports, plan_2.reports);
+    assert_eq!(
+        bits(run_1.curve.displacement_m()),
+        bits(run_2.curve.displacement_m())
+    );
+    for (a, b) in run_1.curve.force_n().iter().zip(run_2.curve.force_n()) {
+        assert!((a - b).abs() <= 1e-5 * b.abs(), "{a} vs {b}");
+    }
+}

@@ -35,13 +35,19 @@ use crate::surface::Surface;
 
 mod chain;
 mod plan;
+mod split;
 
 use chain::{Chain, MAX_COARSE_FACTOR};
 pub use chain::{CurveOptions, LevelStats};
 use plan::{extend_to_max_force, plan_steps};
+use split::balanced_ranges;
 
-/// Coarse grids keep at least this many cells across their smaller side.
-const MIN_COARSE_CELLS: usize = 32;
+/// Coarse grids keep at least this many cells across their smaller side. Measured on the
+/// paper-reference 10 mm grid (100 × 180), planned on 25 × 45 instead of 50 × 90 (32 kept it
+/// there): the plan's work on the critical path 16 → 3.6 ms, the fine iterations −1 % to +7 %
+/// on profiles a, b, c (seeds 1–3; the coarser plan adds up to three points where its curve
+/// bends), the curve 4.4e-4 of the dense reference (5.5e-4 before).
+const MIN_COARSE_CELLS: usize = 25;
 /// Tolerance of the planning grid when it is coarser than the requested one: its forces only
 /// lay out the steps and its pressures only start the fine chains.
 const PLAN_TOLERANCE: f64 = 1e-4;
@@ -454,62 +460,6 @@ fn solve_fine_chains(
     stats.elapsed = started.elapsed();
     last.stats = stats;
     Ok((last, reports))
-}
-
-/// The predicted cost of each planned step on the requested grid, from the planning grid's
-/// contact fraction c there: 1 + 1.5 √(c / c_last). Measured on the paper-reference curve
-/// (CPU time per fine step, 10 and 5 mm): a step at full load costs 1.9–2.4 times one near
-/// first contact, a step at a tenth of the last contact fraction about 1.3–1.4 times; the
-/// planning grid's iteration counts (near 9 throughout) do not show it.
-fn predicted_step_costs(plan_reports: &[SolveReport]) -> Vec<f64> {
-    let last_fraction = plan_reports
-        .last()
-        .map_or(0.0, |r| r.contact_fraction)
-        .max(f64::MIN_POSITIVE);
-    plan_reports
-        .iter()
-        .map(|r| 1.0 + 1.5 * (r.contact_fraction / last_fraction).sqrt())
-        .collect()
-}
-
-/// Split the planned steps into at most `chains` contiguous ranges whose largest predicted
-/// cost is smallest ([`predicted_step_costs`]), each chain after the first paying its first
-/// step twice (a start from the prolonged planning-grid pressure takes about twice the work of
-/// an extrapolated one). The split depends on the plan only, not on timing.
-fn balanced_ranges(plan_reports: &[SolveReport], chains: usize) -> Vec<std::ops::Range<usize>> {
-    let costs = predicted_step_costs(plan_reports);
-    let fill = |capacity: f64| -> Vec<std::ops::Range<usize>> {
-        let mut ranges = Vec::with_capacity(chains);
-        let (mut start, mut load) = (0, 0.0);
-        for (k, &c) in costs.iter().enumerate() {
-            if k > start && load + c > capacity && ranges.len() + 1 < chains {
-                ranges.push(start..k);
-                (start, load) = (k, c);
-            }
-            load += c;
-        }
-        ranges.push(start..costs.len());
-        ranges
-    };
-    let load = |range: &std::ops::Range<usize>| -> f64 {
-        let own: f64 = costs[range.clone()].iter().sum();
-        own + if range.start > 0 {
-            costs[range.start]
-        } else {
-            0.0
-        }
-    };
-    let (mut low, mut high) = (0.0, 2.0 * costs.iter().sum::<f64>());
-    for _ in 0..60 {
-        let capacity = 0.5 * (low + high);
-        let ranges = fill(capacity);
-        if ranges.iter().all(|r| load(r) <= capacity) {
-            high = capacity;
-        } else {
-            low = capacity;
-        }
-    }
-    fill(high)
 }
 
 /// Solves at given displacements.
