@@ -114,12 +114,12 @@ fn the_preview_is_the_full_passs_plan_and_the_full_curve_is_solved_from_it() {
         .planned_curve(&s, &none)
         .expect("the kept plan");
     let full = cache.pipeline.curve(&s, &none).expect("the cached curve");
-    // The preview: the 10 mm surface coarsened x2, its curve the plan's points.
+    // The preview: the 10 mm surface coarsened x4, its curve the plan's points.
     let preview = sent
         .iter()
         .find(|r| !r.curve_resolution.is_full())
         .expect("a preview");
-    assert_eq!(preview.curve_resolution.label(), "preview 20 mm");
+    assert_eq!(preview.curve_resolution.label(), "preview 40 mm");
     assert_eq!(preview.curve, curve_points(&plan.run));
     let map = sent
         .iter()
@@ -131,7 +131,7 @@ fn the_preview_is_the_full_passs_plan_and_the_full_curve_is_solved_from_it() {
         (plan.surface.rows(), plan.surface.cols())
     );
     assert_eq!(
-        (plan.surface.rows() * 2, plan.surface.cols() * 2),
+        (plan.surface.rows() * 4, plan.surface.cols() * 4),
         (full.surface.rows(), full.surface.cols())
     );
     // The full pass solved from that plan (its planning grid's statistics, wall time
