@@ -42,12 +42,14 @@ pub use chain::{CurveOptions, LevelStats};
 use plan::{extend_to_max_force, plan_steps};
 use split::balanced_ranges;
 
-/// Coarse grids keep at least this many cells across their smaller side. Measured on the
+/// Planning grids keep at least this many cells across their smaller side. Measured on the
 /// paper-reference 10 mm grid (100 × 180), planned on 25 × 45 instead of 50 × 90 (32 kept it
 /// there): the plan's work on the critical path 16 → 3.6 ms, the fine iterations −1 % to +7 %
 /// on profiles a, b, c (seeds 1–3; the coarser plan adds up to three points where its curve
 /// bends), the curve 4.4e-4 of the dense reference (5.5e-4 before).
-const MIN_COARSE_CELLS: usize = 25;
+const MIN_PLAN_CELLS: usize = 25;
+/// The coarse start of [`forces_at_displacements`] keeps at least this many cells across.
+const MIN_START_CELLS: usize = 32;
 /// Tolerance of the planning grid when it is coarser than the requested one: its forces only
 /// lay out the steps and its pressures only start the fine chains.
 const PLAN_TOLERANCE: f64 = 1e-4;
@@ -77,21 +79,25 @@ impl CurveRun {
         self.levels.iter().map(|l| l.iterations).sum()
     }
 }
-/// The coarsening factor of the planning grid: the largest power of two up to `max_factor`
-/// that keeps at least [`MIN_COARSE_CELLS`] cells across.
-fn planning_factor(surface: &Surface, max_factor: usize) -> usize {
+/// The coarsening factor of a coarse grid: the largest power of two up to `max_factor` that
+/// keeps at least `min_cells` cells across.
+fn coarse_factor(surface: &Surface, max_factor: usize, min_cells: usize) -> usize {
     let mut factor = 1;
-    while factor * 2 <= max_factor
-        && surface.rows().min(surface.cols()) / (factor * 2) >= MIN_COARSE_CELLS
+    while factor * 2 <= max_factor && surface.rows().min(surface.cols()) / (factor * 2) >= min_cells
     {
         factor *= 2;
     }
     factor
 }
 
+/// The coarsening factor of the planning grid of `surface`'s curve.
+fn planning_factor(surface: &Surface, options: &CurveOptions) -> usize {
+    coarse_factor(surface, options.max_coarse_factor.max(1), MIN_PLAN_CELLS)
+}
+
 /// The spacing in m of the grid [`plan_curve`] plans the curve of `surface` on.
 pub fn planning_spacing_m(surface: &Surface, options: &CurveOptions) -> f64 {
-    surface.spacing_m() * planning_factor(surface, options.max_coarse_factor.max(1)) as f64
+    surface.spacing_m() * planning_factor(surface, options) as f64
 }
 
 /// Bilinear prolongation from a grid coarsened by `factor` (same footprint, see
@@ -225,7 +231,7 @@ pub fn plan_curve(
     monitor: &Monitor,
 ) -> Result<CurvePlan> {
     validate(options, contact_modulus_pa)?;
-    let factor = planning_factor(surface, options.max_coarse_factor.max(1));
+    let factor = planning_factor(surface, options);
     let coarse_surface = surface.coarsened(factor)?;
     let chains = chain_count(surface, 3 * options.steps);
     let history_bytes = (cells(&coarse_surface) * (3 * options.steps + 2)) as u64 * 8;
@@ -257,6 +263,7 @@ pub fn plan_curve(
     let plan = plan_steps(
         &mut low,
         &mut coarse,
+        factor > 1,
         options,
         &plan_tolerance,
         contact_modulus_pa,
@@ -500,7 +507,7 @@ pub fn forces_at_displacements(
         },
         2 * Chain::memory_estimate_bytes(surface.rows(), surface.cols()),
     )?;
-    let factor = planning_factor(surface, MAX_COARSE_FACTOR);
+    let factor = coarse_factor(surface, MAX_COARSE_FACTOR, MIN_START_CELLS);
     let mut levels = Vec::new();
     let start = if factor > 1 {
         let coarse_surface = surface.coarsened(factor)?;

@@ -30,10 +30,12 @@ type Solved = (SolveReport, Vec<f64>);
 /// search for d_end on `high`, then the base steps below d_end split between `low` (upward from
 /// first contact) and `high` (downward from the search's solution at d_end, which is the last
 /// step), then the bend midpoints shared between the two. The split is fixed, so the plan is
-/// the same on any number of threads.
+/// the same on any number of threads. Unless `parallel`, `low` solves every base step itself,
+/// the search's solve at d_end included.
 pub(super) fn plan_steps(
     low: &mut Chain,
     high: &mut Chain,
+    parallel: bool,
     options: &CurveOptions,
     tol: &Tolerance,
     contact_modulus_pa: f64,
@@ -47,7 +49,8 @@ pub(super) fn plan_steps(
     let mut displacements: Vec<f64> = (1..=k)
         .map(|i| d_end * (i as f64 / k as f64).powf(1.5))
         .collect();
-    let split = low_chain_steps(k);
+    // The high chain's share (none when the plan is the curve itself, see [`low_chain_steps`]).
+    let split = if parallel { low_chain_steps(k) } else { k };
     low.history.clear();
     low.current.fill(0.0);
     let solve_all = |chain: &mut Chain, ds: &mut dyn Iterator<Item = f64>| -> Result<Vec<Solved>> {
@@ -59,12 +62,16 @@ pub(super) fn plan_steps(
     };
     let (low_part, high_part) = rayon::join(
         || solve_all(low, &mut displacements[..split].iter().copied()),
-        || solve_all(high, &mut displacements[split..k - 1].iter().rev().copied()),
+        || {
+            let high_steps = &displacements[split.min(k - 1)..k - 1];
+            solve_all(high, &mut high_steps.iter().rev().copied())
+        },
     );
+    let end = parallel.then_some(end);
     let solved: Vec<Solved> = low_part?
         .into_iter()
         .chain(high_part?.into_iter().rev())
-        .chain(std::iter::once(end))
+        .chain(end)
         .collect();
     let (mut reports, mut pressures): (Vec<SolveReport>, Vec<Vec<f64>>) =
         solved.into_iter().unzip();
@@ -125,7 +132,11 @@ pub(super) fn plan_steps(
 
 /// How many of the `steps` base steps the low chain solves: the low steps start closer to
 /// their solution (fewer cells in contact) and the high chain's first step is the secant
-/// search's, so the low chain takes a little over half of the rest.
+/// search's, so the low chain takes a little over half of the rest. A plan that is the curve
+/// itself (a grid too small to coarsen, solved to the curve's tolerance) keeps them all on one
+/// chain, in the order it always had: on the soft-wet-clay preset at 25 mm (40 cells across)
+/// the two-chain plan's forces put a bend midpoint at a displacement where the f32-search CG
+/// stalls just above the 1e-6 gap bound from any start (cold, neighbour, interpolated).
 fn low_chain_steps(steps: usize) -> usize {
     ((steps - 1) * 11).div_ceil(20).clamp(1, steps - 1)
 }
