@@ -54,11 +54,12 @@ const MIN_START_CELLS: usize = 32;
 /// lay out the steps and its pressures only start the fine chains.
 const PLAN_TOLERANCE: f64 = 1e-4;
 /// From this many cells a curve runs one chain with its transforms on every core instead of one
-/// chain per core. Measured on a quiet 2-core machine (paper-reference, wall time): at 5 mm
-/// (72,000 cells) two chains 0.40–0.45 s against one 0.57 s — a split transform keeps the
-/// second core only partly busy; at 2.2 mm (372,000 cells) one chain 3.75–3.88 s and 108 MB
-/// against two 3.58–3.65 s and 200 MB, so half the memory for 5 % of the time.
-const ONE_CHAIN_MIN_CELLS: usize = 200_000;
+/// chain per core, which would need more memory than the curve's budget (250 MB at 2.2 mm)
+/// allows beyond the paper's grid. Measured on a quiet 2-core machine (paper-reference, wall
+/// time): at 5 mm (72,000 cells) two chains 0.40–0.45 s against one 0.57 s — a split transform
+/// keeps the second core only partly busy; at 2.2 mm (372,000 cells), with the chains split by
+/// predicted cost, two chains 2.93–3.10 s and 204 MB against one 3.34–3.51 s and 110 MB.
+const ONE_CHAIN_MIN_CELLS: usize = 400_000;
 /// Chains shorter than this are not worth their cold start.
 const MIN_STEPS_PER_CHAIN: usize = 10;
 
