@@ -35,22 +35,31 @@ use crate::surface::Surface;
 
 mod chain;
 mod plan;
+mod split;
 
 use chain::{Chain, MAX_COARSE_FACTOR};
 pub use chain::{CurveOptions, LevelStats};
 use plan::{extend_to_max_force, plan_steps};
+use split::balanced_ranges;
 
-/// Coarse grids keep at least this many cells across their smaller side.
-const MIN_COARSE_CELLS: usize = 32;
+/// Planning grids keep at least this many cells across their smaller side. Measured on the
+/// paper-reference 10 mm grid (100 × 180), planned on 25 × 45 instead of 50 × 90 (32 kept it
+/// there): the plan's work on the critical path 16 → 3.6 ms, the fine iterations −1 % to +7 %
+/// on profiles a, b, c (seeds 1–3; the coarser plan adds up to three points where its curve
+/// bends), the curve 4.4e-4 of the dense reference (5.5e-4 before).
+const MIN_PLAN_CELLS: usize = 25;
+/// The coarse start of [`forces_at_displacements`] keeps at least this many cells across.
+const MIN_START_CELLS: usize = 32;
 /// Tolerance of the planning grid when it is coarser than the requested one: its forces only
 /// lay out the steps and its pressures only start the fine chains.
 const PLAN_TOLERANCE: f64 = 1e-4;
 /// From this many cells a curve runs one chain with its transforms on every core instead of one
-/// chain per core. Measured on a quiet 2-core machine (paper-reference, wall time): at 5 mm
-/// (72,000 cells) two chains 0.40–0.45 s against one 0.57 s — a split transform keeps the
-/// second core only partly busy; at 2.2 mm (372,000 cells) one chain 3.75–3.88 s and 108 MB
-/// against two 3.58–3.65 s and 200 MB, so half the memory for 5 % of the time.
-const ONE_CHAIN_MIN_CELLS: usize = 200_000;
+/// chain per core, which would need more memory than the curve's budget (250 MB at 2.2 mm)
+/// allows beyond the paper's grid. Measured on a quiet 2-core machine (paper-reference, wall
+/// time): at 5 mm (72,000 cells) two chains 0.40–0.45 s against one 0.57 s — a split transform
+/// keeps the second core only partly busy; at 2.2 mm (372,000 cells), with the chains split by
+/// predicted cost, two chains 2.93–3.10 s and 204 MB against one 3.34–3.51 s and 110 MB.
+const ONE_CHAIN_MIN_CELLS: usize = 400_000;
 /// Chains shorter than this are not worth their cold start.
 const MIN_STEPS_PER_CHAIN: usize = 10;
 
@@ -71,21 +80,25 @@ impl CurveRun {
         self.levels.iter().map(|l| l.iterations).sum()
     }
 }
-/// The coarsening factor of the planning grid: the largest power of two up to `max_factor`
-/// that keeps at least [`MIN_COARSE_CELLS`] cells across.
-fn planning_factor(surface: &Surface, max_factor: usize) -> usize {
+/// The coarsening factor of a coarse grid: the largest power of two up to `max_factor` that
+/// keeps at least `min_cells` cells across.
+fn coarse_factor(surface: &Surface, max_factor: usize, min_cells: usize) -> usize {
     let mut factor = 1;
-    while factor * 2 <= max_factor
-        && surface.rows().min(surface.cols()) / (factor * 2) >= MIN_COARSE_CELLS
+    while factor * 2 <= max_factor && surface.rows().min(surface.cols()) / (factor * 2) >= min_cells
     {
         factor *= 2;
     }
     factor
 }
 
+/// The coarsening factor of the planning grid of `surface`'s curve.
+fn planning_factor(surface: &Surface, options: &CurveOptions) -> usize {
+    coarse_factor(surface, options.max_coarse_factor.max(1), MIN_PLAN_CELLS)
+}
+
 /// The spacing in m of the grid [`plan_curve`] plans the curve of `surface` on.
 pub fn planning_spacing_m(surface: &Surface, options: &CurveOptions) -> f64 {
-    surface.spacing_m() * planning_factor(surface, options.max_coarse_factor.max(1)) as f64
+    surface.spacing_m() * planning_factor(surface, options) as f64
 }
 
 /// Bilinear prolongation from a grid coarsened by `factor` (same footprint, see
@@ -115,6 +128,28 @@ fn prolong(
         }
     }
     out
+}
+
+/// The start of a fine chain at planned step `k`: the planning grid's pressure there,
+/// prolonged, and zero wherever the rigid plate does not reach the surface (g0 ≥ d), where no
+/// cell can be in contact (measured on the paper reference: the first step of the lowest
+/// chain 6 → 4 iterations at 10 mm, 6 → 2 at 5 mm; a chain starting at a tenth of the load
+/// one fewer).
+fn prolonged_start(surface: &Surface, plan: &CurvePlan, k: usize) -> Vec<f64> {
+    let d_m = plan.displacements_m[k];
+    let mut start = prolong(
+        &plan.scaled_pressures[k],
+        plan.coarse_surface.cols(),
+        plan.factor,
+        surface.rows(),
+        surface.cols(),
+    );
+    for (p, g0) in start.iter_mut().zip(surface.initial_gap_m()) {
+        if g0 >= d_m {
+            *p = 0.0;
+        }
+    }
+    start
 }
 
 /// Valid base numbers of displacement steps of a curve.
@@ -197,7 +232,7 @@ pub fn plan_curve(
     monitor: &Monitor,
 ) -> Result<CurvePlan> {
     validate(options, contact_modulus_pa)?;
-    let factor = planning_factor(surface, options.max_coarse_factor.max(1));
+    let factor = planning_factor(surface, options);
     let coarse_surface = surface.coarsened(factor)?;
     let chains = chain_count(surface, 3 * options.steps);
     let history_bytes = (cells(&coarse_surface) * (3 * options.steps + 2)) as u64 * 8;
@@ -209,7 +244,7 @@ pub fn plan_curve(
                 surface.cols()
             )
         },
-        Chain::memory_estimate_bytes(coarse_surface.rows(), coarse_surface.cols())
+        2 * Chain::memory_estimate_bytes(coarse_surface.rows(), coarse_surface.cols())
             + chains as u64 * Chain::memory_estimate_bytes(surface.rows(), surface.cols())
             + history_bytes,
     )?;
@@ -218,7 +253,8 @@ pub fn plan_curve(
         coarse_surface.cols(),
         coarse_surface.spacing_m(),
     );
-    let mut coarse = Chain::new(&coarse_surface, coarse_kernel, Threads::Auto);
+    let mut low = Chain::new(&coarse_surface, coarse_kernel.clone(), Threads::One);
+    let mut coarse = Chain::new(&coarse_surface, coarse_kernel, Threads::One);
     let plan_started = Instant::now();
     let plan_tolerance = if factor > 1 {
         options.tolerance.loosened_to(PLAN_TOLERANCE)
@@ -226,12 +262,15 @@ pub fn plan_curve(
         options.tolerance
     };
     let plan = plan_steps(
+        &mut low,
         &mut coarse,
+        factor > 1,
         options,
         &plan_tolerance,
         contact_modulus_pa,
         monitor,
     )?;
+    coarse.stats.absorb(&low.stats);
     coarse.stats.elapsed = plan_started.elapsed();
     let mut points = vec![(0.0, 0.0, 0.0)];
     points.extend(
@@ -244,7 +283,13 @@ pub fn plan_curve(
     let planned = if factor == 1 {
         // The plan is the requested grid's curve: extend it on the same chain, whose
         // warm-start state the extension continues.
+        let n = plan.displacements.len();
         coarse.current = final_scaled_pressure;
+        coarse.previous = if n > 1 {
+            plan.pressures[n - 2].clone()
+        } else {
+            vec![0.0; coarse.current.len()]
+        };
         coarse.history = plan.displacements.clone();
         finished_run(
             coarse,
@@ -367,7 +412,6 @@ fn solve_fine_chains(
     plan: &CurvePlan,
     monitor: &Monitor,
 ) -> Result<(Chain, Vec<SolveReport>)> {
-    let (coarse_surface, factor) = (&plan.coarse_surface, plan.factor);
     let (contact_modulus_pa, options) = (plan.contact_modulus_pa, &plan.options);
     let started = Instant::now();
     let kernel = HalfSpaceKernel::shared(surface.rows(), surface.cols(), surface.spacing_m());
@@ -384,13 +428,7 @@ fn solve_fine_chains(
                 Threads::Auto
             };
             let mut chain = Chain::new(surface, kernel.clone(), threads);
-            let start = prolong(
-                &plan.scaled_pressures[range.start],
-                coarse_surface.cols(),
-                factor,
-                surface.rows(),
-                surface.cols(),
-            );
+            let start = prolonged_start(surface, plan, range.start);
             let mut reports = Vec::with_capacity(range.len());
             for k in range.clone() {
                 let first = (k == range.start).then_some(&start[..]);
@@ -432,28 +470,6 @@ fn solve_fine_chains(
     Ok((last, reports))
 }
 
-/// Split the planned steps into `chains` contiguous ranges of about equal work, judged by
-/// the planning grid's iteration counts (a fine step costs in proportion to its coarse one).
-fn balanced_ranges(plan_reports: &[SolveReport], chains: usize) -> Vec<std::ops::Range<usize>> {
-    let weights: Vec<f64> = plan_reports
-        .iter()
-        .map(|r| r.iterations as f64 + 1.0)
-        .collect();
-    let total: f64 = weights.iter().sum();
-    let mut ranges = Vec::with_capacity(chains);
-    let (mut start, mut acc) = (0, 0.0);
-    for (k, w) in weights.iter().enumerate() {
-        acc += w;
-        let boundary = total * (ranges.len() + 1) as f64 / chains as f64;
-        if acc >= boundary && ranges.len() + 1 < chains && k + 1 < weights.len() {
-            ranges.push(start..k + 1);
-            start = k + 1;
-        }
-    }
-    ranges.push(start..weights.len());
-    ranges
-}
-
 /// Solves at given displacements.
 #[derive(Debug, Clone)]
 pub struct DisplacementRun {
@@ -492,7 +508,7 @@ pub fn forces_at_displacements(
         },
         2 * Chain::memory_estimate_bytes(surface.rows(), surface.cols()),
     )?;
-    let factor = planning_factor(surface, MAX_COARSE_FACTOR);
+    let factor = coarse_factor(surface, MAX_COARSE_FACTOR, MIN_START_CELLS);
     let mut levels = Vec::new();
     let start = if factor > 1 {
         let coarse_surface = surface.coarsened(factor)?;
