@@ -372,6 +372,22 @@ mod tests {
     use crate::dynamics::winkler::Unit;
     use proptest::prelude::*;
 
+    /// Units with the given gaps and growing contact stiffness, on the paper's plate.
+    fn test_model(gaps_m: impl Iterator<Item = f64>) -> (Vec<Unit>, Winkler) {
+        let units: Vec<Unit> = gaps_m
+            .enumerate()
+            .map(|(i, gap_m)| Unit {
+                gap_m,
+                k_contact_n_per_m: 4e7 * (1.0 + i as f64 / 7.0),
+                k_ground_n_per_m: 1.4e7,
+                c_ground_ns_per_m: 9e3,
+                mass_kg: 44.0,
+            })
+            .collect();
+        let model = Winkler::new(2200.0, 320e3, &units).unwrap();
+        (units, model)
+    }
+
     /// The model equations summed one unit after the other (the loops' reference).
     fn sequential(model: &Winkler, x: f64, y: &[f64], w: &[f64]) -> (f64, Vec<f64>, f64, f64) {
         let units = model.units();
@@ -397,16 +413,7 @@ mod tests {
             x in -2e-3..4e-3f64,
             seed in prop::collection::vec((0.0..3e-3f64, -1e-3..1e-3f64, -0.5..0.5f64), 14),
         ) {
-            let units: Vec<Unit> = (0..n)
-                .map(|i| Unit {
-                    gap_m: seed[i].0,
-                    k_contact_n_per_m: 4e7 * (1.0 + i as f64 / 7.0),
-                    k_ground_n_per_m: 1.4e7,
-                    c_ground_ns_per_m: 9e3,
-                    mass_kg: 44.0,
-                })
-                .collect();
-            let model = Winkler::new(2200.0, 320e3, &units).unwrap();
+            let (units, model) = test_model(seed[..n].iter().map(|s| s.0));
             let y: Vec<f64> = seed[..n].iter().map(|s| s.1).collect();
             let w: Vec<f64> = seed[..n].iter().map(|s| s.2).collect();
             let (mut dy, mut dw) = (vec![0.0; n], vec![0.0; n]);
@@ -438,16 +445,7 @@ mod tests {
                 14,
             ),
         ) {
-            let units: Vec<Unit> = (0..n)
-                .map(|i| Unit {
-                    gap_m: seed[i].0,
-                    k_contact_n_per_m: 4e7 * (1.0 + i as f64 / 7.0),
-                    k_ground_n_per_m: 1.4e7,
-                    c_ground_ns_per_m: 9e3,
-                    mass_kg: 44.0,
-                })
-                .collect();
-            let model = Winkler::new(2200.0, 320e3, &units).unwrap();
+            let (_, model) = test_model(seed[..n].iter().map(|s| s.0));
             let column = |f: fn(&(f64, f64, f64, f64, f64)) -> f64| -> Vec<f64> {
                 seed[..n].iter().map(f).collect()
             };
