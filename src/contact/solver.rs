@@ -259,6 +259,8 @@ impl ContactSolver {
         tolerance: &Tolerance,
         monitor: &Monitor,
     ) -> Result<SolveReport> {
+        // A previous solve on this solver may have left directions behind (see the gap pass).
+        self.direction.fill(0.0);
         let mut since_exact = 0;
         // Step τ of the incremental update u ← u − τ K t still to be applied (by the next gap
         // pass, which reads u anyway).
@@ -374,6 +376,15 @@ impl ContactSolver {
             count += usize::from(in_free_set);
         }
         self.free_cells = count;
+        // The search direction is zero outside the free set after every gap pass, including
+        // the passes no direction follows (the exact recheck before convergence and a solve's
+        // last pass): a cell left with its old direction would move the deflection through
+        // K t while its pressure stays (it stalled a solve: `solver::start::tests::a_solve_after_another_on_the_same_solver_converges`).
+        for &k in &self.previous_free[..self.previous_free_cells] {
+            if !self.is_free[k] {
+                self.direction[k] = 0.0;
+            }
+        }
         let (mut contact_norm, mut contact_cells) = (0.0, 0usize);
         let mut worst_overlap = 0.0f64;
         for &k in &self.free[..count] {
@@ -400,11 +411,6 @@ impl ContactSolver {
     /// t = z + β t with the Polak–Ribière β ≥ 0, projected so that no cell at p = 0 is pushed
     /// below zero; falls back to steepest descent if t is not a descent direction. Returns r·t.
     fn search_direction(&mut self, p: &[f64], rz_old: &mut f64, kind: Preconditioner) -> f64 {
-        for &k in &self.previous_free[..self.previous_free_cells] {
-            if !self.is_free[k] {
-                self.direction[k] = 0.0;
-            }
-        }
         let (rz, z_rold) = self.precondition(kind);
         let beta = if *rz_old > 0.0 {
             ((rz - z_rold) / *rz_old).max(0.0)

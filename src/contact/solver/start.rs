@@ -157,4 +157,41 @@ mod tests {
             }
         }
     }
+
+    /// Little-endian f64 values stored under tests/data.
+    fn stored(name: &str) -> Vec<f64> {
+        let path = format!("{}/tests/data/{name}", env!("CARGO_MANIFEST_DIR"));
+        let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{path}: {e}"));
+        bytes
+            .chunks_exact(8)
+            .map(|b| f64::from_le_bytes(b.try_into().expect("8 bytes")))
+            .collect()
+    }
+
+    /// A plan on the soft-wet-clay preset at 25 mm once stalled at d = 1.428e-4 m (5000
+    /// iterations, the gap residual at 1.1–7e-6 of d): the previous solve on the same solver
+    /// had ended with directions left on cells outside its last free set, and K t kept moving
+    /// the deflection where the pressure did not. The stored direction is what that solve left
+    /// behind, the stored pressure the solve's start (a neighbour's pressure).
+    #[test]
+    fn a_solve_after_another_on_the_same_solver_converges() {
+        let mut scenario = crate::presets::load("soft-wet-clay").unwrap();
+        scenario.surface.grid_spacing_m = 0.025;
+        let surface = crate::pipeline::build_surface(&scenario.surface).unwrap();
+        let contact_modulus_pa = crate::pipeline::scenario_contact_modulus_pa(&scenario).unwrap();
+        let mut solver = ContactSolver::new(&surface);
+        solver.direction = stored("stall-direction-left-behind.f64le");
+        let mut p = stored("stall-start.f64le");
+        let tolerance = crate::contact::CurveOptions::default().tolerance;
+        let report = solver
+            .solve(
+                0.00014282921221546024,
+                &mut p,
+                contact_modulus_pa,
+                &tolerance,
+                &Monitor::none(),
+            )
+            .unwrap();
+        assert!(report.iterations < 100, "{report:?}");
+    }
 }
