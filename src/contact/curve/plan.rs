@@ -134,9 +134,10 @@ pub(super) fn plan_steps(
 /// their solution (fewer cells in contact) and the high chain's first step is the secant
 /// search's, so the low chain takes a little over half of the rest. A plan that is the curve
 /// itself (a grid too small to coarsen, solved to the curve's tolerance) keeps them all on one
-/// chain, in the order it always had: on the soft-wet-clay preset at 25 mm (40 cells across)
-/// the two-chain plan's forces put a bend midpoint at a displacement where the f32-search CG
-/// stalls just above the 1e-6 gap bound from any start (cold, neighbour, interpolated).
+/// chain, in the order it always had, so the curves of such grids are what they were. (The
+/// two-chain plan once stalled there, on the soft-wet-clay preset at 25 mm; the cause was the
+/// solver's, search directions left on cells outside the free set, and is fixed in the
+/// solver.)
 fn low_chain_steps(steps: usize) -> usize {
     ((steps - 1) * 11).div_ceil(20).clamp(1, steps - 1)
 }
