@@ -128,7 +128,8 @@ pub struct ContactSolver {
     free_cells: usize,
     previous_free: Vec<usize>,
     previous_free_cells: usize,
-    is_free: Vec<bool>,
+    /// 1 where the cell is in the free set, else 0 (bytes, so the gap pass vectorises).
+    is_free: Vec<u8>,
     residual: Vec<f64>,
     previous_residual: Vec<f64>,
     preconditioned: Vec<f64>,
@@ -163,7 +164,7 @@ impl ContactSolver {
             free_cells: 0,
             previous_free: vec![0; n],
             previous_free_cells: 0,
-            is_free: vec![false; n],
+            is_free: vec![0; n],
             residual: vec![0.0; n],
             previous_residual: vec![0.0; n],
             preconditioned: vec![0.0; n],
@@ -358,30 +359,22 @@ impl ContactSolver {
             self.residual[k] = 0.0;
         }
         let step = step.unwrap_or(0.0);
-        let mut count = 0;
-        let free = &mut self.free;
-        for (k, ((((u, &q), &g0), &p), is_free)) in self
-            .deflection
-            .iter_mut()
-            .zip(&self.response)
-            .zip(&self.gap0_m)
-            .zip(p)
-            .zip(&mut self.is_free)
-            .enumerate()
-        {
-            *u -= step * q;
-            let in_free_set = (p > 0.0) | (g0 - d_m + *u < 0.0);
-            *is_free = in_free_set;
-            free[count] = k;
-            count += usize::from(in_free_set);
-        }
+        free_flags(
+            &mut self.deflection,
+            &self.response,
+            &self.gap0_m,
+            p,
+            &mut self.is_free,
+            (d_m, step),
+        );
+        let count = gather_free(&self.is_free, &mut self.free);
         self.free_cells = count;
         // The search direction is zero outside the free set after every gap pass, including
         // the passes no direction follows (the exact recheck before convergence and a solve's
         // last pass): a cell left with its old direction would move the deflection through
         // K t while its pressure stays (it stalled a solve: `solver::start::tests::a_solve_after_another_on_the_same_solver_converges`).
         for &k in &self.previous_free[..self.previous_free_cells] {
-            if !self.is_free[k] {
+            if self.is_free[k] == 0 {
                 self.direction[k] = 0.0;
             }
         }
@@ -545,6 +538,78 @@ impl ContactSolver {
     }
 }
 
+/// The gap pass's whole-grid part: u ← u − τ q and the free flag (p > 0 or g0 − d + u < 0) of
+/// every cell, for `(d, τ) = displacement_and_step`. No cell depends on another, so the loop
+/// vectorises; with AVX2 it runs four cells per instruction (the same operations in the same
+/// order, so the same values).
+fn free_flags(
+    u: &mut [f64],
+    q: &[f64],
+    g0: &[f64],
+    p: &[f64],
+    flags: &mut [u8],
+    displacement_and_step: (f64, f64),
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor has AVX2, checked just above.
+        return unsafe { free_flags_avx2(u, q, g0, p, flags, displacement_and_step) };
+    }
+    free_flags_lanes(u, q, g0, p, flags, displacement_and_step);
+}
+
+/// [`free_flags`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn free_flags_avx2(
+    u: &mut [f64],
+    q: &[f64],
+    g0: &[f64],
+    p: &[f64],
+    flags: &mut [u8],
+    displacement_and_step: (f64, f64),
+) {
+    free_flags_lanes(u, q, g0, p, flags, displacement_and_step);
+}
+
+/// The body of [`free_flags`].
+#[inline(always)]
+fn free_flags_lanes(
+    u: &mut [f64],
+    q: &[f64],
+    g0: &[f64],
+    p: &[f64],
+    flags: &mut [u8],
+    (d_m, step): (f64, f64),
+) {
+    for ((((u, &q), &g0), &p), flag) in u.iter_mut().zip(q).zip(g0).zip(p).zip(flags) {
+        *u -= step * q;
+        *flag = u8::from((p > 0.0) | (g0 - d_m + *u < 0.0));
+    }
+}
+
+/// The indices of the flagged cells, in order, into the front of `free`; returns how many.
+/// Eight flags are read as one word, so the runs of cells outside the free set (most of the
+/// grid) cost one test per eight cells.
+fn gather_free(flags: &[u8], free: &mut [usize]) -> usize {
+    let mut count = 0;
+    let words = flags.chunks_exact(8);
+    let tail_start = flags.len() - words.remainder().len();
+    for (w, word) in words.enumerate() {
+        let mut bits = u64::from_le_bytes(std::array::from_fn(|b| word[b]));
+        while bits != 0 {
+            free[count] = w * 8 + bits.trailing_zeros() as usize / 8;
+            count += 1;
+            bits &= bits - 1;
+        }
+    }
+    for (k, &flag) in flags.iter().enumerate().skip(tail_start) {
+        free[count] = k;
+        count += usize::from(flag);
+    }
+    count
+}
+
 /// (M r)_k: the 3 × 3 stencil `s` at cell k of a `rows × cols` grid, zero outside it.
 fn stencil_at(s: &[f64; 9], r: &[f64], (rows, cols): (usize, usize), k: usize) -> f64 {
     let (i, j) = (k / cols, k % cols);
@@ -588,4 +653,51 @@ struct GapState {
     rms_contact_gap: f64,
     worst_overlap: f64,
     free_cells: usize,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The word-at-a-time gather lists exactly the flagged cells, in order, on lengths that
+    /// are and are not multiples of eight, with flagged cells in the tail and at word edges.
+    #[test]
+    fn gathered_free_cells_are_the_flagged_ones_in_order() {
+        for len in [0, 1, 7, 8, 9, 63, 64, 65, 203] {
+            let flags: Vec<u8> = (0..len)
+                .map(|k: usize| u8::from(k % 8 == 0 || k % 8 == 7 || (k * 37) % 11 < 3))
+                .collect();
+            let mut free = vec![usize::MAX; len];
+            let count = gather_free(&flags, &mut free);
+            let expected: Vec<usize> = (0..len).filter(|&k| flags[k] == 1).collect();
+            assert_eq!(&free[..count], &expected[..], "length {len}");
+        }
+    }
+
+    /// The vectorised pass gives the scalar loop's deflections and flags bit for bit.
+    #[test]
+    fn free_flags_match_the_cell_by_cell_definition() {
+        let n = 1037;
+        let value = |k: usize, a: usize| ((k * a + 13) % 101) as f64 / 101.0 - 0.5;
+        let (q, g0): (Vec<f64>, Vec<f64>) =
+            (0..n).map(|k| (value(k, 7), value(k, 3).abs())).unzip();
+        let p: Vec<f64> = (0..n).map(|k| value(k, 5).max(0.0)).collect();
+        let mut u: Vec<f64> = (0..n).map(|k| value(k, 11) * 0.1).collect();
+        let mut flags = vec![0; n];
+        let (d, step) = (0.2, 0.37);
+        let expected: Vec<(f64, u8)> = (0..n)
+            .map(|k| {
+                let u = u[k] - step * q[k];
+                (u, u8::from(p[k] > 0.0 || g0[k] - d + u < 0.0))
+            })
+            .collect();
+        free_flags(&mut u, &q, &g0, &p, &mut flags, (d, step));
+        for k in 0..n {
+            assert_eq!(
+                (u[k].to_bits(), flags[k]),
+                (expected[k].0.to_bits(), expected[k].1)
+            );
+        }
+        assert!(flags.contains(&0) && flags.contains(&1));
+    }
 }
