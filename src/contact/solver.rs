@@ -479,19 +479,7 @@ impl ContactSolver {
         let cols = self.cols();
         let kernel = self.operator.kernel();
         let truncated = &self.truncated;
-        let add_row = |i: usize, u_row: &mut [f64]| {
-            for &(k, lift) in truncated {
-                let (i0, j0) = (k / cols, k % cols);
-                let row = kernel.influence_row(i.abs_diff(i0));
-                let (left, right) = u_row.split_at_mut(j0);
-                for (u, k) in right.iter_mut().zip(row) {
-                    *u += lift * k;
-                }
-                for (u, k) in left.iter_mut().rev().zip(&row[1..]) {
-                    *u += lift * k;
-                }
-            }
-        };
+        let add_row = |i: usize, u_row: &mut [f64]| add_influence_rows(kernel, truncated, i, u_row);
         if self.cells() >= PARALLEL_CORRECTION_CELLS {
             self.deflection
                 .par_chunks_mut(cols)
@@ -535,6 +523,57 @@ impl ContactSolver {
             .zip(&u)
             .map(|(g0, u)| g0 - d_m + u)
             .collect()
+    }
+}
+
+/// Row i of u += Σ lift_k K(·, k) over the truncated cells k = (i0, j0): each adds its
+/// influence row at offset |i − i0|, mirrored left of j0. With AVX2 four cells per
+/// instruction (the same operations in the same order, so the same values).
+fn add_influence_rows(
+    kernel: &HalfSpaceKernel,
+    truncated: &[(usize, f64)],
+    i: usize,
+    u_row: &mut [f64],
+) {
+    #[cfg(target_arch = "x86_64")]
+    if std::arch::is_x86_feature_detected!("avx2") {
+        // SAFETY: the processor has AVX2, checked just above.
+        return unsafe { add_influence_rows_avx2(kernel, truncated, i, u_row) };
+    }
+    add_influence_rows_lanes(kernel, truncated, i, u_row);
+}
+
+/// [`add_influence_rows`] compiled for AVX2.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2")]
+fn add_influence_rows_avx2(
+    kernel: &HalfSpaceKernel,
+    truncated: &[(usize, f64)],
+    i: usize,
+    u_row: &mut [f64],
+) {
+    add_influence_rows_lanes(kernel, truncated, i, u_row);
+}
+
+/// The body of [`add_influence_rows`].
+#[inline(always)]
+fn add_influence_rows_lanes(
+    kernel: &HalfSpaceKernel,
+    truncated: &[(usize, f64)],
+    i: usize,
+    u_row: &mut [f64],
+) {
+    let cols = u_row.len();
+    for &(k, lift) in truncated {
+        let (i0, j0) = (k / cols, k % cols);
+        let row = kernel.influence_row(i.abs_diff(i0));
+        let (left, right) = u_row.split_at_mut(j0);
+        for (u, k) in right.iter_mut().zip(row) {
+            *u += lift * k;
+        }
+        for (u, k) in left.iter_mut().rev().zip(&row[1..]) {
+            *u += lift * k;
+        }
     }
 }
 
