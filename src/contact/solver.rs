@@ -15,7 +15,8 @@
 //! gives the same iteration counts as the full FFT inverse at a tiny fraction of its cost, and
 //! keeps the count almost independent of the grid (measured: 82 → 43 iterations at 2.2 mm).
 //!
-//! Convergence criterion (both must hold, on an exactly recomputed deflection):
+//! Convergence criterion (both must hold, on an exactly recomputed deflection, or with
+//! single-precision search on the deflection carried from an exact start, `solver::anchor`):
 //! - the rms of the last pressure update is at most `pressure_change` × rms pressure, and
 //! - the rms gap over the contact set, and any overlap outside it, are at most `gap` × d.
 
@@ -28,6 +29,7 @@ use crate::error::{Error, Result};
 use crate::monitor::Monitor;
 use crate::surface::Surface;
 
+mod anchor;
 mod start;
 
 /// Which preconditioner the conjugate gradient uses.
@@ -51,13 +53,14 @@ pub struct Tolerance {
     pub max_iterations: usize,
     /// Preconditioner.
     pub preconditioner: Preconditioner,
-    /// Compute the response K t of each search direction, and the deflections that only
-    /// guide the iteration (at the start and the refreshes after many truncations), with
-    /// single-precision transforms (the curves' default, off for single solves). Every
-    /// deflection that convergence is judged on is still an f64 convolution, so this changes the path, not the criterion:
-    /// forces agree with the all-f64 solve to about 1e-7 (`tests/contact_speed.rs`), but the
-    /// f32 rounding is not translation invariant, so two solves of shifted copies of a
-    /// problem no longer agree to rounding.
+    /// Compute the response K t of each search direction with single-precision transforms
+    /// (the curves' default, off for single solves), and the refreshes of the deflection as
+    /// u = u_a + K_f32 (p − p_a) from the solve's start p_a, whose deflection u_a is exact;
+    /// convergence is then judged on the deflection the iteration carries, with no f64
+    /// convolution at the end. Its error is the f32 rounding of the change since the start,
+    /// about 1e-7 of d (`solver::anchor`), so forces agree with the all-f64 solve to about
+    /// 1e-7 (`tests/contact_speed.rs`), but the f32 rounding is not translation invariant, so
+    /// two solves of shifted copies of a problem no longer agree to rounding.
     pub single_precision_search: bool,
 }
 
@@ -135,6 +138,7 @@ pub struct ContactSolver {
     direction: Vec<f64>,
     response: Vec<f64>,
     truncated: Vec<(usize, f64)>,
+    anchor: anchor::Anchor,
 }
 
 impl ContactSolver {
@@ -170,12 +174,13 @@ impl ContactSolver {
             direction: vec![0.0; n],
             response: vec![0.0; n],
             truncated: Vec::new(),
+            anchor: anchor::Anchor::new(n),
         }
     }
 
     /// Memory the solver needs for a `rows × cols` grid, in bytes.
     pub fn memory_estimate_bytes(rows: usize, cols: usize) -> u64 {
-        HalfSpaceKernel::memory_estimate_bytes(rows, cols) + (rows * cols) as u64 * (9 * 8 + 1)
+        HalfSpaceKernel::memory_estimate_bytes(rows, cols) + (rows * cols) as u64 * (11 * 8 + 1)
     }
 
     /// The largest initial gap max(h) − min(h), in m.
@@ -223,37 +228,41 @@ impl ContactSolver {
             return Ok(self.report(p, contact_modulus_pa, 0, 0, 0.0, 0.0));
         }
         let mut convolutions = 0;
-        if p.iter().all(|&v| v == 0.0) {
+        let cold = p.iter().all(|&v| v == 0.0);
+        if cold {
             convolutions += self.cold_start(d_m, p);
         }
-        // The start's deflection only guides the iteration: with single-precision search it
-        // is an f32 convolution too (convergence is still judged on an exact one).
-        let exact = self.apply_to_deflection(p, tolerance.single_precision_search);
-        convolutions += 1;
-        self.iterate(
-            d_m,
-            p,
-            exact,
-            convolutions,
-            contact_modulus_pa,
-            tolerance,
-            monitor,
-        )
+        // The start's deflection is exact (the anchor of a single-precision solve). A cold
+        // start's scaled K w is one already; the all-f64 path convolves again so that its
+        // results stay those of K p to the bit.
+        if !(cold && tolerance.single_precision_search) {
+            self.operator.apply(p, &mut self.deflection);
+            convolutions += 1;
+        }
+        self.iterate(d_m, p, convolutions, contact_modulus_pa, tolerance, monitor)
     }
 
-    /// The exact deflection K p of the last solution (valid after a successful solve).
+    /// The deflection K p of the last solution (valid after a successful solve): exact to f64
+    /// rounding, or with single-precision search to about 1e-7 of d (`solver::anchor`).
     pub fn deflection(&self) -> &[f64] {
         &self.deflection
     }
 
-    /// The bound-constrained CG from pressure `p` with its deflection in `self.deflection`
-    /// (`exact` if that is an f64 one).
-    #[allow(clippy::too_many_arguments)]
+    /// The bound-constrained CG from pressure `p` with its exact deflection in
+    /// `self.deflection` (an f64 convolution, or a sum of exact deflections and influence
+    /// columns).
+    ///
+    /// With single-precision search that start is the anchor (p_a, u_a): the deflection is
+    /// updated by f32 responses u ← u − τ K_f32 t and exact truncation columns, refreshed as
+    /// u_a + K_f32 (p − p_a), and convergence is declared on it as it is. Both carry the f32
+    /// rounding of the change since the start, not of u; the exact recheck an all-f64 solve
+    /// makes after incremental updates is not needed (measured on the paper-reference
+    /// curves: it never failed, and the carried deflection is as close to K p as the anchored
+    /// recomputation, docs/physics.md).
     fn iterate(
         &mut self,
         d_m: f64,
         p: &mut [f64],
-        mut exact: bool,
         mut convolutions: usize,
         contact_modulus_pa: f64,
         tolerance: &Tolerance,
@@ -261,6 +270,11 @@ impl ContactSolver {
     ) -> Result<SolveReport> {
         // A previous solve on this solver may have left directions behind (see the gap pass).
         self.direction.fill(0.0);
+        let single = tolerance.single_precision_search;
+        if single {
+            self.anchor_here(p);
+        }
+        let mut exact = true;
         let mut since_exact = 0;
         // Step τ of the incremental update u ← u − τ K t still to be applied (by the next gap
         // pass, which reads u anyway).
@@ -276,7 +290,7 @@ impl ContactSolver {
                 && gap_residual <= tolerance.gap
                 && -state.worst_overlap <= tolerance.gap * d_m;
             if converged || state.free_cells == 0 {
-                if exact {
+                if exact || single {
                     return Ok(self.report(
                         p,
                         contact_modulus_pa,
@@ -312,9 +326,9 @@ impl ContactSolver {
             if self.truncated.len() > MAX_DIRECT_CORRECTIONS
                 || since_exact >= EXACT_DEFLECTION_EVERY
             {
-                exact = self.apply_to_deflection(p, tolerance.single_precision_search);
+                self.refresh_deflection(p, single);
                 convolutions += 1;
-                since_exact = 0;
+                (exact, since_exact) = (true, 0);
             } else {
                 self.add_truncation_corrections();
                 pending_step = Some(step);
@@ -330,16 +344,14 @@ impl ContactSolver {
         })
     }
 
-    /// u = K p, in single precision if `single` (the search path) else exactly. Returns
-    /// whether u is exact.
-    fn apply_to_deflection(&mut self, p: &[f64], single: bool) -> bool {
+    /// u = K p recomputed: u_a + K_f32 (p − p_a) from the anchor if `single` (the search
+    /// path), else an f64 convolution.
+    fn refresh_deflection(&mut self, p: &[f64], single: bool) {
         if single {
-            self.operator
-                .apply_single_precision(p, &mut self.deflection);
+            self.anchored_deflection(p);
         } else {
             self.operator.apply(p, &mut self.deflection);
         }
-        !single
     }
 
     /// Gap g = g0 − d + u over the whole grid, after the pending update u ← u − τ K t if

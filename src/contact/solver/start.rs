@@ -32,15 +32,7 @@ impl ContactSolver {
             return self.solve(d_m, p, contact_modulus_pa, tolerance, monitor);
         }
         let convolutions = self.extrapolated_start(start, p);
-        self.iterate(
-            d_m,
-            p,
-            true,
-            convolutions,
-            contact_modulus_pa,
-            tolerance,
-            monitor,
-        )
+        self.iterate(d_m, p, convolutions, contact_modulus_pa, tolerance, monitor)
     }
 
     /// p = max(0, p₁ + r (p₁ − p₀)) into `p` and its exact deflection into `self.deflection`.
@@ -70,7 +62,8 @@ impl ContactSolver {
     }
 
     /// Start from the rigid overlap w = max(0, d − g0), scaled by s = (w·w)/(w·Kw) so that it
-    /// minimises the elastic energy along w. Returns the convolutions used.
+    /// minimises the elastic energy along w; `self.deflection` receives its deflection s K w.
+    /// Returns the convolutions used.
     pub(super) fn cold_start(&mut self, d_m: f64, scaled_pressure: &mut [f64]) -> usize {
         for (p, g0) in scaled_pressure.iter_mut().zip(&self.gap0_m) {
             *p = (d_m - g0).max(0.0);
@@ -84,6 +77,7 @@ impl ContactSolver {
             .sum();
         let s = if wkw > 0.0 { ww / wkw } else { 0.0 };
         scaled_pressure.iter_mut().for_each(|p| *p *= s);
+        self.deflection.iter_mut().for_each(|u| *u *= s);
         1
     }
 }
