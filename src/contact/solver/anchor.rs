@@ -131,14 +131,14 @@ mod tests {
         assert!(report.convolutions > report.iterations + 1, "{report:?}");
     }
 
-    /// A chain of single-precision solves, each started from the extrapolation of the previous
-    /// two solutions' carried deflections, keeps the deflection within 3e-7 d of an f64 K p at
-    /// every step (the errors carried forward do not build up).
+    /// A chain of single-precision solves on the paper-reference 10 mm grid, each started from
+    /// the extrapolation of the previous two solutions' carried deflections, keeps the
+    /// deflection within 3e-7 d of an f64 K p at every step (measured 1.0e-7; refreshed by one
+    /// f32 convolution of p instead of from the anchor it drifts to 1.4e-6).
     #[test]
     fn a_chain_of_single_precision_solves_keeps_its_deflection_close_to_k_p() {
-        let (rows, cols) = (64, 115);
-        let surface =
-            paper_profile(PaperProfile::C, 1, rows, cols, 1.0 / 64.0, 0.01, 1e-3).unwrap();
+        let (rows, cols) = (100, 180);
+        let surface = paper_profile(PaperProfile::C, 1, rows, cols, 0.01, 0.01, 1e-3).unwrap();
         let options = CurveOptions::default();
         let run = compute_curve(&surface, 363e6, &options, &Monitor::none()).unwrap();
         let d = &run.curve.displacement_m()[1..];
