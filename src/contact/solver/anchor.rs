@@ -1,7 +1,9 @@
-//! The anchor of a single-precision solve: the pressure p_a a solve starts from and its exact
-//! deflection u_a = K p_a (an f64 convolution, or an extrapolation of two exact ones). K is
-//! linear, so u = u_a + K_f32 (p − p_a) is the deflection of p with the f32 rounding of the
-//! change since the start (the start lies within about 6e-3 of the solution), not of u itself.
+//! The anchor of a single-precision solve: the pressure p_a a solve starts from and its
+//! deflection u_a = K p_a, an f64 convolution or the extrapolation of the two previous solves'
+//! deflections (which carry their own f32 rounding: within 1.5e-7 of d along the
+//! paper-reference curves' chains, not growing with the chain's length). K is linear, so
+//! u = u_a + K_f32 (p − p_a) is the deflection of p with the f32 rounding of the change since
+//! the start (the start lies within about 6e-3 of the solution), not of u itself.
 
 use super::ContactSolver;
 
@@ -22,8 +24,8 @@ impl Anchor {
 }
 
 impl ContactSolver {
-    /// Take pressure `p` and the deflection in `self.deflection`, which must be K p to f64
-    /// rounding, as the anchor.
+    /// Take pressure `p` and the deflection in `self.deflection`, which must be K p (see the
+    /// module's note on its rounding), as the anchor.
     pub(super) fn anchor_here(&mut self, p: &[f64]) {
         self.anchor.scaled_pressure.copy_from_slice(p);
         self.anchor.deflection_m.copy_from_slice(&self.deflection);
