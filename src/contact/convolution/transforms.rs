@@ -171,9 +171,7 @@ impl<T: Sample> ConvolutionBuffers<T> {
                         spectrum.fill(Complex::default());
                         continue;
                     }
-                    for (r, &v) in s.real.iter_mut().zip(row) {
-                        *r = T::from_double(v);
-                    }
+                    narrow(&mut s.real[..cols], row);
                     s.real[cols..].fill(T::default());
                     fwd.process_with_scratch(&mut s.real, spectrum, &mut s.fft)
                         .expect("buffer lengths are fixed at construction");
@@ -205,9 +203,7 @@ impl<T: Sample> ConvolutionBuffers<T> {
                     for (column, kernel) in tile.chunks_mut(pr).zip(spectrum[c * pr..].chunks(pr)) {
                         column[rows..].fill(Complex::default());
                         fwd.process_with_scratch(column, &mut s.fft);
-                        for (v, &k) in column.iter_mut().zip(kernel) {
-                            *v = *v * k;
-                        }
+                        scale(column, kernel);
                         inv.process_with_scratch(column, &mut s.fft);
                     }
                 }
@@ -242,11 +238,59 @@ impl<T: Sample> ConvolutionBuffers<T> {
                         }
                         inv.process_with_scratch(spectrum, &mut s.real, &mut s.fft)
                             .expect("buffer lengths are fixed at construction");
-                        for (o, v) in out_row.iter_mut().zip(&s.real[..cols]) {
-                            *o = v.to_double();
-                        }
+                        widen(out_row, &s.real[..cols]);
                     }
                 }
             });
+    }
+}
+
+/// Runs `body` compiled for AVX2 where the processor has it (the same operations in the same
+/// order, so the same values; the loops of the glue between the transforms are twice as wide).
+macro_rules! dispatch_avx2 {
+    ($(#[$doc:meta])* fn $name:ident<$t:ident>($($arg:ident: $ty:ty),*) $body:block) => {
+        $(#[$doc])*
+        fn $name<$t: Sample>($($arg: $ty),*) {
+            #[inline(always)]
+            fn lanes<$t: Sample>($($arg: $ty),*) $body
+            #[cfg(target_arch = "x86_64")]
+            #[target_feature(enable = "avx2")]
+            fn avx2<$t: Sample>($($arg: $ty),*) {
+                lanes($($arg),*)
+            }
+            #[cfg(target_arch = "x86_64")]
+            if std::arch::is_x86_feature_detected!("avx2") {
+                // SAFETY: the processor has AVX2, checked just above.
+                return unsafe { avx2($($arg),*) };
+            }
+            lanes($($arg),*)
+        }
+    };
+}
+
+dispatch_avx2! {
+    /// dst = src in the pipeline's sample type.
+    fn narrow<T>(dst: &mut [T], src: &[f64]) {
+        for (d, &v) in dst.iter_mut().zip(src) {
+            *d = T::from_double(v);
+        }
+    }
+}
+
+dispatch_avx2! {
+    /// column ·= kernel, bin by bin (the kernel's spectrum is real).
+    fn scale<T>(column: &mut [Complex<T>], kernel: &[T]) {
+        for (v, &k) in column.iter_mut().zip(kernel) {
+            *v = *v * k;
+        }
+    }
+}
+
+dispatch_avx2! {
+    /// dst = src in f64.
+    fn widen<T>(dst: &mut [f64], src: &[T]) {
+        for (d, &v) in dst.iter_mut().zip(src) {
+            *d = v.to_double();
+        }
     }
 }
