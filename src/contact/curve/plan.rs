@@ -1,8 +1,10 @@
 //! The curve's plan on the coarse grid: the end displacement (a secant search for F just above
-//! the maximum), the step layout d_k = d_end (k/K)^1.5 refined where the curve bends, and the
-//! extension of a fine curve that ends below the maximum force.
+//! the maximum), the step layout d_k = d_end (k/K)^1.5 refined where the curve bends and
+//! thinned where its upper part is smooth, and the extension of a fine curve that ends below
+//! the maximum force.
 
 use super::chain::{Chain, CurveOptions};
+use crate::contact::force_displacement::ForceDisplacement;
 use crate::contact::solver::{SolveReport, Tolerance};
 use crate::error::{Error, Result, number_text};
 use crate::monitor::Monitor;
@@ -10,6 +12,13 @@ use crate::monitor::Monitor;
 /// Bend angle (degrees, in coordinates normalised by the curve's end point) above which both
 /// neighbouring steps are halved.
 const BEND_REFINE_DEGREES: f64 = 4.0;
+/// Planned steps at or above this share of the end force may be left out where the curve is
+/// smooth ([`thin_smooth_steps`]); below it the grid's F(d) bends at every few cells that come
+/// into contact and the planning grid's bends are not the requested grid's.
+const THIN_FROM_FORCE_SHARE: f64 = 0.4;
+/// A step is left out where the curve without it predicts its planning-grid force to this
+/// share.
+const THIN_ERROR: f64 = 3e-4;
 /// Secant search target: the last planned point lies between 1 and this many times the
 /// maximum force.
 const END_FORCE_MARGIN: f64 = 1.03;
@@ -31,7 +40,9 @@ type Solved = (SolveReport, Vec<f64>);
 /// first contact) and `high` (downward from the search's solution at d_end, which is the last
 /// step), then the bend midpoints shared between the two. The split is fixed, so the plan is
 /// the same on any number of threads. Unless `parallel`, `low` solves every base step itself,
-/// the search's solve at d_end included.
+/// the search's solve at d_end included, and no step is left out (the plan is the curve, its
+/// steps already solved); if `parallel`, the smooth upper part is thinned
+/// ([`thin_smooth_steps`]), so the requested grid solves fewer steps.
 pub(super) fn plan_steps(
     low: &mut Chain,
     high: &mut Chain,
@@ -123,6 +134,9 @@ pub(super) fn plan_steps(
             pressures.insert(at, pressure);
         }
     }
+    if parallel {
+        thin_smooth_steps(&mut displacements, &mut reports, &mut pressures);
+    }
     Ok(Plan {
         displacements,
         pressures,
@@ -174,6 +188,48 @@ fn bend_midpoints(d: &[f64], reports: &[SolveReport]) -> Vec<(usize, f64)> {
             (s, 0.5 * (lo + d[s]))
         })
         .collect()
+}
+
+/// Leave out every other step where the curve's upper part is smooth: from the step below the
+/// last down to [`THIN_FROM_FORCE_SHARE`] of the end force, step i is left out when the
+/// curve's interpolant through the other points ([`ForceDisplacement`], from (0, 0)) predicts
+/// its force F_i within [`THIN_ERROR`] F_i, and the step below a left-out one is kept. The
+/// prediction's error is the error at d_i of the curve without step i, so it bounds what
+/// leaving it out costs on the planning grid; where more cells touch, the requested grid's
+/// curve is at least as smooth.
+fn thin_smooth_steps(
+    displacements: &mut Vec<f64>,
+    reports: &mut Vec<SolveReport>,
+    pressures: &mut Vec<Vec<f64>>,
+) {
+    let Some(f_end) = reports.last().map(|r| r.force_n) else {
+        return;
+    };
+    let mut i = displacements.len().saturating_sub(2);
+    while i >= 1 && reports[i].force_n >= THIN_FROM_FORCE_SHARE * f_end {
+        let (d, f): (Vec<f64>, Vec<f64>) = displacements
+            .iter()
+            .zip(reports.iter())
+            .enumerate()
+            .filter(|&(j, _)| j != i)
+            .map(|(_, (&d, r))| (d, r.force_n))
+            .unzip();
+        let predicted =
+            ForceDisplacement::new(d, f, Vec::new()).map(|curve| curve.force_at(displacements[i]));
+        let smooth = matches!(predicted,
+            Ok(f) if (f - reports[i].force_n).abs() <= THIN_ERROR * reports[i].force_n);
+        if smooth {
+            displacements.remove(i);
+            reports.remove(i);
+            pressures.remove(i);
+            if i < 2 {
+                break;
+            }
+            i -= 2;
+        } else {
+            i -= 1;
+        }
+    }
 }
 
 /// Secant search on the planning grid for d_end with F_max ≤ F(d_end) ≤ 1.03 F_max: d_end and
@@ -258,4 +314,75 @@ pub(super) fn extend_to_max_force(
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Reports with the given forces.
+    fn reports(forces: &[f64]) -> Vec<SolveReport> {
+        forces
+            .iter()
+            .map(|&force_n| SolveReport {
+                force_n,
+                contact_fraction: 0.5,
+                iterations: 9,
+                convolutions: 10,
+                gap_residual: 0.0,
+                pressure_change: 0.0,
+            })
+            .collect()
+    }
+
+    /// 25 base steps d_k = (k/25)^1.5 with forces F(d), thinned: the kept displacements and
+    /// the pressures that went with them (each pressure holds its step's displacement).
+    fn thinned(force: impl Fn(f64) -> f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let mut d: Vec<f64> = (1..=25).map(|k| (k as f64 / 25.0).powf(1.5)).collect();
+        let forces: Vec<f64> = d.iter().map(|&d| force(d)).collect();
+        let mut r = reports(&forces);
+        let mut p: Vec<Vec<f64>> = d.iter().map(|&d| vec![d]).collect();
+        thin_smooth_steps(&mut d, &mut r, &mut p);
+        let kept_pressures = p.iter().map(|p| p[0]).collect();
+        (d, r.iter().map(|r| r.force_n).collect(), kept_pressures)
+    }
+
+    #[test]
+    fn a_power_law_loses_every_other_step_of_its_upper_part() {
+        let force = |d: f64| 2e5 * d.powf(1.4);
+        let (d, f, p) = thinned(force);
+        let all: Vec<f64> = (1..=25).map(|k| (k as f64 / 25.0).powf(1.5)).collect();
+        let f_end = force(1.0);
+        let upper: Vec<usize> = (0..25)
+            .filter(|&k| force(all[k]) >= THIN_FROM_FORCE_SHARE * f_end)
+            .collect();
+        let kept: Vec<bool> = all.iter().map(|x| d.contains(x)).collect();
+        for k in 0..25 {
+            let upper_and_dropped = upper.contains(&k) && k != 24 && (24 - k) % 2 == 1;
+            assert_eq!(kept[k], !upper_and_dropped, "step {k}");
+        }
+        // Steps 17–25 (1-based) carry 0.4 F_end or more: 24, 22, 20 and 18 are left out.
+        assert_eq!(d.len(), 21);
+        assert_eq!(p, d);
+        assert_eq!(f, d.iter().map(|&d| force(d)).collect::<Vec<_>>());
+    }
+
+    #[test]
+    fn a_bend_in_the_upper_part_keeps_its_steps() {
+        // The stiffness doubles at d = 0.8 (between steps 21 and 22, at 0.78 and 0.83).
+        let force = |d: f64| 2e5 * (d.powf(1.4) + 1.4 * (d - 0.8).max(0.0));
+        let (d, _, _) = thinned(force);
+        let all: Vec<f64> = (1..=25).map(|k| (k as f64 / 25.0).powf(1.5)).collect();
+        let bracket = all.partition_point(|&x| x < 0.8);
+        for k in [bracket - 1, bracket] {
+            assert!(d.contains(&all[k]), "step {k} at {} left out", all[k]);
+        }
+        // Every step left out is where the curve through the kept ones predicts it.
+        let (f, _): (Vec<f64>, Vec<f64>) = d.iter().map(|&x| (force(x), 0.0)).unzip();
+        let curve = ForceDisplacement::new(d.clone(), f, Vec::new()).unwrap();
+        for x in all.iter().filter(|x| !d.contains(x)) {
+            let error = (curve.force_at(*x) / force(*x) - 1.0).abs();
+            assert!(error <= THIN_ERROR, "d = {x}: {error:.1e}");
+        }
+    }
 }
