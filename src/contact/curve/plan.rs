@@ -194,9 +194,12 @@ fn bend_midpoints(d: &[f64], reports: &[SolveReport]) -> Vec<(usize, f64)> {
 /// last down to [`THIN_FROM_FORCE_SHARE`] of the end force, step i is left out when the
 /// curve's interpolant through the other points ([`ForceDisplacement`], from (0, 0)) predicts
 /// its force F_i within [`THIN_ERROR`] F_i, and the step below a left-out one is kept. The
-/// prediction's error is the error at d_i of the curve without step i, so it bounds what
-/// leaving it out costs on the planning grid; where more cells touch, the requested grid's
-/// curve is at least as smooth.
+/// prediction's error is the error at d_i of the curve without step i: it estimates what
+/// leaving the step out costs. Measured against dense 1e-9 curves (profiles a, b, c, seeds
+/// 1–3 at 64 × 115 and the paper reference at 10 and 5 mm), the requested grid's curve above
+/// 0.4 F_max moved from at most 8e-5 to at most 2.4e-4 of F; a second pass over the kept
+/// steps at the same bound let it reach 7.4e-4 (an interval twice as long errs most away
+/// from its old middle point), so there is one.
 fn thin_smooth_steps(
     displacements: &mut Vec<f64>,
     reports: &mut Vec<SolveReport>,
