@@ -4,7 +4,8 @@
 //! 1. **Plan on a coarse grid** (spacing ×2 or ×4, at least 32 cells across): a secant search
 //!    finds the end displacement with F(d_end) just above the requested maximum, the steps are
 //!    laid out denser at low load (d_k = d_end (k/K)^1.5) and halved wherever the curve bends
-//!    by more than a few degrees.
+//!    by more than a few degrees; where its upper part is smooth, every other step is left out
+//!    (the interpolant through the others predicts it).
 //! 2. **Solve on the requested grid** at the planned displacements, split into one contiguous
 //!    chain per core (one chain with its transforms on all cores on large grids). Each chain
 //!    starts from the coarse pressure at its first displacement, prolonged bilinearly to the

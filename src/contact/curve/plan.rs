@@ -10,7 +10,13 @@ use crate::error::{Error, Result, number_text};
 use crate::monitor::Monitor;
 
 /// Bend angle (degrees, in coordinates normalised by the curve's end point) above which both
-/// neighbouring steps are halved.
+/// neighbouring steps are halved. Measured with 25 base steps against dense 1e-9 curves
+/// (profiles a, b, c with seeds 1–3 at 64 × 115 and the paper reference at 10 and 5 mm, the
+/// upper part thinned): 5° leaves 315 of the 345 points and moves the worst |ΔF|/F where 300
+/// cells or more touch from 6.5e-4 to 7.0e-4; 8° (before thinning) 262 of 331 points, and the
+/// error below 300 cells on profile b, seed 1, from 4.8e-5 to 1.6e-4 of F_max (the test's
+/// bound is 1e-4). The turn measured in (ln d, ln F) instead, at 4°: 297 of 331 points, the
+/// same 1.6e-4.
 const BEND_REFINE_DEGREES: f64 = 4.0;
 /// Planned steps at or above this share of the end force may be left out where the curve is
 /// smooth ([`thin_smooth_steps`]); below it the grid's F(d) bends at every few cells that come
@@ -360,9 +366,9 @@ mod tests {
             .filter(|&k| force(all[k]) >= THIN_FROM_FORCE_SHARE * f_end)
             .collect();
         let kept: Vec<bool> = all.iter().map(|x| d.contains(x)).collect();
-        for k in 0..25 {
+        for (k, &step_kept) in kept.iter().enumerate() {
             let upper_and_dropped = upper.contains(&k) && k != 24 && (24 - k) % 2 == 1;
-            assert_eq!(kept[k], !upper_and_dropped, "step {k}");
+            assert_eq!(step_kept, !upper_and_dropped, "step {k}");
         }
         // Steps 17–25 (1-based) carry 0.4 F_end or more: 24, 22, 20 and 18 are left out.
         assert_eq!(d.len(), 21);
