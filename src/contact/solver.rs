@@ -689,7 +689,7 @@ fn stencil_at(s: &[f64; 9], r: &[f64], (rows, cols): (usize, usize), k: usize) -
     acc
 }
 
-/// Two solutions of a chain to extrapolate from: (scaled pressure, its exact deflection) at
+/// Two solutions of a chain to extrapolate from: (scaled pressure, its deflection) at
 /// the older and the previous displacement, and r = (d − d₁)/(d₁ − d₀).
 pub struct Extrapolation<'a> {
     /// Older solution (p₀, u₀).

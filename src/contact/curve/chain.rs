@@ -102,11 +102,12 @@ pub(super) struct Chain {
     pub(super) current: Vec<f64>,
     pub(super) history: Vec<f64>,
     pub(super) stats: LevelStats,
-    /// Exact deflections of `older`, `previous` and `current`.
+    /// Deflections of `older`, `previous` and `current` (exact, or with single-precision search
+    /// within about 1.5e-7 d of K p: `ContactSolver::deflection`).
     deflections: [Deflection; 3],
 }
 
-/// The exact deflection K p of one of a chain's solutions, tagged with the displacement it was
+/// The deflection K p of one of a chain's solutions, tagged with the displacement it was
 /// solved at and the sum of its pressure (None: not known), so a pressure replaced from outside
 /// the chain is never paired with a stale deflection.
 struct Deflection {
