@@ -417,7 +417,11 @@ fn solve_fine_chains(
     let started = Instant::now();
     let kernel = HalfSpaceKernel::shared(surface.rows(), surface.cols(), surface.spacing_m());
     let total = plan.displacements_m.len();
-    let ranges = balanced_ranges(&plan.reports, chain_count(surface, total));
+    let ranges = balanced_ranges(
+        &plan.reports,
+        &plan.displacements_m,
+        chain_count(surface, total),
+    );
     let chains = ranges.len();
     let done = std::sync::atomic::AtomicUsize::new(0);
     let outcomes: Vec<Result<(Chain, Vec<SolveReport>)>> = ranges

@@ -6,18 +6,28 @@ use std::ops::Range;
 use crate::contact::solver::SolveReport;
 
 /// The predicted cost of each planned step on the requested grid, from the planning grid's
-/// contact fraction c there: 1 + 1.5 √(c / c_last). Measured on the paper-reference curve
-/// (CPU time per fine step, 10 and 5 mm): a step at full load costs 1.9–2.4 times one near
-/// first contact, a step at a tenth of the last contact fraction about 1.3–1.4 times; the
-/// planning grid's iteration counts (near 9 throughout) do not show it.
-fn predicted_step_costs(plan_reports: &[SolveReport]) -> Vec<f64> {
+/// contact fraction c there and the step's relative length ρ = (d_k − d_{k−1}) / d_k:
+/// (1 + 6.75 √(c / c_last)) (ρ / 0.06)^0.2. Fitted to the wall time of every fine step of the
+/// paper-reference curve on one chain at 10, 5 and 2.2 mm after the upper steps were thinned
+/// (each grid's time scale free): within 16–18 % on every step, where the earlier
+/// 1 + 1.5 √(c / c_last) missed by 71–78 % (a step at full load costs 4–5 times one near first
+/// contact, a thinned step of twice the length about 1.4 times its neighbour) and split the
+/// 2.2 mm curve into chains of 1.8 and 3.0 s. The planning grid's iteration counts (near 9
+/// throughout) do not show it.
+fn predicted_step_costs(plan_reports: &[SolveReport], displacements_m: &[f64]) -> Vec<f64> {
     let last_fraction = plan_reports
         .last()
         .map_or(0.0, |r| r.contact_fraction)
         .max(f64::MIN_POSITIVE);
+    let lower = std::iter::once(0.0).chain(displacements_m.iter().copied());
     plan_reports
         .iter()
-        .map(|r| 1.0 + 1.5 * (r.contact_fraction / last_fraction).sqrt())
+        .zip(displacements_m.iter().zip(lower))
+        .map(|(r, (&d, below))| {
+            let relative_step = if d > 0.0 { (d - below) / d } else { 1.0 };
+            (1.0 + 6.75 * (r.contact_fraction / last_fraction).sqrt())
+                * (relative_step / 0.06).powf(0.2)
+        })
         .collect()
 }
 
@@ -25,8 +35,12 @@ fn predicted_step_costs(plan_reports: &[SolveReport]) -> Vec<f64> {
 /// cost is smallest ([`predicted_step_costs`]), each chain after the first paying its first
 /// step twice (a start from the prolonged planning-grid pressure takes about twice the work of
 /// an extrapolated one). The split depends on the plan only, not on timing.
-pub(super) fn balanced_ranges(plan_reports: &[SolveReport], chains: usize) -> Vec<Range<usize>> {
-    let costs = predicted_step_costs(plan_reports);
+pub(super) fn balanced_ranges(
+    plan_reports: &[SolveReport],
+    displacements_m: &[f64],
+    chains: usize,
+) -> Vec<Range<usize>> {
+    let costs = predicted_step_costs(plan_reports, displacements_m);
     let fill = |capacity: f64| -> Vec<Range<usize>> {
         let mut ranges = Vec::with_capacity(chains);
         let (mut start, mut load) = (0, 0.0);
@@ -87,10 +101,20 @@ mod tests {
             .fold(0.0, f64::max)
     }
 
+    /// Equal relative steps (ρ = 0.06 throughout is the layout's step at k = 25): the cost
+    /// grows with the root of the contact fraction; a step twice as long costs 2^0.2 more.
     #[test]
-    fn a_step_costs_more_the_more_of_the_last_contact_it_has() {
-        let costs = predicted_step_costs(&[report(0.0), report(0.25), report(1.0)]);
-        assert_eq!(costs, vec![1.0, 1.75, 2.5]);
+    fn a_step_costs_more_the_more_of_the_last_contact_it_has_and_the_longer_it_is() {
+        let displacements: Vec<f64> = (0..4).map(|k| 0.94f64.powi(-k)).collect();
+        let reports = [report(0.0), report(0.0), report(0.25), report(1.0)];
+        let costs = predicted_step_costs(&reports, &displacements);
+        let expected = [1.0, 1.0 + 6.75 * 0.5, 1.0 + 6.75];
+        for (c, e) in costs[1..].iter().zip(expected) {
+            assert!((c - e).abs() < 1e-12 * e, "{c} {e}");
+        }
+        let longer = predicted_step_costs(&reports[..2], &[1.0, 1.12 / 1.0]);
+        let short = predicted_step_costs(&reports[..2], &[1.0, 1.06 / 1.0]);
+        assert!(longer[1] > short[1]);
     }
 
     /// Two chains on a curve whose steps get dearer: the split is contiguous, covers every
@@ -100,8 +124,9 @@ mod tests {
         let reports: Vec<SolveReport> = (1..=34)
             .map(|k| report(0.3 * (k as f64 / 34.0).powi(2)))
             .collect();
-        let costs = predicted_step_costs(&reports);
-        let ranges = balanced_ranges(&reports, 2);
+        let displacements: Vec<f64> = (1..=34).map(|k| (k as f64 / 34.0).powf(1.5)).collect();
+        let costs = predicted_step_costs(&reports, &displacements);
+        let ranges = balanced_ranges(&reports, &displacements, 2);
         assert_eq!(ranges.len(), 2);
         assert_eq!((ranges[0].start, ranges[0].end), (0, ranges[1].start));
         assert_eq!(ranges[1].end, reports.len());
@@ -116,8 +141,9 @@ mod tests {
     #[test]
     fn one_chain_takes_every_step_and_more_chains_than_steps_leave_none_empty() {
         let reports: Vec<SolveReport> = (1..=5).map(|k| report(k as f64)).collect();
-        assert_eq!(balanced_ranges(&reports, 1), vec![0..5]);
-        let ranges = balanced_ranges(&reports, 8);
+        let displacements: Vec<f64> = (1..=5).map(f64::from).collect();
+        assert_eq!(balanced_ranges(&reports, &displacements, 1), vec![0..5]);
+        let ranges = balanced_ranges(&reports, &displacements, 8);
         assert!(ranges.iter().all(|r| !r.is_empty()));
         assert_eq!(ranges.last().map(|r| r.end), Some(5));
         assert!(ranges.windows(2).all(|w| w[0].end == w[1].start));
