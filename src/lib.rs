@@ -21,6 +21,7 @@ pub mod resources;
 pub mod scan;
 pub mod scenario;
 pub mod signature;
+mod simd;
 pub mod spectra;
 pub mod surface;
 

@@ -27,6 +27,7 @@ use std::sync::Arc;
 use super::convolution::{HalfSpaceKernel, HalfSpaceOperator, Threads};
 use crate::error::{Error, Result};
 use crate::monitor::Monitor;
+use crate::simd::dispatch_avx2;
 use crate::surface::Surface;
 
 mod anchor;
@@ -538,104 +539,48 @@ impl ContactSolver {
     }
 }
 
-/// Row i of u += Σ lift_k K(·, k) over the truncated cells k = (i0, j0): each adds its
-/// influence row at offset |i − i0|, mirrored left of j0. With AVX2 four cells per
-/// instruction (the same operations in the same order, so the same values).
-fn add_influence_rows(
-    kernel: &HalfSpaceKernel,
-    truncated: &[(usize, f64)],
-    i: usize,
-    u_row: &mut [f64],
-) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the processor has AVX2, checked just above.
-        return unsafe { add_influence_rows_avx2(kernel, truncated, i, u_row) };
-    }
-    add_influence_rows_lanes(kernel, truncated, i, u_row);
-}
-
-/// [`add_influence_rows`] compiled for AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn add_influence_rows_avx2(
-    kernel: &HalfSpaceKernel,
-    truncated: &[(usize, f64)],
-    i: usize,
-    u_row: &mut [f64],
-) {
-    add_influence_rows_lanes(kernel, truncated, i, u_row);
-}
-
-/// The body of [`add_influence_rows`].
-#[inline(always)]
-fn add_influence_rows_lanes(
-    kernel: &HalfSpaceKernel,
-    truncated: &[(usize, f64)],
-    i: usize,
-    u_row: &mut [f64],
-) {
-    let cols = u_row.len();
-    for &(k, lift) in truncated {
-        let (i0, j0) = (k / cols, k % cols);
-        let row = kernel.influence_row(i.abs_diff(i0));
-        let (left, right) = u_row.split_at_mut(j0);
-        for (u, k) in right.iter_mut().zip(row) {
-            *u += lift * k;
-        }
-        for (u, k) in left.iter_mut().rev().zip(&row[1..]) {
-            *u += lift * k;
+dispatch_avx2! {
+    /// Row i of u += Σ lift_k K(·, k) over the truncated cells k = (i0, j0): each adds its
+    /// influence row at offset |i − i0|, mirrored left of j0 (four cells per instruction with
+    /// AVX2).
+    fn add_influence_rows(
+        kernel: &HalfSpaceKernel,
+        truncated: &[(usize, f64)],
+        i: usize,
+        u_row: &mut [f64],
+    ) {
+        let cols = u_row.len();
+        for &(k, lift) in truncated {
+            let (i0, j0) = (k / cols, k % cols);
+            let row = kernel.influence_row(i.abs_diff(i0));
+            let (left, right) = u_row.split_at_mut(j0);
+            for (u, k) in right.iter_mut().zip(row) {
+                *u += lift * k;
+            }
+            for (u, k) in left.iter_mut().rev().zip(&row[1..]) {
+                *u += lift * k;
+            }
         }
     }
 }
 
-/// The gap pass's whole-grid part: u ← u − τ q and the free flag (p > 0 or g0 − d + u < 0) of
-/// every cell, for `(d, τ) = displacement_and_step`. No cell depends on another, so the loop
-/// vectorises; with AVX2 it runs four cells per instruction (the same operations in the same
-/// order, so the same values).
-fn free_flags(
-    u: &mut [f64],
-    q: &[f64],
-    g0: &[f64],
-    p: &[f64],
-    flags: &mut [u8],
-    displacement_and_step: (f64, f64),
-) {
-    #[cfg(target_arch = "x86_64")]
-    if std::arch::is_x86_feature_detected!("avx2") {
-        // SAFETY: the processor has AVX2, checked just above.
-        return unsafe { free_flags_avx2(u, q, g0, p, flags, displacement_and_step) };
-    }
-    free_flags_lanes(u, q, g0, p, flags, displacement_and_step);
-}
-
-/// [`free_flags`] compiled for AVX2.
-#[cfg(target_arch = "x86_64")]
-#[target_feature(enable = "avx2")]
-fn free_flags_avx2(
-    u: &mut [f64],
-    q: &[f64],
-    g0: &[f64],
-    p: &[f64],
-    flags: &mut [u8],
-    displacement_and_step: (f64, f64),
-) {
-    free_flags_lanes(u, q, g0, p, flags, displacement_and_step);
-}
-
-/// The body of [`free_flags`].
-#[inline(always)]
-fn free_flags_lanes(
-    u: &mut [f64],
-    q: &[f64],
-    g0: &[f64],
-    p: &[f64],
-    flags: &mut [u8],
-    (d_m, step): (f64, f64),
-) {
-    for ((((u, &q), &g0), &p), flag) in u.iter_mut().zip(q).zip(g0).zip(p).zip(flags) {
-        *u -= step * q;
-        *flag = u8::from((p > 0.0) | (g0 - d_m + *u < 0.0));
+dispatch_avx2! {
+    /// The gap pass's whole-grid part: u ← u − τ q and the free flag (p > 0 or g0 − d + u < 0)
+    /// of every cell, for `(d, τ) = displacement_and_step`. No cell depends on another, so the
+    /// loop vectorises (four cells per instruction with AVX2).
+    fn free_flags(
+        u: &mut [f64],
+        q: &[f64],
+        g0: &[f64],
+        p: &[f64],
+        flags: &mut [u8],
+        displacement_and_step: (f64, f64),
+    ) {
+        let (d_m, step) = displacement_and_step;
+        for ((((u, &q), &g0), &p), flag) in u.iter_mut().zip(q).zip(g0).zip(p).zip(flags) {
+            *u -= step * q;
+            *flag = u8::from((p > 0.0) | (g0 - d_m + *u < 0.0));
+        }
     }
 }
 

@@ -16,6 +16,8 @@ use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
 use rustfft::num_complex::Complex;
 use rustfft::{Fft, FftNum, FftPlanner};
 
+use crate::simd::dispatch_avx2;
+
 /// Rows or columns moved together in the transposes, to keep reads and writes in cache lines.
 const TILE: usize = 8;
 
@@ -245,32 +247,9 @@ impl<T: Sample> ConvolutionBuffers<T> {
     }
 }
 
-/// Runs `body` compiled for AVX2 where the processor has it (the same operations in the same
-/// order, so the same values; the loops of the glue between the transforms are twice as wide).
-macro_rules! dispatch_avx2 {
-    ($(#[$doc:meta])* fn $name:ident<$t:ident>($($arg:ident: $ty:ty),*) $body:block) => {
-        $(#[$doc])*
-        fn $name<$t: Sample>($($arg: $ty),*) {
-            #[inline(always)]
-            fn lanes<$t: Sample>($($arg: $ty),*) $body
-            #[cfg(target_arch = "x86_64")]
-            #[target_feature(enable = "avx2")]
-            fn avx2<$t: Sample>($($arg: $ty),*) {
-                lanes($($arg),*)
-            }
-            #[cfg(target_arch = "x86_64")]
-            if std::arch::is_x86_feature_detected!("avx2") {
-                // SAFETY: the processor has AVX2, checked just above.
-                return unsafe { avx2($($arg),*) };
-            }
-            lanes($($arg),*)
-        }
-    };
-}
-
 dispatch_avx2! {
     /// dst = src in the pipeline's sample type.
-    fn narrow<T>(dst: &mut [T], src: &[f64]) {
+    fn narrow<T: Sample>(dst: &mut [T], src: &[f64]) {
         for (d, &v) in dst.iter_mut().zip(src) {
             *d = T::from_double(v);
         }
@@ -279,7 +258,7 @@ dispatch_avx2! {
 
 dispatch_avx2! {
     /// column ·= kernel, bin by bin (the kernel's spectrum is real).
-    fn scale<T>(column: &mut [Complex<T>], kernel: &[T]) {
+    fn scale<T: Sample>(column: &mut [Complex<T>], kernel: &[T]) {
         for (v, &k) in column.iter_mut().zip(kernel) {
             *v = *v * k;
         }
@@ -288,7 +267,7 @@ dispatch_avx2! {
 
 dispatch_avx2! {
     /// dst = src in f64.
-    fn widen<T>(dst: &mut [f64], src: &[T]) {
+    fn widen<T: Sample>(dst: &mut [f64], src: &[T]) {
         for (d, &v) in dst.iter_mut().zip(src) {
             *d = v.to_double();
         }
