@@ -655,6 +655,17 @@ struct GapState {
 mod tests {
     use super::*;
 
+    /// Non-negative pressures on a few spots of a grid of `cells` cells, different per seed
+    /// (the start and anchor tests' pressures).
+    pub(super) fn spots(cells: usize, seed: usize) -> Vec<f64> {
+        (0..cells)
+            .map(|k| {
+                let v = ((k * 7919 + seed * 104_729) % 97) as f64 / 97.0;
+                if v > 0.7 { v - 0.7 } else { 0.0 }
+            })
+            .collect()
+    }
+
     /// The word-at-a-time gather lists exactly the flagged cells, in order, on lengths that
     /// are and are not multiples of eight, with flagged cells in the tail and at word edges.
     #[test]

@@ -53,20 +53,11 @@ impl ContactSolver {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::contact::solver::tests::spots;
     use crate::contact::solver::{Extrapolation, Tolerance};
     use crate::contact::{CurveOptions, compute_curve};
     use crate::monitor::Monitor;
     use crate::surface::{PaperProfile, Surface, paper_profile};
-
-    /// Non-negative pressures on a few spots, different per seed.
-    fn spots(cells: usize, seed: usize) -> Vec<f64> {
-        (0..cells)
-            .map(|k| {
-                let v = ((k * 7919 + seed * 104_729) % 97) as f64 / 97.0;
-                if v > 0.7 { v - 0.7 } else { 0.0 }
-            })
-            .collect()
-    }
 
     fn largest(values: impl Iterator<Item = f64>) -> f64 {
         values.fold(0.0, |m, v| m.max(v.abs()))

@@ -85,17 +85,8 @@ impl ContactSolver {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::contact::solver::tests::spots;
     use crate::surface::Surface;
-
-    /// Non-negative pressures on a few spots, different per seed.
-    fn spots(rows: usize, cols: usize, seed: usize) -> Vec<f64> {
-        (0..rows * cols)
-            .map(|k| {
-                let v = ((k * 7919 + seed * 104_729) % 97) as f64 / 97.0;
-                if v > 0.7 { v - 0.7 } else { 0.0 }
-            })
-            .collect()
-    }
 
     /// The extrapolated start's deflection is K of the clipped extrapolated pressure, with a
     /// few clipped cells (influence-column corrections) and with many (one convolution).
@@ -105,7 +96,7 @@ mod tests {
         let surface = Surface::flat(rows, cols, 0.01).unwrap();
         let mut solver = ContactSolver::new(&surface);
         let deflection = |solver: &mut ContactSolver, p: &[f64]| solver.gap_after(0.0, p);
-        let older = spots(rows, cols, 1);
+        let older = spots(rows * cols, 1);
         // Four cells leave contact: the extrapolation goes negative there only.
         let mut previous = older.clone();
         for k in (0..rows * cols)
@@ -119,7 +110,7 @@ mod tests {
             ("few", previous, 4..5, 0),
             (
                 "many",
-                spots(rows, cols, 2),
+                spots(rows * cols, 2),
                 MAX_DIRECT_CORRECTIONS + 1..usize::MAX,
                 1,
             ),
