@@ -151,3 +151,35 @@ fn the_plan_is_the_same_on_one_thread_and_on_two() {
         assert!((a - b).abs() <= 1e-5 * b.abs(), "{a} vs {b}");
     }
 }
+
+/// The requested grid is softer than the planning grid, and the plan's end force (1 to 1.03
+/// F_max there) fell below F_max on it in 6 of these 12 curves, each of which then needed an
+/// extension solve. The end re-aimed on the requested grid lands it in the band without one.
+#[test]
+fn the_curve_ends_in_the_force_band_without_an_extension() {
+    let options = CurveOptions::default();
+    let monitor = Monitor::none();
+    for profile in [PaperProfile::B, PaperProfile::C] {
+        for seed in 1..=3 {
+            for rows in [64, 100] {
+                let surface = paper_profile(
+                    profile,
+                    seed,
+                    rows,
+                    rows * 9 / 5,
+                    1.0 / rows as f64,
+                    0.01,
+                    1e-3,
+                )
+                .unwrap();
+                let plan = plan_curve(&surface, E_STAR, &options, &monitor).unwrap();
+                let run = solve_planned(&surface, &plan, &monitor).unwrap();
+                let forces = run.curve.force_n();
+                let case = format!("profile {profile:?}, seed {seed}, {rows} rows");
+                assert_eq!(forces.len(), plan.displacements_m.len() + 1, "{case}");
+                let end = forces[forces.len() - 1] / options.max_force_n;
+                assert!((1.0..=1.03).contains(&end), "{case}: F_end / F_max = {end}");
+            }
+        }
+    }
+}

@@ -40,7 +40,7 @@ mod split;
 
 use chain::{Chain, MAX_COARSE_FACTOR};
 pub use chain::{CurveOptions, LevelStats};
-use plan::{extend_to_max_force, plan_steps};
+use plan::{extend_to_max_force, plan_steps, reaimed_end_displacement};
 use split::balanced_ranges;
 
 /// Planning grids keep at least this many cells across their smaller side. Measured on the
@@ -353,13 +353,12 @@ pub fn solve_planned(surface: &Surface, plan: &CurvePlan, monitor: &Monitor) -> 
     if plan.factor == 1 {
         return Ok(plan.planned.clone());
     }
-    let (chain, reports) = solve_fine_chains(surface, plan, monitor)?;
+    let (chain, solved) = solve_fine_chains(surface, plan, monitor)?;
     let mut points = vec![(0.0, 0.0, 0.0)];
     points.extend(
-        plan.displacements_m
+        solved
             .iter()
-            .zip(&reports)
-            .map(|(&d, r)| (d, r.force_n, r.contact_fraction)),
+            .map(|(d, r)| (*d, r.force_n, r.contact_fraction)),
     );
     finished_run(
         chain,
@@ -406,13 +405,14 @@ fn curve_of(points: Vec<(f64, f64, f64)>) -> Result<ForceDisplacement> {
     ForceDisplacement::new(d, f, c)
 }
 
-/// Solve the planned displacements on the requested grid in parallel chains. Returns the last
-/// chain (to extend the curve from) with the statistics of all chains, and every report.
+/// Solve the planned displacements on the requested grid in parallel chains, the last one
+/// re-aimed on this grid ([`reaimed_end_displacement`]). Returns the last chain (to extend the
+/// curve from) with the statistics of all chains, and every displacement with its report.
 fn solve_fine_chains(
     surface: &Surface,
     plan: &CurvePlan,
     monitor: &Monitor,
-) -> Result<(Chain, Vec<SolveReport>)> {
+) -> Result<(Chain, Vec<(f64, SolveReport)>)> {
     let (contact_modulus_pa, options) = (plan.contact_modulus_pa, &plan.options);
     let started = Instant::now();
     let kernel = HalfSpaceKernel::shared(surface.rows(), surface.cols(), surface.spacing_m());
@@ -424,7 +424,7 @@ fn solve_fine_chains(
     );
     let chains = ranges.len();
     let done = std::sync::atomic::AtomicUsize::new(0);
-    let outcomes: Vec<Result<(Chain, Vec<SolveReport>)>> = ranges
+    let outcomes: Vec<Result<(Chain, Vec<(f64, SolveReport)>)>> = ranges
         .into_par_iter()
         .map(|range| {
             let threads = if chains > 1 {
@@ -434,16 +434,28 @@ fn solve_fine_chains(
             };
             let mut chain = Chain::new(surface, kernel.clone(), threads);
             let start = prolonged_start(surface, plan, range.start);
-            let mut reports = Vec::with_capacity(range.len());
+            let mut solved: Vec<(f64, SolveReport)> = Vec::with_capacity(range.len());
             for k in range.clone() {
                 let first = (k == range.start).then_some(&start[..]);
-                reports.push(chain.solve_next(
-                    plan.displacements_m[k],
+                let d_m = match solved.len().checked_sub(2) {
+                    Some(i) if k + 1 == total => {
+                        let coarse = |j: usize| (plan.displacements_m[j], plan.reports[j].force_n);
+                        reaimed_end_displacement(
+                            [coarse(k - 2), coarse(k - 1), coarse(k)],
+                            [solved[i].1.force_n, solved[i + 1].1.force_n],
+                            options.max_force_n,
+                        )
+                    }
+                    _ => plan.displacements_m[k],
+                };
+                let report = chain.solve_next(
+                    d_m,
                     first,
                     contact_modulus_pa,
                     &options.tolerance,
                     monitor,
-                )?);
+                )?;
+                solved.push((d_m, report));
                 let finished = done.fetch_add(1, std::sync::atomic::Ordering::Relaxed) + 1;
                 monitor.report(
                     "contact curve",
@@ -457,22 +469,22 @@ fn solve_fine_chains(
                     finished as f64 / total as f64,
                 );
             }
-            Ok((chain, reports))
+            Ok((chain, solved))
         })
         .collect();
     let mut stats = LevelStats::new(surface);
-    let mut reports = Vec::with_capacity(total);
+    let mut solved = Vec::with_capacity(total);
     let mut last = None;
     for outcome in outcomes {
-        let (chain, chain_reports) = outcome?;
+        let (chain, chain_solved) = outcome?;
         stats.absorb(&chain.stats);
-        reports.extend(chain_reports);
+        solved.extend(chain_solved);
         last = Some(chain);
     }
     let mut last = last.ok_or_else(|| Error::invalid("curve steps", 0, "at least one step"))?;
     stats.elapsed = started.elapsed();
     last.stats = stats;
-    Ok((last, reports))
+    Ok((last, solved))
 }
 
 /// Solves at given displacements.

@@ -28,6 +28,9 @@ const THIN_ERROR: f64 = 3e-4;
 /// Secant search target: the last planned point lies between 1 and this many times the
 /// maximum force.
 const END_FORCE_MARGIN: f64 = 1.03;
+/// The requested grid's force at the planned end displacement predicted below this many times
+/// the maximum force: the end is re-aimed ([`reaimed_end_displacement`]).
+const REAIM_BELOW: f64 = 1.003;
 /// Secant iterations of the search for the curve's last displacement.
 const END_SEARCH_ITERATIONS: usize = 60;
 
@@ -291,6 +294,35 @@ fn find_end_displacement(
     }
 }
 
+/// The last displacement re-aimed on the requested grid, which is softer than the planning
+/// grid by a share that changes slowly along the curve (1–3.5 % at the end of the paper
+/// reference's 10, 5 and 2.2 mm curves). The ratio of the requested grid's force to the plan's,
+/// extrapolated linearly in d from the two steps before the last, predicts F at the planned
+/// end; if that falls below [`REAIM_BELOW`] F_max the end moves to where the local power law
+/// F ∝ d^m through the step before puts the prediction at the end search's target, so the
+/// curve needs no extension. `plan`: (d, F) at the last three planned steps; `forces_n`: the
+/// requested grid's forces at the first two of them.
+pub(super) fn reaimed_end_displacement(
+    plan: [(f64, f64); 3],
+    forces_n: [f64; 2],
+    max_force_n: f64,
+) -> f64 {
+    let [(d0, planned0), (d1, planned1), (d2, planned2)] = plan;
+    let (ratio0, ratio1) = (forces_n[0] / planned0, forces_n[1] / planned1);
+    let predicted = (ratio1 + (ratio1 - ratio0) * (d2 - d1) / (d1 - d0)) * planned2;
+    if predicted.is_nan() || predicted >= REAIM_BELOW * max_force_n {
+        return d2;
+    }
+    let exponent = (predicted / forces_n[1]).ln() / (d2 / d1).ln();
+    let target = 0.5 * (1.0 + END_FORCE_MARGIN) * max_force_n;
+    let reaimed = d2 * (target / predicted).powf(1.0 / exponent);
+    if exponent > 0.0 && reaimed.is_finite() && reaimed > d1 {
+        reaimed
+    } else {
+        d2
+    }
+}
+
 /// Keep stepping with the last step length until the force exceeds the maximum (the fine
 /// grid may be softer than the planning grid).
 pub(super) fn extend_to_max_force(
@@ -354,6 +386,36 @@ mod tests {
         thin_smooth_steps(&mut d, &mut r, &mut p);
         let kept_pressures = p.iter().map(|p| p[0]).collect();
         (d, r.iter().map(|r| r.force_n).collect(), kept_pressures)
+    }
+
+    /// A requested grid 2 % softer than the plan on F = a d^1.3: the end moves to where its
+    /// force is the end search's target, exactly (the ratio and the power law are exact here).
+    #[test]
+    fn an_end_short_of_the_maximum_force_is_reaimed_to_the_target() {
+        let planned = |d: f64| 600e3 * (d / 1.45e-3).powf(1.3);
+        let fine = |d: f64| 0.98 * planned(d);
+        let d = [1.12e-3, 1.29e-3, 1.46e-3];
+        let plan = d.map(|d| (d, planned(d)));
+        let reaimed = reaimed_end_displacement(plan, [fine(d[0]), fine(d[1])], 600e3);
+        assert!(reaimed > d[2]);
+        let target = 0.5 * (1.0 + END_FORCE_MARGIN) * 600e3;
+        assert!((fine(reaimed) / target - 1.0).abs() < 1e-12);
+        // A softness that grows towards the end is extrapolated: 3 %, 2 %, then 1 %.
+        let softness = [0.97, 0.98, 0.99];
+        let forces = [softness[0] * planned(d[0]), softness[1] * planned(d[1])];
+        let reaimed = reaimed_end_displacement(plan, forces, 600e3);
+        let force = softness[2] * planned(d[2]) * (reaimed / d[2]).powf(1.3);
+        assert!((force / target - 1.0).abs() < 1e-3, "{force}");
+    }
+
+    /// Predicted at or above 1.003 F_max (or not predictable), the planned end stays.
+    #[test]
+    fn an_end_predicted_in_the_band_is_kept() {
+        let d = [1.12e-3, 1.29e-3, 1.46e-3];
+        let plan = [(d[0], 420e3), (d[1], 510e3), (d[2], 610e3)];
+        for forces in [[415e3, 504e3], [420e3, 510e3], [f64::NAN, 510e3]] {
+            assert_eq!(reaimed_end_displacement(plan, forces, 600e3), d[2]);
+        }
     }
 
     #[test]
