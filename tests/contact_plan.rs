@@ -99,6 +99,24 @@ fn the_plans_curve_is_its_planned_points_on_the_planning_grid() {
     assert_eq!(plan.planned.levels[0].rows, plan.coarse_surface.rows());
 }
 
+/// The paper-reference grids plan on 40 mm (10 mm, ×4), 20 mm (5 mm, ×4) and 17.6 mm
+/// (2.2 mm, ×8: 57 × 103 keeps 50 cells across); a grid under 50 cells across plans on itself.
+#[test]
+fn each_grid_plans_on_the_coarsest_grid_that_keeps_enough_cells() {
+    let options = CurveOptions::default();
+    for (spacing_mm, factor) in [(10.0f64, 4.0), (5.0, 4.0), (2.2, 8.0), (25.0, 1.0)] {
+        let spacing_m = spacing_mm * 1e-3;
+        let rows = (1.0 / spacing_m).round() as usize;
+        let cols = (1.8 / spacing_m).round() as usize;
+        let surface = Surface::flat(rows, cols, spacing_m).unwrap();
+        let planned = planning_spacing_m(&surface, &options);
+        assert!(
+            (planned / (factor * spacing_m) - 1.0).abs() < 1e-12,
+            "{spacing_mm} mm plans on {planned} m"
+        );
+    }
+}
+
 #[test]
 fn a_plan_is_refused_for_another_surface() {
     let options = CurveOptions::default();

@@ -38,7 +38,7 @@ mod chain;
 mod plan;
 mod split;
 
-use chain::{Chain, MAX_COARSE_FACTOR};
+use chain::Chain;
 pub use chain::{CurveOptions, LevelStats};
 use plan::{extend_to_max_force, plan_steps, reaimed_end_displacement};
 use split::balanced_ranges;
@@ -49,8 +49,16 @@ use split::balanced_ranges;
 /// on profiles a, b, c (seeds 1–3; the coarser plan adds up to three points where its curve
 /// bends), the curve 4.4e-4 of the dense reference (5.5e-4 before).
 const MIN_PLAN_CELLS: usize = 25;
+/// Planning grids coarsened more than four times keep at least this many cells across. On the
+/// paper's 2.2 mm grid (planned on 57 × 103 instead of 114 × 205) the curve is as close to a
+/// dense reference (80 points solved to 1e-9: 7.08e-4 against 7.07e-4 where 300 cells or more
+/// touch) with one point fewer; on the 5 mm grid, planned on 25 × 45 instead of 50 × 90, it
+/// moved from 2.4e-4 to 6.3e-4 with one point more.
+const MIN_PLAN_CELLS_BEYOND_4: usize = 50;
 /// The coarse start of [`forces_at_displacements`] keeps at least this many cells across.
 const MIN_START_CELLS: usize = 32;
+/// Largest coarsening factor of the coarse start of [`forces_at_displacements`].
+const MAX_START_FACTOR: usize = 4;
 /// Tolerance of the planning grid when it is coarser than the requested one: its forces only
 /// lay out the steps and its pressures only start the fine chains.
 const PLAN_TOLERANCE: f64 = 1e-4;
@@ -81,12 +89,16 @@ impl CurveRun {
         self.levels.iter().map(|l| l.iterations).sum()
     }
 }
-/// The coarsening factor of a coarse grid: the largest power of two up to `max_factor` that
-/// keeps at least `min_cells` cells across.
-fn coarse_factor(surface: &Surface, max_factor: usize, min_cells: usize) -> usize {
+/// The coarsening factor of a coarse grid: the largest power of two f up to `max_factor` that
+/// keeps at least `min_cells(f)` cells across.
+fn coarse_factor(
+    surface: &Surface,
+    max_factor: usize,
+    min_cells: impl Fn(usize) -> usize,
+) -> usize {
+    let across = surface.rows().min(surface.cols());
     let mut factor = 1;
-    while factor * 2 <= max_factor && surface.rows().min(surface.cols()) / (factor * 2) >= min_cells
-    {
+    while factor * 2 <= max_factor && across / (factor * 2) >= min_cells(factor * 2) {
         factor *= 2;
     }
     factor
@@ -94,7 +106,13 @@ fn coarse_factor(surface: &Surface, max_factor: usize, min_cells: usize) -> usiz
 
 /// The coarsening factor of the planning grid of `surface`'s curve.
 fn planning_factor(surface: &Surface, options: &CurveOptions) -> usize {
-    coarse_factor(surface, options.max_coarse_factor.max(1), MIN_PLAN_CELLS)
+    coarse_factor(surface, options.max_coarse_factor.max(1), |factor| {
+        if factor > 4 {
+            MIN_PLAN_CELLS_BEYOND_4
+        } else {
+            MIN_PLAN_CELLS
+        }
+    })
 }
 
 /// The spacing in m of the grid [`plan_curve`] plans the curve of `surface` on.
@@ -525,7 +543,7 @@ pub fn forces_at_displacements(
         },
         2 * Chain::memory_estimate_bytes(surface.rows(), surface.cols()),
     )?;
-    let factor = coarse_factor(surface, MAX_COARSE_FACTOR, MIN_START_CELLS);
+    let factor = coarse_factor(surface, MAX_START_FACTOR, |_| MIN_START_CELLS);
     let mut levels = Vec::new();
     let start = if factor > 1 {
         let coarse_surface = surface.coarsened(factor)?;

@@ -109,7 +109,6 @@ pub fn curve_options(scenario: &Scenario) -> CurveOptions {
     CurveOptions {
         max_force_n: scenario.curve.max_force_n,
         steps: scenario.curve.steps,
-        max_coarse_factor: 4,
         ..CurveOptions::default()
     }
 }

@@ -16,8 +16,9 @@ const CURVE_PRESSURE_CHANGE: f64 = 1e-5;
 /// error, about 1.3 × this against a 1e-10 solve (docs/physics.md, "Convergence").
 const CURVE_GAP: f64 = 1e-6;
 
-/// Largest coarsening factor of the planning grid.
-pub(super) const MAX_COARSE_FACTOR: usize = 4;
+/// Largest coarsening factor of the planning grid (beyond 4 only on grids fine enough,
+/// `planning_factor` in curve.rs).
+const MAX_COARSE_FACTOR: usize = 8;
 
 /// What to compute.
 #[derive(Debug, Clone, PartialEq)]
