@@ -10,6 +10,7 @@
 
 use rand::{RngCore, SeedableRng};
 use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::{Surface, lowpass_mirrored, normalise_to_range};
@@ -79,23 +80,40 @@ fn interpolation_stencils(nodes: usize, points: usize) -> Vec<([usize; 4], [f64;
         .collect()
 }
 
-/// Separable bicubic interpolation of an `n × n` lattice onto `rows × cols` cell centres.
-fn interpolate_lattice(lattice: &[f64], n: usize, rows: usize, cols: usize) -> Vec<f64> {
-    let along_x = interpolation_stencils(n, cols);
-    let along_y = interpolation_stencils(n, rows);
-    let mut partial = vec![0.0; n * cols];
-    for i in 0..n {
-        for (j, (idx, w)) in along_x.iter().enumerate() {
-            partial[i * cols + j] = (0..4).map(|k| w[k] * lattice[i * n + idx[k]]).sum();
+/// One lattice interpolated along x at every column: `partial[r][j] = Σₖ wₖ(j) lattice[r][idxₖ(j)]`,
+/// with the stencils of the rows, for the pass along y.
+struct AlongX {
+    partial: Vec<f64>,
+    along_y: Vec<([usize; 4], [f64; 4])>,
+}
+
+impl AlongX {
+    fn new(lattice: &[f64], n: usize, rows: usize, cols: usize) -> AlongX {
+        let along_x = interpolation_stencils(n, cols);
+        let mut partial = vec![0.0; n * cols];
+        for (lattice_row, partial_row) in lattice.chunks(n).zip(partial.chunks_mut(cols)) {
+            for (p, (idx, w)) in partial_row.iter_mut().zip(&along_x) {
+                *p = w[0] * lattice_row[idx[0]]
+                    + w[1] * lattice_row[idx[1]]
+                    + w[2] * lattice_row[idx[2]]
+                    + w[3] * lattice_row[idx[3]];
+            }
+        }
+        AlongX {
+            partial,
+            along_y: interpolation_stencils(n, rows),
         }
     }
-    let mut out = vec![0.0; rows * cols];
-    for (i, (idx, w)) in along_y.iter().enumerate() {
-        for j in 0..cols {
-            out[i * cols + j] = (0..4).map(|k| w[k] * partial[idx[k] * cols + j]).sum();
+
+    /// Add the lattice's separable bicubic interpolation at grid row `i` to `heights_row`.
+    fn add_row(&self, i: usize, heights_row: &mut [f64]) {
+        let cols = heights_row.len();
+        let (idx, w) = &self.along_y[i];
+        let [a, b, c, d] = idx.map(|r| &self.partial[r * cols..(r + 1) * cols]);
+        for ((((h, a), b), c), d) in heights_row.iter_mut().zip(a).zip(b).zip(c).zip(d) {
+            *h += w[0] * a + w[1] * b + w[2] * c + w[3] * d;
         }
     }
-    out
 }
 
 /// The paper's rough profile on a `rows × cols` grid of spacing Δ: heights from 0 to
@@ -113,14 +131,18 @@ pub fn paper_profile(
     require_positive("low-pass cutoff (m)", cutoff_m)?;
     require_positive("max height (m)", max_height_m)?;
     let lattices = lattice_values(seed);
-    let mut heights = vec![0.0; rows * cols];
-    for (lattice, &n) in lattices
+    let interpolated: Vec<AlongX> = lattices
         .iter()
         .zip(&LATTICE_SIZES)
         .take(profile.lattice_count())
-    {
-        let grid = interpolate_lattice(lattice, n, rows, cols);
-        heights.iter_mut().zip(grid).for_each(|(h, g)| *h += g);
+        .map(|(lattice, &n)| AlongX::new(lattice, n, rows, cols))
+        .collect();
+    let mut heights = vec![0.0; rows * cols];
+    if cols > 0 {
+        heights
+            .par_chunks_mut(cols)
+            .enumerate()
+            .for_each(|(i, row)| interpolated.iter().for_each(|l| l.add_row(i, row)));
     }
     lowpass_mirrored(&mut heights, rows, cols, spacing_m, cutoff_m);
     normalise_to_range(&mut heights, max_height_m);
