@@ -75,49 +75,42 @@ impl Dct {
 
     /// `x ← C`, the DCT-II of `x`.
     fn forward(&self, x: &mut [f64], work: &mut DctWork) {
-        let n = self.len;
-        let v = &mut work.reordered;
-        for (m, pair) in x.chunks(2).enumerate() {
-            v[m] = pair[0];
-            if let Some(&odd) = pair.get(1) {
-                v[n - 1 - m] = odd;
-            }
-        }
+        let (n, half) = (self.len, self.len / 2);
+        let (v, spectrum) = (&mut work.reordered, &mut work.spectrum);
+        let (evens, odds) = v.split_at_mut(n - half);
+        evens.iter_mut().zip(x.iter().step_by(2)).for_each(|(v, x)| *v = *x);
+        odds.iter_mut().rev().zip(x.iter().skip(1).step_by(2)).for_each(|(v, x)| *v = *x);
         self.forward
-            .process_with_scratch(v, &mut work.spectrum, &mut work.scratch)
+            .process_with_scratch(v, spectrum, &mut work.scratch)
             .expect("buffers sized by the FFT plan");
-        x[0] = work.spectrum[0].re;
-        for k in 1..=n / 2 {
-            let z = self.twiddles[k] * work.spectrum[k];
-            x[k] = z.re;
-            if n - k != k {
-                x[n - k] = -z.im;
-            }
-        }
+        // C[k] = Re(w V[k]) for k ≤ N/2 and C[N − k] = −Im(w V[k]) above.
+        let (low, high) = x.split_at_mut(half + 1);
+        low[0] = spectrum[0].re;
+        let rotated = self.twiddles[1..].iter().zip(&spectrum[1..]).map(|(w, v)| w * v);
+        low[1..].iter_mut().zip(rotated.clone()).for_each(|(c, z)| *c = z.re);
+        high.iter_mut().rev().zip(rotated).for_each(|(c, z)| *c = -z.im);
     }
 
     /// `c ← N x`, where `x` is the sequence whose DCT-II is `c` (the inverse without its `1/N`).
     fn inverse(&self, c: &mut [f64], work: &mut DctWork) {
-        let n = self.len;
-        let spectrum = &mut work.spectrum;
+        let (n, half) = (self.len, self.len / 2);
+        let (v, spectrum) = (&mut work.reordered, &mut work.spectrum);
+        // V[k] = conj(w) (C[k] − i C[N − k]).
         spectrum[0] = Complex::new(c[0], 0.0);
-        for k in 1..=n / 2 {
-            spectrum[k] = self.twiddles[k].conj() * Complex::new(c[k], -c[n - k]);
+        let pairs = c[1..=half].iter().zip(c[n - half..].iter().rev());
+        for ((v, w), (&ck, &cnk)) in spectrum[1..].iter_mut().zip(&self.twiddles[1..]).zip(pairs) {
+            *v = w.conj() * Complex::new(ck, -cnk);
         }
         if n % 2 == 0 {
             // V[N/2] = √2 C[N/2]: real up to rounding, as the real FFT requires.
-            spectrum[n / 2].im = 0.0;
+            spectrum[half].im = 0.0;
         }
-        let v = &mut work.reordered;
         self.inverse
             .process_with_scratch(spectrum, v, &mut work.scratch)
             .expect("buffers sized by the FFT plan");
-        for (m, pair) in c.chunks_mut(2).enumerate() {
-            pair[0] = v[m];
-            if let Some(odd) = pair.get_mut(1) {
-                *odd = v[n - 1 - m];
-            }
-        }
+        let (evens, odds) = v.split_at(n - half);
+        c.iter_mut().step_by(2).zip(evens).for_each(|(c, v)| *c = *v);
+        c.iter_mut().skip(1).step_by(2).zip(odds.iter().rev()).for_each(|(c, v)| *c = *v);
     }
 }
 
