@@ -31,8 +31,8 @@ fn profiles(c: &mut Criterion) {
 fn lowpass(c: &mut Criterion) {
     let spacing = 0.0022;
     let (rows, cols) = shape(spacing);
-    let surface = paper_profile(PaperProfile::C, 1, rows, cols, spacing, 0.01, 1e-3)
-        .expect("valid surface");
+    let surface =
+        paper_profile(PaperProfile::C, 1, rows, cols, spacing, 0.01, 1e-3).expect("valid surface");
     let mut heights = surface.heights_m().to_vec();
     c.bench_function("low-pass 455x818", |b| {
         b.iter(|| lowpass_mirrored(&mut heights, rows, cols, spacing, 0.01))
