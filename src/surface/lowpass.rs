@@ -78,14 +78,12 @@ impl Dct {
         let (n, half) = (self.len, self.len / 2);
         let (v, spectrum) = (&mut work.reordered, &mut work.spectrum);
         let (evens, odds) = v.split_at_mut(n - half);
-        evens
-            .iter_mut()
-            .zip(x.iter().step_by(2))
-            .for_each(|(v, x)| *v = *x);
-        odds.iter_mut()
-            .rev()
-            .zip(x.iter().skip(1).step_by(2))
-            .for_each(|(v, x)| *v = *x);
+        for (v, x) in evens.iter_mut().zip(x.iter().step_by(2)) {
+            *v = *x;
+        }
+        for (v, x) in odds.iter_mut().rev().zip(x.iter().skip(1).step_by(2)) {
+            *v = *x;
+        }
         self.forward
             .process_with_scratch(v, spectrum, &mut work.scratch)
             .expect("buffers sized by the FFT plan");
@@ -96,14 +94,12 @@ impl Dct {
             .iter()
             .zip(&spectrum[1..])
             .map(|(w, v)| w * v);
-        low[1..]
-            .iter_mut()
-            .zip(rotated.clone())
-            .for_each(|(c, z)| *c = z.re);
-        high.iter_mut()
-            .rev()
-            .zip(rotated)
-            .for_each(|(c, z)| *c = -z.im);
+        for (c, z) in low[1..].iter_mut().zip(rotated.clone()) {
+            *c = z.re;
+        }
+        for (c, z) in high.iter_mut().rev().zip(rotated) {
+            *c = -z.im;
+        }
     }
 
     /// `c ← N x`, where `x` is the sequence whose DCT-II is `c` (the inverse without its `1/N`).
@@ -124,15 +120,12 @@ impl Dct {
             .process_with_scratch(spectrum, v, &mut work.scratch)
             .expect("buffers sized by the FFT plan");
         let (evens, odds) = v.split_at(n - half);
-        c.iter_mut()
-            .step_by(2)
-            .zip(evens)
-            .for_each(|(c, v)| *c = *v);
-        c.iter_mut()
-            .skip(1)
-            .step_by(2)
-            .zip(odds.iter().rev())
-            .for_each(|(c, v)| *c = *v);
+        for (c, v) in c.iter_mut().step_by(2).zip(evens) {
+            *c = *v;
+        }
+        for (c, v) in c.iter_mut().skip(1).step_by(2).zip(odds.iter().rev()) {
+            *c = *v;
+        }
     }
 }
 
