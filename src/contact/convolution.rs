@@ -29,23 +29,37 @@ type KernelKey = (usize, usize, u64);
 static KERNELS: std::sync::Mutex<Vec<(KernelKey, Arc<HalfSpaceKernel>)>> =
     std::sync::Mutex::new(Vec::new());
 
-/// Smallest even number ≥ `n` whose only prime factors are 2, 3, 5 and 7 (fast FFT lengths).
-pub fn fast_fft_length(n: usize) -> usize {
-    let mut m = n.max(2);
-    loop {
-        if m % 2 == 0 {
-            let mut r = m;
-            for p in [2, 3, 5, 7] {
-                while r % p == 0 {
-                    r /= p;
-                }
-            }
-            if r == 1 {
-                return m;
-            }
+/// Smallest even number ≥ `n` whose only prime factors are 2, 3, 5 and 7: the real row
+/// transforms' length.
+fn row_fft_length(n: usize) -> usize {
+    smallest_even_length(n, |m| smooth_part(m, &[2, 3, 5, 7]) == 1)
+}
+
+/// Smallest even number ≥ `n` of the form 2^a 3^b with b ≤ 3: the complex column transforms'
+/// length. rustfft's AVX f32 column transforms take a quarter to a third fewer instructions at
+/// 216, 432 and 1024 than at the 7-smooth 200, 400 and 960 of the 10, 5 and 2.2 mm grids
+/// (factors of 5 go through a slower mixed radix), more than the longer columns add.
+fn column_fft_length(n: usize) -> usize {
+    smallest_even_length(n, |m| {
+        let odd = smooth_part(m, &[2]);
+        [1, 3, 9, 27].contains(&odd)
+    })
+}
+
+/// What is left of `m` after dividing out every factor in `primes`.
+fn smooth_part(mut m: usize, primes: &[usize]) -> usize {
+    for &p in primes {
+        while m % p == 0 {
+            m /= p;
         }
-        m += 1;
     }
+    m
+}
+
+fn smallest_even_length(n: usize, fast: impl Fn(usize) -> bool) -> usize {
+    (n.max(2)..)
+        .find(|&m| m % 2 == 0 && fast(m))
+        .unwrap_or(usize::MAX)
 }
 
 /// The influence kernel of one grid and its transforms, shared by all solvers on that grid.
@@ -67,12 +81,7 @@ pub struct HalfSpaceKernel {
 impl HalfSpaceKernel {
     /// Kernel of a `rows × cols` grid of square cells of side `spacing_m`.
     pub fn new(rows: usize, cols: usize, spacing_m: f64) -> Arc<Self> {
-        let layout = Layout {
-            rows,
-            cols,
-            padded_rows: fast_fft_length(2 * rows),
-            padded_cols: fast_fft_length(2 * cols),
-        };
+        let layout = Layout::padded(rows, cols);
         let (quarter_rows, quarter_cols) = (layout.padded_rows / 2 + 1, layout.padded_cols / 2 + 1);
         let quarter = (0..quarter_rows * quarter_cols)
             .map(|k| {
@@ -125,14 +134,8 @@ impl HalfSpaceKernel {
 
     /// Bytes a kernel and one operator hold for a `rows × cols` grid.
     pub fn memory_estimate_bytes(rows: usize, cols: usize) -> u64 {
-        let pr = fast_fft_length(2 * rows) as u64;
-        let sc = (fast_fft_length(2 * cols) / 2 + 1) as u64;
-        let layout = Layout {
-            rows,
-            cols,
-            padded_rows: pr as usize,
-            padded_cols: fast_fft_length(2 * cols),
-        };
+        let layout = Layout::padded(rows, cols);
+        let (pr, sc) = (layout.padded_rows as u64, layout.spectrum_cols() as u64);
         // Spectra (f64 + f32) + quarter table (f64) + the f64 and f32 work arrays.
         pr * sc * 12
             + (pr / 2 + 1) * sc * 8
@@ -449,10 +452,16 @@ mod tests {
 
     #[test]
     fn fast_lengths_are_smooth_and_even() {
-        assert_eq!(fast_fft_length(910), 960);
-        assert_eq!(fast_fft_length(1636), 1680);
-        assert_eq!(fast_fft_length(2), 2);
-        assert_eq!(fast_fft_length(11), 12);
+        assert_eq!(row_fft_length(1636), 1680);
+        assert_eq!(row_fft_length(720), 720);
+        assert_eq!(row_fft_length(2), 2);
+        assert_eq!(row_fft_length(11), 12);
+        assert_eq!(column_fft_length(200), 216);
+        assert_eq!(column_fft_length(400), 432);
+        assert_eq!(column_fft_length(910), 1024);
+        assert_eq!(column_fft_length(2), 2);
+        assert_eq!(column_fft_length(11), 12);
+        assert_eq!(column_fft_length(55), 64);
     }
 
     #[test]

@@ -16,6 +16,7 @@ use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
 use rustfft::num_complex::Complex;
 use rustfft::{Fft, FftNum, FftPlanner};
 
+use super::{column_fft_length, row_fft_length};
 use crate::simd::dispatch_avx2;
 
 /// Rows or columns moved together in the transposes, to keep reads and writes in cache lines.
@@ -57,6 +58,18 @@ pub(crate) struct Layout {
 }
 
 impl Layout {
+    /// The padded layout of a `rows × cols` grid: at least twice each side, so that the
+    /// circular convolution is the linear one (DC-FFT), at lengths the transforms are fast at
+    /// ([`column_fft_length`], [`row_fft_length`]).
+    pub fn padded(rows: usize, cols: usize) -> Self {
+        Layout {
+            rows,
+            cols,
+            padded_rows: column_fft_length(2 * rows),
+            padded_cols: row_fft_length(2 * cols),
+        }
+    }
+
     /// Bins of a real row transform.
     pub fn spectrum_cols(&self) -> usize {
         self.padded_cols / 2 + 1
