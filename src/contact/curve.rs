@@ -423,6 +423,9 @@ fn curve_of(points: Vec<(f64, f64, f64)>) -> Result<ForceDisplacement> {
     ForceDisplacement::new(d, f, c)
 }
 
+/// A chain with the displacements it solved and their reports.
+type SolvedChain = (Chain, Vec<(f64, SolveReport)>);
+
 /// Solve the planned displacements on the requested grid in parallel chains, the last one
 /// re-aimed on this grid ([`reaimed_end_displacement`]). Returns the last chain (to extend the
 /// curve from) with the statistics of all chains, and every displacement with its report.
@@ -430,7 +433,7 @@ fn solve_fine_chains(
     surface: &Surface,
     plan: &CurvePlan,
     monitor: &Monitor,
-) -> Result<(Chain, Vec<(f64, SolveReport)>)> {
+) -> Result<SolvedChain> {
     let (contact_modulus_pa, options) = (plan.contact_modulus_pa, &plan.options);
     let started = Instant::now();
     let kernel = HalfSpaceKernel::shared(surface.rows(), surface.cols(), surface.spacing_m());
@@ -442,7 +445,7 @@ fn solve_fine_chains(
     );
     let chains = ranges.len();
     let done = std::sync::atomic::AtomicUsize::new(0);
-    let outcomes: Vec<Result<(Chain, Vec<(f64, SolveReport)>)>> = ranges
+    let outcomes: Vec<Result<SolvedChain>> = ranges
         .into_par_iter()
         .map(|range| {
             let threads = if chains > 1 {
