@@ -29,39 +29,6 @@ type KernelKey = (usize, usize, u64);
 static KERNELS: std::sync::Mutex<Vec<(KernelKey, Arc<HalfSpaceKernel>)>> =
     std::sync::Mutex::new(Vec::new());
 
-/// Smallest even number ≥ `n` whose only prime factors are 2, 3, 5 and 7: the real row
-/// transforms' length.
-fn row_fft_length(n: usize) -> usize {
-    smallest_even_length(n, |m| smooth_part(m, &[2, 3, 5, 7]) == 1)
-}
-
-/// Smallest even number ≥ `n` of the form 2^a 3^b with b ≤ 3: the complex column transforms'
-/// length. rustfft's AVX f32 column transforms take a quarter to a third fewer instructions at
-/// 216, 432 and 1024 than at the 7-smooth 200, 400 and 960 of the 10, 5 and 2.2 mm grids
-/// (factors of 5 go through a slower mixed radix), more than the longer columns add.
-fn column_fft_length(n: usize) -> usize {
-    smallest_even_length(n, |m| {
-        let odd = smooth_part(m, &[2]);
-        [1, 3, 9, 27].contains(&odd)
-    })
-}
-
-/// What is left of `m` after dividing out every factor in `primes`.
-fn smooth_part(mut m: usize, primes: &[usize]) -> usize {
-    for &p in primes {
-        while m % p == 0 {
-            m /= p;
-        }
-    }
-    m
-}
-
-fn smallest_even_length(n: usize, fast: impl Fn(usize) -> bool) -> usize {
-    (n.max(2)..)
-        .find(|&m| m % 2 == 0 && fast(m))
-        .unwrap_or(usize::MAX)
-}
-
 /// The influence kernel of one grid and its transforms, shared by all solvers on that grid.
 pub struct HalfSpaceKernel {
     layout: Layout,
@@ -448,20 +415,6 @@ mod tests {
                 );
             }
         }
-    }
-
-    #[test]
-    fn fast_lengths_are_smooth_and_even() {
-        assert_eq!(row_fft_length(1636), 1680);
-        assert_eq!(row_fft_length(720), 720);
-        assert_eq!(row_fft_length(2), 2);
-        assert_eq!(row_fft_length(11), 12);
-        assert_eq!(column_fft_length(200), 216);
-        assert_eq!(column_fft_length(400), 432);
-        assert_eq!(column_fft_length(910), 1024);
-        assert_eq!(column_fft_length(2), 2);
-        assert_eq!(column_fft_length(11), 12);
-        assert_eq!(column_fft_length(55), 64);
     }
 
     #[test]
