@@ -6,7 +6,7 @@ use std::sync::atomic::{AtomicBool, Ordering};
 
 use vibrocontact::Error;
 use vibrocontact::contact::{
-    ContactSolver, CurveOptions, Preconditioner, Tolerance, compute_curve,
+    ContactSolver, CurveOptions, Preconditioner, SolveReport, Tolerance, compute_curve,
 };
 use vibrocontact::monitor::Monitor;
 use vibrocontact::surface::{PaperProfile, Surface, paper_profile};
@@ -18,12 +18,21 @@ fn rough(rows: usize, cols: usize, spacing: f64) -> Surface {
 }
 
 fn solve(surface: &Surface, d: f64, tolerance: &Tolerance) -> (Vec<f64>, f64, ContactSolver) {
+    let (p, report, solver) = solve_reporting(surface, d, tolerance);
+    (p, report.force_n, solver)
+}
+
+fn solve_reporting(
+    surface: &Surface,
+    d: f64,
+    tolerance: &Tolerance,
+) -> (Vec<f64>, SolveReport, ContactSolver) {
     let mut solver = ContactSolver::new(surface);
     let mut p = vec![0.0; surface.rows() * surface.cols()];
     let report = solver
         .solve(d, &mut p, E_STAR, tolerance, &Monitor::none())
         .unwrap();
-    (p, report.force_n, solver)
+    (p, report, solver)
 }
 
 #[test]
@@ -119,13 +128,22 @@ fn preconditioned_and_plain_iterations_agree() {
         preconditioner,
         ..Tolerance::default()
     };
-    let (p_fast, f_fast, _) = solve(&surface, 6e-4, &tight(Preconditioner::InverseStencil));
-    let (p_plain, f_plain, _) = solve(&surface, 6e-4, &tight(Preconditioner::None));
-    assert!((f_fast - f_plain).abs() < 1e-8 * f_plain);
+    let (p_plain, plain, _) = solve_reporting(&surface, 6e-4, &tight(Preconditioner::None));
     let scale = p_plain.iter().copied().fold(0.0, f64::max);
-    for (a, b) in p_fast.iter().zip(&p_plain) {
-        assert!((a - b).abs() < 1e-6 * scale);
+    let mut iterations = vec![plain.iterations];
+    for preconditioner in [
+        Preconditioner::InverseStencil,
+        Preconditioner::EdgeCorrectedStencil,
+    ] {
+        let (p, report, _) = solve_reporting(&surface, 6e-4, &tight(preconditioner));
+        assert!((report.force_n - plain.force_n).abs() < 1e-8 * plain.force_n);
+        for (a, b) in p.iter().zip(&p_plain) {
+            assert!((a - b).abs() < 1e-6 * scale);
+        }
+        iterations.push(report.iterations);
     }
+    // Each preconditioner takes fewer iterations than the one before it.
+    assert!(iterations.windows(2).all(|w| w[1] < w[0]), "{iterations:?}");
 }
 
 #[test]
