@@ -144,11 +144,9 @@ pub struct ContactSolver {
     direction: Vec<f64>,
     response: Vec<f64>,
     truncated: Vec<(usize, f64)>,
-    /// Free cells with a neighbour outside the free set, with the mask of those neighbours.
-    edges: Vec<(usize, u16)>,
-    /// Zero outside the band while no preconditioning runs: S_FC r and Σ|s_fc| on it.
-    band_value: Vec<f64>,
-    band_dominance: Vec<f64>,
+    /// The edge-corrected stencil's band (`solver/precondition.rs`): cached while the free
+    /// set stays the same.
+    band: precondition::Band,
     anchor: anchor::Anchor,
 }
 
@@ -185,16 +183,14 @@ impl ContactSolver {
             direction: vec![0.0; n],
             response: vec![0.0; n],
             truncated: Vec::new(),
-            edges: Vec::new(),
-            band_value: vec![0.0; n],
-            band_dominance: vec![0.0; n],
+            band: precondition::Band::new(n),
             anchor: anchor::Anchor::new(n),
         }
     }
 
     /// Memory the solver needs for a `rows × cols` grid, in bytes.
     pub fn memory_estimate_bytes(rows: usize, cols: usize) -> u64 {
-        HalfSpaceKernel::memory_estimate_bytes(rows, cols) + (rows * cols) as u64 * (13 * 8 + 1)
+        HalfSpaceKernel::memory_estimate_bytes(rows, cols) + (rows * cols) as u64 * (11 * 8 + 1 + precondition::Band::BYTES_PER_CELL)
     }
 
     /// The largest initial gap max(h) − min(h), in m.
@@ -394,6 +390,9 @@ impl ContactSolver {
         );
         let count = gather_free(&self.is_free, &mut self.free);
         self.free_cells = count;
+        if self.free[..count] != self.previous_free[..self.previous_free_cells] {
+            self.band.invalidate();
+        }
         // The search direction is zero outside the free set after every gap pass, including
         // the passes no direction follows (the exact recheck before convergence and a solve's
         // last pass): a cell left with its old direction would move the deflection through

@@ -24,94 +24,113 @@ const EDGE_WEIGHT: f64 = 2.0;
 /// Stencil indices t (row-major 3 × 3) of the eight neighbours.
 const NEIGHBOURS: [usize; 8] = [0, 1, 2, 3, 5, 6, 7, 8];
 
-/// Index offsets of the stencil positions from the upper-left neighbour (k − cols − 1).
-fn neighbour_offsets(cols: usize) -> [usize; 9] {
-    std::array::from_fn(|t| (t / 3) * cols + t % 3)
+/// The band F (cells outside the free set C with a neighbour in it) and 1 / d_f on it. It
+/// depends only on the free set, which stops changing after the first iterations of a solve,
+/// so it is rebuilt only when the gap pass finds a different free set.
+pub(super) struct Band {
+    cells: Vec<usize>,
+    inverse_diagonal: Vec<f64>,
+    /// (S r)_f, then −(S r)_f / d_f, on the band cells in order.
+    values: Vec<f64>,
+    /// 1 on the band cells, else 0.
+    in_band: Vec<u8>,
+    current: bool,
 }
 
-/// Stencil indices of the set bits of `mask`, lowest first.
-fn bits(mut mask: u16) -> impl Iterator<Item = usize> {
-    std::iter::from_fn(move || {
-        (mask != 0).then(|| {
-            let t = mask.trailing_zeros() as usize;
-            mask &= mask - 1;
-            t
-        })
+impl Band {
+    /// Bytes per grid cell the band may take (cells, 1 / d_f, values, flags).
+    pub(super) const BYTES_PER_CELL: u64 = 3 * 8 + 1;
+
+    pub(super) fn new(cells: usize) -> Self {
+        Band {
+            cells: Vec::new(),
+            inverse_diagonal: Vec::new(),
+            values: Vec::new(),
+            in_band: vec![0; cells],
+            current: false,
+        }
+    }
+
+    /// The free set changed: rebuild before the next use.
+    pub(super) fn invalidate(&mut self) {
+        self.current = false;
+    }
+}
+
+/// The in-grid neighbours of cell k of a `rows × cols` grid, with the stencil index t of each
+/// (its position relative to k).
+fn neighbours(k: usize, (rows, cols): (usize, usize)) -> impl Iterator<Item = (usize, usize)> {
+    let (i, j) = (k / cols, k % cols);
+    NEIGHBOURS.into_iter().filter_map(move |t| {
+        let (ii, jj) = ((i + t / 3).checked_sub(1)?, (j + t % 3).checked_sub(1)?);
+        (ii < rows && jj < cols).then_some((t, ii * cols + jj))
     })
 }
 
 impl ContactSolver {
     /// z = M r (module doc) on the free set and the Polak–Ribière sums z·r, z·r_old.
+    ///
+    /// The residual is zero outside C, so S_FC r = (S r)_F, and S_CF w = (S w)_C for w zero
+    /// outside F: with w_f = (S r)_f / d_f, z = S (r − w) on C, two stencil sweeps (over F,
+    /// then over C with −w written into the residual on F and cleared after).
     pub(super) fn precondition_edge_corrected(&mut self) -> (f64, f64) {
-        let (rows, cols) = (self.rows(), self.cols());
-        let s = self.stencil;
-        let offsets = neighbour_offsets(cols);
-        self.edges.clear();
-        for idx in 0..self.free_cells {
-            let k = self.free[idx];
-            self.preconditioned[k] = stencil_at(&s, &self.residual, (rows, cols), k);
-            let mask = self.band_mask(k, &offsets);
-            if mask != 0 {
-                self.edges.push((k, mask));
-            }
+        let dims = (self.rows(), self.cols());
+        if !self.band.current {
+            self.build_band();
         }
-        // v_f = (S_FC r)_f and a_f = Σ |s_fc| on the band, scattered from its edge cells.
-        for &(c, mask) in &self.edges {
-            let (rc, base) = (self.residual[c], c - cols - 1);
-            for t in bits(mask) {
-                self.band_value[base + offsets[t]] += s[t] * rc;
-                self.band_dominance[base + offsets[t]] -= s[t];
-            }
-        }
-        let floor = s[4] / EDGE_WEIGHT;
-        for &(c, mask) in &self.edges {
-            let base = c - cols - 1;
-            let correction: f64 = bits(mask)
-                .map(|t| {
-                    let f = base + offsets[t];
-                    s[t] * self.band_value[f] / floor.max(self.band_dominance[f])
-                })
-                .sum();
-            self.preconditioned[c] -= correction;
-        }
-        for &(c, mask) in &self.edges {
-            let base = c - cols - 1;
-            for t in bits(mask) {
-                self.band_value[base + offsets[t]] = 0.0;
-                self.band_dominance[base + offsets[t]] = 0.0;
-            }
+        let s = &self.stencil;
+        let band = &mut self.band;
+        band.values.clear();
+        band.values.extend(
+            band.cells
+                .iter()
+                .zip(&band.inverse_diagonal)
+                .map(|(&f, &inverse)| -stencil_at(s, &self.residual, dims, f) * inverse),
+        );
+        for (&f, &w) in band.cells.iter().zip(&band.values) {
+            self.residual[f] = w;
         }
         let (mut rz, mut z_rold) = (0.0, 0.0);
         for &k in &self.free[..self.free_cells] {
-            let z = self.preconditioned[k];
+            let z = stencil_at(s, &self.residual, dims, k);
+            self.preconditioned[k] = z;
             rz += z * self.residual[k];
             z_rold += z * self.previous_residual[k];
+        }
+        for &f in &band.cells {
+            self.residual[f] = 0.0;
         }
         (rz, z_rold)
     }
 
-    /// Bit t set for each in-grid neighbour (stencil index t) of cell k outside the free set.
-    fn band_mask(&self, k: usize, offsets: &[usize; 9]) -> u16 {
-        let (rows, cols) = (self.rows(), self.cols());
-        let (i, j) = (k / cols, k % cols);
-        let mut mask = 0u16;
-        if i > 0 && j > 0 && i + 1 < rows && j + 1 < cols {
-            let base = k - cols - 1;
-            for t in NEIGHBOURS {
-                mask |= u16::from(self.is_free[base + offsets[t]] == 0) << t;
-            }
-            return mask;
+    /// The band of the current free set, in grid order, and d_f = max(s₀ / EDGE_WEIGHT,
+    /// Σ_{c ∈ C} |s_fc|) on it.
+    fn build_band(&mut self) {
+        let dims = (self.rows(), self.cols());
+        let band = &mut self.band;
+        for &f in &band.cells {
+            band.in_band[f] = 0;
         }
-        for t in NEIGHBOURS {
-            let (ii, jj) = ((i + t / 3).checked_sub(1), (j + t % 3).checked_sub(1));
-            if let (Some(ii), Some(jj)) = (ii, jj)
-                && ii < rows
-                && jj < cols
-            {
-                mask |= u16::from(self.is_free[ii * cols + jj] == 0) << t;
+        band.cells.clear();
+        for &c in &self.free[..self.free_cells] {
+            for (_, f) in neighbours(c, dims) {
+                if self.is_free[f] == 0 && band.in_band[f] == 0 {
+                    band.in_band[f] = 1;
+                    band.cells.push(f);
+                }
             }
         }
-        mask
+        band.cells.sort_unstable();
+        let floor = self.stencil[4] / EDGE_WEIGHT;
+        band.inverse_diagonal.clear();
+        band.inverse_diagonal.extend(band.cells.iter().map(|&f| {
+            let dominance: f64 = neighbours(f, dims)
+                .filter(|&(_, c)| self.is_free[c] == 1)
+                .map(|(t, _)| self.stencil[t].abs())
+                .sum();
+            1.0 / floor.max(dominance)
+        }));
+        band.current = true;
     }
 }
 
@@ -131,6 +150,7 @@ mod tests {
         }
         solver.free[..cells.len()].copy_from_slice(cells);
         solver.free_cells = cells.len();
+        solver.band.invalidate();
         let mut m = nalgebra::DMatrix::zeros(cells.len(), cells.len());
         for (col, &k) in cells.iter().enumerate() {
             solver.residual.fill(0.0);
@@ -178,6 +198,49 @@ mod tests {
                 lowest >= margin * (1.0 - 1e-9),
                 "pattern {n}: {lowest:e} < {margin:e}"
             );
+        }
+    }
+
+    /// z after the gap passes of `patterns` in turn (the free set of each given by the
+    /// deflection: overlap on its cells, a gap elsewhere), each followed by M r.
+    fn z_after_gap_passes(solver: &mut ContactSolver, patterns: &[Vec<usize>]) -> Vec<f64> {
+        let (d, p) = (1e-3, vec![0.0; solver.cells()]);
+        for cells in patterns {
+            solver.deflection.fill(2.0 * d);
+            for &k in cells {
+                solver.deflection[k] = 0.5 * d + 1e-6 * k as f64;
+            }
+            solver.gap_and_residual(d, &p, None);
+            solver.precondition_edge_corrected();
+        }
+        solver.preconditioned.clone()
+    }
+
+    /// The cached band follows the free set of the gap pass: after a pass that moves one
+    /// free cell (the same count) or adds one, z is that of a band built for the new set.
+    #[test]
+    fn the_band_is_rebuilt_when_the_gap_pass_changes_the_free_set() {
+        let (rows, cols) = (9, 10);
+        let surface = Surface::flat(rows, cols, 0.01).unwrap();
+        let spot = |extra: &[usize]| -> Vec<usize> {
+            let mut cells: Vec<usize> = [23, 24, 33, 34, 35, 56]
+                .into_iter()
+                .chain(extra.iter().copied())
+                .collect();
+            cells.sort_unstable();
+            cells
+        };
+        let first = spot(&[]);
+        let moved: Vec<usize> = first.iter().map(|&k| if k == 56 { 67 } else { k }).collect();
+        for next in [moved, spot(&[45])] {
+            let mut cached = ContactSolver::new(&surface);
+            let z = z_after_gap_passes(&mut cached, &[first.clone(), next.clone()]);
+            let mut fresh = ContactSolver::new(&surface);
+            let expected = z_after_gap_passes(&mut fresh, &[next.clone()]);
+            assert_eq!(&cached.free[..cached.free_cells], &next[..]);
+            for &k in &next {
+                assert_eq!(z[k].to_bits(), expected[k].to_bits(), "cell {k}");
+            }
         }
     }
 
