@@ -183,14 +183,15 @@ impl ContactSolver {
             direction: vec![0.0; n],
             response: vec![0.0; n],
             truncated: Vec::new(),
-            band: precondition::Band::new(n),
+            band: precondition::Band::new((surface.rows(), surface.cols()), &stencil),
             anchor: anchor::Anchor::new(n),
         }
     }
 
     /// Memory the solver needs for a `rows × cols` grid, in bytes.
     pub fn memory_estimate_bytes(rows: usize, cols: usize) -> u64 {
-        HalfSpaceKernel::memory_estimate_bytes(rows, cols) + (rows * cols) as u64 * (11 * 8 + 1 + precondition::Band::BYTES_PER_CELL)
+        HalfSpaceKernel::memory_estimate_bytes(rows, cols)
+            + (rows * cols) as u64 * (11 * 8 + 1 + precondition::Band::BYTES_PER_CELL)
     }
 
     /// The largest initial gap max(h) − min(h), in m.

@@ -21,32 +21,59 @@ use super::{ContactSolver, stencil_at};
 /// couplings solved by Gauss–Seidel sweeps (weight 1: 359; 1.5: 347) at three times the cost.
 const EDGE_WEIGHT: f64 = 2.0;
 
-/// Stencil indices t (row-major 3 × 3) of the eight neighbours.
+/// Stencil indices t (row-major 3 × 3) of the eight neighbours, in the order of the bits of a
+/// neighbour mask.
 const NEIGHBOURS: [usize; 8] = [0, 1, 2, 3, 5, 6, 7, 8];
 
 /// The band F (cells outside the free set C with a neighbour in it) and 1 / d_f on it. It
-/// depends only on the free set, which stops changing after the first iterations of a solve,
-/// so it is rebuilt only when the gap pass finds a different free set.
+/// depends only on the free set, so it is rebuilt only when the gap pass finds a different
+/// one (in about two in three iterations of a curve's solves), by whole-grid byte passes that
+/// vectorise.
 pub(super) struct Band {
+    /// The band cells in grid order, the first `count`.
     cells: Vec<usize>,
+    count: usize,
     inverse_diagonal: Vec<f64>,
-    /// (S r)_f, then −(S r)_f / d_f, on the band cells in order.
-    values: Vec<f64>,
-    /// 1 on the band cells, else 0.
-    in_band: Vec<u8>,
+    /// 1 / d for each mask of free neighbours (bit b for the stencil index NEIGHBOURS[b]).
+    inverse_diagonal_by_mask: [f64; 256],
+    /// Per cell outside C its mask of free neighbours (zero on C), and whether it is nonzero.
+    masks: Vec<u8>,
+    flags: Vec<u8>,
+    /// 1 on the grid's border cells, where the stencil needs bounds checks.
+    on_border: Vec<u8>,
+    /// Scratch for (S r) on C ∪ F, zero while no preconditioning runs.
+    smoothed: Vec<f64>,
     current: bool,
 }
 
 impl Band {
-    /// Bytes per grid cell the band may take (cells, 1 / d_f, values, flags).
-    pub(super) const BYTES_PER_CELL: u64 = 3 * 8 + 1;
+    /// Bytes per grid cell the band may take (cells, 1 / d_f, S r, three byte arrays).
+    pub(super) const BYTES_PER_CELL: u64 = 3 * 8 + 3;
 
-    pub(super) fn new(cells: usize) -> Self {
+    pub(super) fn new((rows, cols): (usize, usize), s: &[f64; 9]) -> Self {
+        let floor = s[4] / EDGE_WEIGHT;
+        let inverse_diagonal_by_mask = std::array::from_fn(|mask| {
+            let dominance: f64 = (0..8)
+                .filter(|b| mask >> b & 1 == 1)
+                .map(|b| s[NEIGHBOURS[b]].abs())
+                .sum();
+            1.0 / floor.max(dominance)
+        });
+        let on_border = (0..rows * cols)
+            .map(|k| {
+                let (i, j) = (k / cols, k % cols);
+                u8::from(i == 0 || j == 0 || i + 1 == rows || j + 1 == cols)
+            })
+            .collect();
         Band {
-            cells: Vec::new(),
+            cells: vec![0; rows * cols],
+            count: 0,
             inverse_diagonal: Vec::new(),
-            values: Vec::new(),
-            in_band: vec![0; cells],
+            inverse_diagonal_by_mask,
+            masks: vec![0; rows * cols],
+            flags: vec![0; rows * cols],
+            on_border,
+            smoothed: vec![0.0; rows * cols],
             current: false,
         }
     }
@@ -57,80 +84,144 @@ impl Band {
     }
 }
 
-/// The in-grid neighbours of cell k of a `rows × cols` grid, with the stencil index t of each
-/// (its position relative to k).
-fn neighbours(k: usize, (rows, cols): (usize, usize)) -> impl Iterator<Item = (usize, usize)> {
-    let (i, j) = (k / cols, k % cols);
-    NEIGHBOURS.into_iter().filter_map(move |t| {
-        let (ii, jj) = ((i + t / 3).checked_sub(1)?, (j + t % 3).checked_sub(1)?);
-        (ii < rows && jj < cols).then_some((t, ii * cols + jj))
-    })
+/// One row of free-neighbour masks: bit b set where the neighbour at stencil index
+/// NEIGHBOURS[b] is free, for the free flags of the row `here` and the rows `above` and
+/// `below` it (all zero off the grid); zero on free cells.
+fn neighbour_masks(above: &[u8], here: &[u8], below: &[u8], masks: &mut [u8]) {
+    let n = here.len();
+    let at = |row: &[u8], j: usize, dj: isize| {
+        j.checked_add_signed(dj)
+            .and_then(|j| row.get(j))
+            .copied()
+            .unwrap_or(0)
+    };
+    let edge = |j: usize| {
+        let bits = [
+            at(above, j, -1),
+            at(above, j, 0),
+            at(above, j, 1),
+            at(here, j, -1),
+            at(here, j, 1),
+            at(below, j, -1),
+            at(below, j, 0),
+            at(below, j, 1),
+        ];
+        let mask = bits.iter().enumerate().fold(0, |m, (b, &f)| m | f << b);
+        mask * (here[j] ^ 1)
+    };
+    if n < 3 {
+        for (j, mask) in masks.iter_mut().enumerate() {
+            *mask = edge(j);
+        }
+        return;
+    }
+    masks[0] = edge(0);
+    masks[n - 1] = edge(n - 1);
+    let interior = masks[1..n - 1]
+        .iter_mut()
+        .zip(above.windows(3))
+        .zip(here.windows(3))
+        .zip(below.windows(3));
+    for (((mask, a), h), b) in interior {
+        let m = a[0] | a[1] << 1 | a[2] << 2 | h[0] << 3 | h[2] << 4 | b[0] << 5 | b[1] << 6;
+        *mask = (m | b[2] << 7) * (h[1] ^ 1);
+    }
 }
 
 impl ContactSolver {
     /// z = M r (module doc) on the free set and the Polak–Ribière sums z·r, z·r_old.
     ///
     /// The residual is zero outside C, so S_FC r = (S r)_F, and S_CF w = (S w)_C for w zero
-    /// outside F: with w_f = (S r)_f / d_f, z = S (r − w) on C, two stencil sweeps (over F,
-    /// then over C with −w written into the residual on F and cleared after).
+    /// outside F: with w_f = (S r)_f / d_f, z = S (r − w) on C. S r is scattered from the
+    /// cells of C, −w written into the residual on F for one stencil gather over C, and
+    /// both cleared after.
     pub(super) fn precondition_edge_corrected(&mut self) -> (f64, f64) {
         let dims = (self.rows(), self.cols());
+        let cols = dims.1;
         if !self.band.current {
             self.build_band();
         }
         let s = &self.stencil;
         let band = &mut self.band;
-        band.values.clear();
-        band.values.extend(
-            band.cells
-                .iter()
-                .zip(&band.inverse_diagonal)
-                .map(|(&f, &inverse)| -stencil_at(s, &self.residual, dims, f) * inverse),
-        );
-        for (&f, &w) in band.cells.iter().zip(&band.values) {
-            self.residual[f] = w;
+        let free = &self.free[..self.free_cells];
+        for &c in free {
+            let rc = self.residual[c];
+            if band.on_border[c] == 0 {
+                for (di, weights) in s.chunks_exact(3).enumerate() {
+                    let start = c - cols - 1 + di * cols;
+                    for (y, w) in band.smoothed[start..start + 3].iter_mut().zip(weights) {
+                        *y += w * rc;
+                    }
+                }
+            } else {
+                scatter_at_border(s, rc, dims, c, &mut band.smoothed);
+            }
+        }
+        let band_cells = &band.cells[..band.count];
+        for (&f, &inverse) in band_cells.iter().zip(&band.inverse_diagonal) {
+            self.residual[f] = -band.smoothed[f] * inverse;
+            band.smoothed[f] = 0.0;
         }
         let (mut rz, mut z_rold) = (0.0, 0.0);
-        for &k in &self.free[..self.free_cells] {
-            let z = stencil_at(s, &self.residual, dims, k);
-            self.preconditioned[k] = z;
-            rz += z * self.residual[k];
-            z_rold += z * self.previous_residual[k];
+        for &c in free {
+            band.smoothed[c] = 0.0;
+            let r = &self.residual;
+            let z = if band.on_border[c] == 0 {
+                let rows3 = [c - cols - 1, c - 1, c + cols - 1].map(|start| &r[start..start + 3]);
+                s.chunks_exact(3)
+                    .zip(rows3)
+                    .map(|(w, row)| w[0] * row[0] + w[1] * row[1] + w[2] * row[2])
+                    .sum()
+            } else {
+                stencil_at(s, r, dims, c)
+            };
+            self.preconditioned[c] = z;
+            rz += z * r[c];
+            z_rold += z * self.previous_residual[c];
         }
-        for &f in &band.cells {
+        for &f in band_cells {
             self.residual[f] = 0.0;
         }
         (rz, z_rold)
     }
 
-    /// The band of the current free set, in grid order, and d_f = max(s₀ / EDGE_WEIGHT,
-    /// Σ_{c ∈ C} |s_fc|) on it.
+    /// The band of the current free set, in grid order, from the masks of free neighbours of
+    /// every cell, and d_f = max(s₀ / EDGE_WEIGHT, Σ_{c ∈ C} |s_fc|) on it by the mask.
     fn build_band(&mut self) {
-        let dims = (self.rows(), self.cols());
+        let (rows, cols) = (self.rows(), self.cols());
         let band = &mut self.band;
-        for &f in &band.cells {
-            band.in_band[f] = 0;
+        let none = vec![0; cols];
+        let row = |i: usize| &self.is_free[i * cols..(i + 1) * cols];
+        for (i, masks) in band.masks.chunks_exact_mut(cols).enumerate() {
+            let above = if i > 0 { row(i - 1) } else { &none };
+            let below = if i + 1 < rows { row(i + 1) } else { &none };
+            neighbour_masks(above, row(i), below, masks);
         }
-        band.cells.clear();
-        for &c in &self.free[..self.free_cells] {
-            for (_, f) in neighbours(c, dims) {
-                if self.is_free[f] == 0 && band.in_band[f] == 0 {
-                    band.in_band[f] = 1;
-                    band.cells.push(f);
-                }
-            }
+        for (flag, &mask) in band.flags.iter_mut().zip(&band.masks) {
+            *flag = u8::from(mask != 0);
         }
-        band.cells.sort_unstable();
-        let floor = self.stencil[4] / EDGE_WEIGHT;
+        band.count = super::gather_free(&band.flags, &mut band.cells);
         band.inverse_diagonal.clear();
-        band.inverse_diagonal.extend(band.cells.iter().map(|&f| {
-            let dominance: f64 = neighbours(f, dims)
-                .filter(|&(_, c)| self.is_free[c] == 1)
-                .map(|(t, _)| self.stencil[t].abs())
-                .sum();
-            1.0 / floor.max(dominance)
-        }));
+        band.inverse_diagonal.extend(
+            band.cells[..band.count]
+                .iter()
+                .map(|&f| band.inverse_diagonal_by_mask[usize::from(band.masks[f])]),
+        );
         band.current = true;
+    }
+}
+
+/// y += r_c S e_c at a border cell c, the stencil's positions off the grid left out.
+fn scatter_at_border(s: &[f64; 9], rc: f64, (rows, cols): (usize, usize), c: usize, y: &mut [f64]) {
+    let (i, j) = (c / cols, c % cols);
+    for (t, w) in s.iter().enumerate() {
+        let (ii, jj) = ((i + t / 3).checked_sub(1), (j + t % 3).checked_sub(1));
+        if let (Some(ii), Some(jj)) = (ii, jj)
+            && ii < rows
+            && jj < cols
+        {
+            y[ii * cols + jj] += w * rc;
+        }
     }
 }
 
@@ -231,7 +322,10 @@ mod tests {
             cells
         };
         let first = spot(&[]);
-        let moved: Vec<usize> = first.iter().map(|&k| if k == 56 { 67 } else { k }).collect();
+        let moved: Vec<usize> = first
+            .iter()
+            .map(|&k| if k == 56 { 67 } else { k })
+            .collect();
         for next in [moved, spot(&[45])] {
             let mut cached = ContactSolver::new(&surface);
             let z = z_after_gap_passes(&mut cached, &[first.clone(), next.clone()]);
