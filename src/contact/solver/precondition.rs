@@ -142,19 +142,22 @@ impl ContactSolver {
             self.build_band();
         }
         let s = &self.stencil;
+        // Scattering r_c with the mirrored stencil gives (S r)_f = Σ_c s(c − f) r_c (S is
+        // symmetric except on grids under three cells wide).
+        let mirrored: [f64; 9] = std::array::from_fn(|t| s[8 - t]);
         let band = &mut self.band;
         let free = &self.free[..self.free_cells];
         for &c in free {
             let rc = self.residual[c];
             if band.on_border[c] == 0 {
-                for (di, weights) in s.chunks_exact(3).enumerate() {
+                for (di, weights) in mirrored.chunks_exact(3).enumerate() {
                     let start = c - cols - 1 + di * cols;
                     for (y, w) in band.smoothed[start..start + 3].iter_mut().zip(weights) {
                         *y += w * rc;
                     }
                 }
             } else {
-                scatter_at_border(s, rc, dims, c, &mut band.smoothed);
+                scatter_at_border(&mirrored, rc, dims, c, &mut band.smoothed);
             }
         }
         let band_cells = &band.cells[..band.count];
@@ -211,7 +214,7 @@ impl ContactSolver {
     }
 }
 
-/// y += r_c S e_c at a border cell c, the stencil's positions off the grid left out.
+/// y(c + t) += s_t r_c at a border cell c, the stencil's positions off the grid left out.
 fn scatter_at_border(s: &[f64; 9], rc: f64, (rows, cols): (usize, usize), c: usize, y: &mut [f64]) {
     let (i, j) = (c / cols, c % cols);
     for (t, w) in s.iter().enumerate() {
@@ -292,6 +295,64 @@ mod tests {
         }
     }
 
+    /// M from its definition, S_CC − S_CF D⁻¹ S_FC with d_f = max(s₀ / EDGE_WEIGHT,
+    /// Σ_{c ∈ C} |s_fc|), summed cell pair by cell pair over the whole grid.
+    fn defined_matrix(solver: &ContactSolver, cells: &[usize]) -> nalgebra::DMatrix<f64> {
+        let (rows, cols) = (solver.rows(), solver.cols());
+        let s = solver.stencil;
+        let coupling = |a: usize, b: usize| {
+            let (di, dj) = (
+                (b / cols) as isize - (a / cols) as isize,
+                (b % cols) as isize - (a % cols) as isize,
+            );
+            if di.abs() <= 1 && dj.abs() <= 1 {
+                s[((di + 1) * 3 + dj + 1) as usize]
+            } else {
+                0.0
+            }
+        };
+        let band: Vec<(usize, f64)> = (0..rows * cols)
+            .filter(|f| !cells.contains(f))
+            .filter_map(|f| {
+                let dominance: f64 = cells.iter().map(|&c| coupling(f, c).abs()).sum();
+                (dominance > 0.0).then(|| (f, (s[4] / EDGE_WEIGHT).max(dominance)))
+            })
+            .collect();
+        nalgebra::DMatrix::from_fn(cells.len(), cells.len(), |a, b| {
+            let (ca, cb) = (cells[a], cells[b]);
+            coupling(ca, cb)
+                - band
+                    .iter()
+                    .map(|&(f, d)| coupling(ca, f) * coupling(f, cb) / d)
+                    .sum::<f64>()
+        })
+    }
+
+    /// The sweeps over the cached band give M as defined, on grids down to one row or column
+    /// wide, for free sets with holes, checkerboards, concave corners and border cells.
+    #[test]
+    fn the_sweeps_give_the_defined_matrix_on_small_and_narrow_grids() {
+        let patterns: [&dyn Fn(usize, usize) -> bool; 3] =
+            [&|i, j| (i + j) % 2 == 0, &|i, j| i < 2 || j < 1, &|i, j| {
+                (i * 7 + j * 5) % 11 < 4
+            }];
+        for (rows, cols) in [(11, 13), (5, 3), (2, 7), (1, 6), (6, 1)] {
+            let mut solver = ContactSolver::new(&Surface::flat(rows, cols, 0.01).unwrap());
+            let s0 = solver.stencil[4];
+            for (n, inside) in patterns.iter().enumerate() {
+                let cells: Vec<usize> = (0..rows * cols)
+                    .filter(|&k| inside(k / cols, k % cols))
+                    .collect();
+                let m = preconditioner_matrix(&mut solver, &cells);
+                let deviation = (&m - defined_matrix(&solver, &cells)).abs().max();
+                assert!(
+                    deviation < 1e-12 * s0,
+                    "{rows} x {cols}, pattern {n}: {deviation:e}"
+                );
+            }
+        }
+    }
+
     /// z after the gap passes of `patterns` in turn (the free set of each given by the
     /// deflection: overlap on its cells, a gap elsewhere), each followed by M r.
     fn z_after_gap_passes(solver: &mut ContactSolver, patterns: &[Vec<usize>]) -> Vec<f64> {
@@ -330,7 +391,7 @@ mod tests {
             let mut cached = ContactSolver::new(&surface);
             let z = z_after_gap_passes(&mut cached, &[first.clone(), next.clone()]);
             let mut fresh = ContactSolver::new(&surface);
-            let expected = z_after_gap_passes(&mut fresh, &[next.clone()]);
+            let expected = z_after_gap_passes(&mut fresh, std::slice::from_ref(&next));
             assert_eq!(&cached.free[..cached.free_cells], &next[..]);
             for &k in &next {
                 assert_eq!(z[k].to_bits(), expected[k].to_bits(), "cell {k}");
