@@ -423,6 +423,23 @@ fn curve_of(points: Vec<(f64, f64, f64)>) -> Result<ForceDisplacement> {
     ForceDisplacement::new(d, f, c)
 }
 
+/// The requested grid's displacement of planned step `k`: as planned, except the last one,
+/// re-aimed ([`reaimed_end_displacement`]) when its chain has `solved` the two steps before.
+fn fine_displacement(plan: &CurvePlan, k: usize, solved: &[(f64, SolveReport)]) -> f64 {
+    let last = k + 1 == plan.displacements_m.len();
+    match solved {
+        [.., (_, before), (_, previous)] if last => {
+            let planned = |j: usize| (plan.displacements_m[j], plan.reports[j].force_n);
+            reaimed_end_displacement(
+                [planned(k - 2), planned(k - 1), planned(k)],
+                [before.force_n, previous.force_n],
+                plan.options.max_force_n,
+            )
+        }
+        _ => plan.displacements_m[k],
+    }
+}
+
 /// A chain with the displacements it solved and their reports.
 type SolvedChain = (Chain, Vec<(f64, SolveReport)>);
 
@@ -458,17 +475,7 @@ fn solve_fine_chains(
             let mut solved: Vec<(f64, SolveReport)> = Vec::with_capacity(range.len());
             for k in range.clone() {
                 let first = (k == range.start).then_some(&start[..]);
-                let d_m = match solved.len().checked_sub(2) {
-                    Some(i) if k + 1 == total => {
-                        let coarse = |j: usize| (plan.displacements_m[j], plan.reports[j].force_n);
-                        reaimed_end_displacement(
-                            [coarse(k - 2), coarse(k - 1), coarse(k)],
-                            [solved[i].1.force_n, solved[i + 1].1.force_n],
-                            options.max_force_n,
-                        )
-                    }
-                    _ => plan.displacements_m[k],
-                };
+                let d_m = fine_displacement(plan, k, &solved);
                 let report = chain.solve_next(
                     d_m,
                     first,
