@@ -16,10 +16,15 @@ use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
 use rustfft::num_complex::Complex;
 use rustfft::{Fft, FftNum, FftPlanner};
 
-use crate::simd::dispatch_avx2;
+use crate::simd::{dispatch_avx2, prefetch_read};
 
 /// Rows or columns moved together in the transposes, to keep reads and writes in cache lines.
 const TILE: usize = 8;
+/// How many rows (or columns) ahead the transposes ask for the cache lines they will read.
+/// Each reads one tile's bins from every row (column), a page or more apart at 2.2 mm, a
+/// stride the hardware prefetchers do not follow: asked 24 ahead, the two transposes take
+/// about half the time (docs/physics.md, round 8); 3, 6 and 12 gain less, 40 and 64 no more.
+const PREFETCH_AHEAD: usize = 24;
 
 /// A floating-point sample the pipeline runs in, converted from and to f64 at its ends.
 pub(crate) trait Sample: FftNum + Default {
@@ -243,6 +248,8 @@ impl<T: Sample> ConvolutionBuffers<T> {
                     let c = c0 + tile_index * TILE;
                     let width = tile.len() / pr;
                     for (r, row) in row_spectra.chunks(sc).enumerate() {
+                        prefetch_read(row_spectra, (r + PREFETCH_AHEAD) * sc + c);
+                        prefetch_read(row_spectra, (r + PREFETCH_AHEAD) * sc + c + width - 1);
                         for (k, &v) in row[c..c + width].iter().enumerate() {
                             tile[k * pr + r] = v;
                         }
@@ -271,6 +278,8 @@ impl<T: Sample> ConvolutionBuffers<T> {
                     let r0 = chunk_index * rpc + tile_index * TILE;
                     let tile_rows = out_tile.len() / cols;
                     for c in 0..sc {
+                        prefetch_read(columns, (c + PREFETCH_AHEAD) * pr + r0);
+                        prefetch_read(columns, (c + PREFETCH_AHEAD) * pr + r0 + tile_rows - 1);
                         let column = &columns[c * pr + r0..c * pr + r0 + tile_rows];
                         for (t, v) in column.iter().enumerate() {
                             s.spectrum_rows[t * sc + c] = *v;
