@@ -85,6 +85,7 @@ fn curve_out_preset_surface_and_timing() {
         "surface",
         "contact grid",
         "CG iterations",
+        "FFT convolutions",
         "total",
         "wrote",
     ] {

@@ -362,7 +362,7 @@ pub fn drive_level(text: &str) -> std::result::Result<f64, String> {
 /// One line of a `--timing` report.
 pub fn timing_line(stage: &str, detail: &str, elapsed: Duration) {
     eprintln!(
-        "  {stage:<14} {detail:<44} {:>9.3} s",
+        "  {stage:<14} {detail:<66} {:>9.3} s",
         elapsed.as_secs_f64()
     );
 }
@@ -379,12 +379,13 @@ pub fn timing_levels(levels: &[LevelStats]) {
         timing_line(
             stage,
             &format!(
-                "{} x {} @ {:.2} mm, {} solves, {} CG iterations",
+                "{} x {} @ {:.2} mm, {} solves, {} CG iterations, {} FFT convolutions",
                 level.rows,
                 level.cols,
                 level.spacing_m * 1e3,
                 level.solves,
-                level.iterations
+                level.iterations,
+                level.convolutions
             ),
             level.elapsed,
         );
