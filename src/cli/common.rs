@@ -362,7 +362,7 @@ pub fn drive_level(text: &str) -> std::result::Result<f64, String> {
 /// One line of a `--timing` report.
 pub fn timing_line(stage: &str, detail: &str, elapsed: Duration) {
     eprintln!(
-        "  {stage:<14} {detail:<66} {:>9.3} s",
+        "  {stage:<14} {detail:<44} {:>9.3} s",
         elapsed.as_secs_f64()
     );
 }
