@@ -41,5 +41,7 @@ for ((round = 1; round <= runs; round++)); do
         echo "round $round  $binary  $total s"
     done
 done | awk '
-    { print; t = $4; b = $3; if (!(b in best) || t < best[b]) best[b] = t; sum[b] += t; n[b]++ }
-    END { for (b in best) printf "%s: fastest %.3f s, mean %.3f s over %d runs\n", b, best[b], sum[b] / n[b], n[b] }'
+    { print; t = $4; b = $3; if (!(b in best)) { order[++builds] = b; best[b] = t }
+      if (t < best[b]) best[b] = t; sum[b] += t; n[b]++ }
+    END { for (k = 1; k <= builds; k++) { b = order[k]
+            printf "%s: fastest %.3f s, mean %.3f s over %d runs\n", b, best[b], sum[b] / n[b], n[b] } }'

@@ -32,22 +32,26 @@ macro_rules! dispatch_avx2 {
 
 pub(crate) use dispatch_avx2;
 
-/// Asks the processor to bring the cache line holding `data[index]` towards L1 ahead of a read;
-/// nothing where `index` is past the end or off x86-64. A hint only: it changes no value.
+/// Asks the processor to bring the cache lines holding `data[run]` towards L1 ahead of a read:
+/// those of its first and last elements, so a short run (a tile's bins) that straddles two
+/// lines gets both. Elements past the end are skipped, and nothing happens off x86-64. A hint
+/// only: it changes no value.
 #[inline(always)]
-pub(crate) fn prefetch_read<V>(data: &[V], index: usize) {
+pub(crate) fn prefetch_read<V>(data: &[V], run: std::ops::Range<usize>) {
     #[cfg(target_arch = "x86_64")]
-    if let Some(v) = data.get(index) {
-        // SAFETY: a prefetch never faults and reads nothing into the program; the address is
-        // that of a live element. (The intrinsic is safe to call from Rust 1.87 on.)
-        #[allow(unused_unsafe)]
-        unsafe {
-            std::arch::x86_64::_mm_prefetch(
-                std::ptr::from_ref(v).cast::<i8>(),
-                std::arch::x86_64::_MM_HINT_T0,
-            );
+    for index in [run.start, run.end.saturating_sub(1).max(run.start)] {
+        if let Some(v) = data.get(index) {
+            // SAFETY: a prefetch never faults and reads nothing into the program; the address
+            // is that of a live element. (The intrinsic is safe to call from Rust 1.87 on.)
+            #[allow(unused_unsafe)]
+            unsafe {
+                std::arch::x86_64::_mm_prefetch(
+                    std::ptr::from_ref(v).cast::<i8>(),
+                    std::arch::x86_64::_MM_HINT_T0,
+                );
+            }
         }
     }
     #[cfg(not(target_arch = "x86_64"))]
-    let _ = (data, index);
+    let _ = (data, run);
 }

@@ -248,8 +248,8 @@ impl<T: Sample> ConvolutionBuffers<T> {
                     let c = c0 + tile_index * TILE;
                     let width = tile.len() / pr;
                     for (r, row) in row_spectra.chunks(sc).enumerate() {
-                        prefetch_read(row_spectra, (r + PREFETCH_AHEAD) * sc + c);
-                        prefetch_read(row_spectra, (r + PREFETCH_AHEAD) * sc + c + width - 1);
+                        let ahead = (r + PREFETCH_AHEAD) * sc + c;
+                        prefetch_read(row_spectra, ahead..ahead + width);
                         for (k, &v) in row[c..c + width].iter().enumerate() {
                             tile[k * pr + r] = v;
                         }
@@ -278,8 +278,8 @@ impl<T: Sample> ConvolutionBuffers<T> {
                     let r0 = chunk_index * rpc + tile_index * TILE;
                     let tile_rows = out_tile.len() / cols;
                     for c in 0..sc {
-                        prefetch_read(columns, (c + PREFETCH_AHEAD) * pr + r0);
-                        prefetch_read(columns, (c + PREFETCH_AHEAD) * pr + r0 + tile_rows - 1);
+                        let ahead = (c + PREFETCH_AHEAD) * pr + r0;
+                        prefetch_read(columns, ahead..ahead + tile_rows);
                         let column = &columns[c * pr + r0..c * pr + r0 + tile_rows];
                         for (t, v) in column.iter().enumerate() {
                             s.spectrum_rows[t * sc + c] = *v;
