@@ -7,6 +7,7 @@
 //! are in `convolution/transforms.rs`.
 
 use std::sync::Arc;
+use std::sync::atomic::{AtomicUsize, Ordering};
 
 use rustfft::num_complex::Complex;
 
@@ -186,12 +187,13 @@ impl HalfSpaceKernel {
         let mut delta = vec![0.0; rows * cols];
         delta[ci * cols + cj] = 1.0;
         let mut response = vec![0.0; rows * cols];
-        ConvolutionBuffers::new(layout, &self.plans, self.threads(Threads::Auto)).convolve(
+        let threads = self.max_threads(&Threads::Auto);
+        ConvolutionBuffers::new(layout, &self.plans, threads).convolve(
             layout,
             &self.plans,
             &reciprocal,
-            &delta,
-            &mut response,
+            (&delta, &mut response),
+            threads,
         );
         let mut stencil = [0.0; 9];
         for (k, v) in stencil.iter_mut().enumerate() {
@@ -206,31 +208,70 @@ impl HalfSpaceKernel {
         stencil
     }
 
-    /// Threads one operator on this grid uses.
-    fn threads(&self, threads: Threads) -> usize {
+    /// The most threads one operator on this grid uses.
+    fn max_threads(&self, threads: &Threads) -> usize {
         match threads {
-            Threads::Auto if self.layout.rows * self.layout.cols >= PARALLEL_MIN_CELLS => {
-                rayon::current_num_threads().max(1)
-            }
-            _ => 1,
+            Threads::One => 1,
+            _ if self.layout.rows * self.layout.cols < PARALLEL_MIN_CELLS => 1,
+            Threads::Auto | Threads::Shared(_) => rayon::current_num_threads().max(1),
         }
     }
 }
 
 /// How many threads one operator spreads its transforms over.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone)]
 pub enum Threads {
     /// All of rayon's threads on grids large enough to pay for it, one below.
     Auto,
     /// One thread (when the caller already runs several operators in parallel).
     One,
+    /// On grids large enough, rayon's threads divided among the operators of a [`CoreShare`]
+    /// still at work, read at every convolution: the last chain of a curve still running gets
+    /// the cores the others have freed.
+    Shared(Arc<CoreShare>),
+}
+
+/// Rayon's threads shared by operators that run at the same time (the fine chains of one
+/// curve), each taking its part of them while its holder is [`CoreShare::join`]ed.
+#[derive(Debug, Default)]
+pub struct CoreShare {
+    sharers: AtomicUsize,
+}
+
+impl CoreShare {
+    /// A share with no sharers yet.
+    pub fn new() -> Arc<Self> {
+        Arc::new(CoreShare::default())
+    }
+
+    /// Counts one more sharer until the returned guard is dropped.
+    pub fn join(self: &Arc<Self>) -> CoreShareGuard {
+        self.sharers.fetch_add(1, Ordering::Relaxed);
+        CoreShareGuard(self.clone())
+    }
+
+    /// Each sharer's part of `threads`: at least one.
+    fn part_of(&self, threads: usize) -> usize {
+        (threads / self.sharers.load(Ordering::Relaxed).max(1)).max(1)
+    }
+}
+
+/// One sharer of a [`CoreShare`], counted until dropped.
+#[derive(Debug)]
+pub struct CoreShareGuard(Arc<CoreShare>);
+
+impl Drop for CoreShareGuard {
+    fn drop(&mut self) {
+        self.0.sharers.fetch_sub(1, Ordering::Relaxed);
+    }
 }
 
 /// The influence operator of the half-space on one grid, for a unit contact modulus: apply it
 /// to a pressure p (Pa) and divide by E* to get the deflection in m.
 pub struct HalfSpaceOperator {
     kernel: Arc<HalfSpaceKernel>,
-    threads: usize,
+    threads: Threads,
+    max_threads: usize,
     buffers: ConvolutionBuffers<f64>,
     /// Work arrays of the single-precision pipeline, allocated on first use.
     buffers_single: Option<ConvolutionBuffers<f32>>,
@@ -239,11 +280,12 @@ pub struct HalfSpaceOperator {
 impl HalfSpaceOperator {
     /// An operator with its own work arrays on a shared kernel.
     pub fn new(kernel: Arc<HalfSpaceKernel>, threads: Threads) -> Self {
-        let threads = kernel.threads(threads);
-        let buffers = ConvolutionBuffers::new(kernel.layout, &kernel.plans, threads);
+        let max_threads = kernel.max_threads(&threads);
+        let buffers = ConvolutionBuffers::new(kernel.layout, &kernel.plans, max_threads);
         HalfSpaceOperator {
             kernel,
             threads,
+            max_threads,
             buffers,
             buffers_single: None,
         }
@@ -254,34 +296,41 @@ impl HalfSpaceOperator {
         &self.kernel
     }
 
+    /// Threads the next convolution spreads over.
+    fn threads_now(&self) -> usize {
+        match &self.threads {
+            Threads::Shared(share) => share.part_of(self.max_threads),
+            Threads::Auto | Threads::One => self.max_threads,
+        }
+    }
+
     /// u = K * p for a unit contact modulus: `pressure` and `deflection` are row-major
     /// `rows × cols`; `deflection` is overwritten.
     pub fn apply(&mut self, pressure: &[f64], deflection: &mut [f64]) {
-        let kernel = &self.kernel;
+        let (kernel, threads) = (&self.kernel, self.threads_now());
         self.buffers.convolve(
             kernel.layout,
             &kernel.plans,
             &kernel.spectrum,
-            pressure,
-            deflection,
+            (pressure, deflection),
+            threads,
         );
     }
 
     /// u ≈ K * p with the transforms in single precision (relative error about 1e-7 of the
     /// largest |u|): for search directions, never for a deflection convergence is judged on.
     pub fn apply_single_precision(&mut self, pressure: &[f64], deflection: &mut [f64]) {
-        let kernel = &self.kernel;
-        let threads = self.threads;
+        let (kernel, threads, max_threads) = (&self.kernel, self.threads_now(), self.max_threads);
         self.buffers_single
             .get_or_insert_with(|| {
-                ConvolutionBuffers::new(kernel.layout, &kernel.plans_single, threads)
+                ConvolutionBuffers::new(kernel.layout, &kernel.plans_single, max_threads)
             })
             .convolve(
                 kernel.layout,
                 &kernel.plans_single,
                 &kernel.spectrum_single,
-                pressure,
-                deflection,
+                (pressure, deflection),
+                threads,
             );
     }
 }
@@ -415,6 +464,23 @@ mod tests {
                 );
             }
         }
+    }
+
+    /// Each sharer's part of the threads: all of them with none or one at work, at least one
+    /// each, and back to all once the others are done.
+    #[test]
+    fn a_core_share_splits_the_threads_among_the_sharers_still_at_work() {
+        let share = CoreShare::new();
+        assert_eq!(share.part_of(2), 2);
+        let first = share.join();
+        let second = share.join();
+        assert_eq!((share.part_of(2), share.part_of(4)), (1, 2));
+        let third = share.join();
+        assert_eq!(share.part_of(2), 1);
+        drop((first, third));
+        assert_eq!(share.part_of(2), 2);
+        drop(second);
+        assert_eq!(share.part_of(2), 2);
     }
 
     #[test]

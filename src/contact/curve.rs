@@ -26,7 +26,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::convolution::{HalfSpaceKernel, Threads};
+use super::convolution::{CoreShare, HalfSpaceKernel, Threads};
 use super::force_displacement::ForceDisplacement;
 use super::solver::{SolveReport, Tolerance};
 use crate::error::{Error, Result, number_text, require_positive};
@@ -460,16 +460,16 @@ fn solve_fine_chains(
         &plan.displacements_m,
         chain_count(surface, total),
     );
-    let chains = ranges.len();
+    // Every chain is counted before any starts, and leaves the share when it is done: the
+    // chains still at work then split the freed cores (the results do not depend on it).
+    let share = CoreShare::new();
+    let sharers: Vec<_> = ranges.iter().map(|_| share.join()).collect();
     let done = std::sync::atomic::AtomicUsize::new(0);
     let outcomes: Vec<Result<SolvedChain>> = ranges
         .into_par_iter()
-        .map(|range| {
-            let threads = if chains > 1 {
-                Threads::One
-            } else {
-                Threads::Auto
-            };
+        .zip(sharers)
+        .map(|(range, _sharer)| {
+            let threads = Threads::Shared(share.clone());
             let mut chain = Chain::new(surface, kernel.clone(), threads);
             let start = prolonged_start(surface, plan, range.start);
             let mut solved: Vec<(f64, SolveReport)> = Vec::with_capacity(range.len());

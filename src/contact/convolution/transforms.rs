@@ -7,7 +7,8 @@
 //! zero; columns (complex) are gathered in tiles and each is transformed, multiplied by the
 //! kernel's real spectrum and transformed back while it is in L1; the inverse row
 //! transforms skip the rows that are not needed. Rows and column groups are split across
-//! rayon's threads, one scratch set per thread, allocated once.
+//! rayon's threads, one scratch set per thread, allocated once. Every row and column is
+//! transformed alone, so the result does not depend on how many threads share the work.
 
 use std::sync::Arc;
 
@@ -186,37 +187,39 @@ impl<T: Sample> ConvolutionBuffers<T> {
         2 * sample * (layout.padded_rows as u64 * sc + layout.rows as u64 * sc)
     }
 
-    /// out = IFFT(FFT(input) · spectrum) on the padded grid, first rows × cols kept.
+    /// out = IFFT(FFT(input) · spectrum) on the padded grid, first rows × cols kept, spread
+    /// over `threads` (clamped to 1 and the threads the arrays were allocated for).
     pub fn convolve(
         &mut self,
         layout: Layout,
         plans: &Plans<T>,
         spectrum: &[T],
-        input: &[f64],
-        out: &mut [f64],
+        (input, out): (&[f64], &mut [f64]),
+        threads: usize,
     ) {
         assert_eq!(input.len(), layout.rows * layout.cols);
         assert_eq!(out.len(), layout.rows * layout.cols);
-        self.forward_rows(layout, plans, input);
-        self.columns_multiply(layout, plans, spectrum);
-        self.inverse_rows(layout, plans, out);
+        let threads = threads.clamp(1, self.scratch.len());
+        self.forward_rows(layout, plans, input, threads);
+        self.columns_multiply(layout, plans, spectrum, threads);
+        self.inverse_rows(layout, plans, out, threads);
     }
 
-    fn rows_per_chunk(&self, layout: Layout) -> usize {
-        layout.rows.div_ceil(self.scratch.len()).div_ceil(TILE) * TILE
+    fn rows_per_chunk(layout: Layout, threads: usize) -> usize {
+        layout.rows.div_ceil(threads).div_ceil(TILE) * TILE
     }
 
-    fn forward_rows(&mut self, layout: Layout, plans: &Plans<T>, input: &[f64]) {
+    fn forward_rows(&mut self, layout: Layout, plans: &Plans<T>, input: &[f64], threads: usize) {
         let (cols, sc, rpc) = (
             layout.cols,
             layout.spectrum_cols(),
-            self.rows_per_chunk(layout),
+            Self::rows_per_chunk(layout, threads),
         );
         let fwd = &plans.row_forward;
         self.row_spectra
             .par_chunks_mut(sc * rpc)
             .zip(input.par_chunks(cols * rpc))
-            .zip(self.scratch.par_iter_mut())
+            .zip(self.scratch[..threads].par_iter_mut())
             .for_each(|((spectra, rows_in), s)| {
                 for (spectrum, row) in spectra.chunks_mut(sc).zip(rows_in.chunks(cols)) {
                     if row.iter().all(|&v| v == 0.0) {
@@ -231,15 +234,21 @@ impl<T: Sample> ConvolutionBuffers<T> {
             });
     }
 
-    fn columns_multiply(&mut self, layout: Layout, plans: &Plans<T>, spectrum: &[T]) {
+    fn columns_multiply(
+        &mut self,
+        layout: Layout,
+        plans: &Plans<T>,
+        spectrum: &[T],
+        threads: usize,
+    ) {
         let (rows, pr, sc) = (layout.rows, layout.padded_rows, layout.spectrum_cols());
-        let cols_per_chunk = sc.div_ceil(self.scratch.len());
+        let cols_per_chunk = sc.div_ceil(threads);
         let row_spectra = &self.row_spectra;
         let (fwd, inv) = (&plans.column_forward, &plans.column_inverse);
         self.column_spectra
             .par_chunks_mut(pr * cols_per_chunk)
             .enumerate()
-            .zip(self.scratch.par_iter_mut())
+            .zip(self.scratch[..threads].par_iter_mut())
             .for_each(|((chunk_index, columns), s)| {
                 let c0 = chunk_index * cols_per_chunk;
                 // TILE columns at a time: each row's TILE bins are one cache line, read once;
@@ -247,13 +256,7 @@ impl<T: Sample> ConvolutionBuffers<T> {
                 for (tile_index, tile) in columns.chunks_mut(pr * TILE).enumerate() {
                     let c = c0 + tile_index * TILE;
                     let width = tile.len() / pr;
-                    for (r, row) in row_spectra.chunks(sc).enumerate() {
-                        let ahead = (r + PREFETCH_AHEAD) * sc + c;
-                        prefetch_read(row_spectra, ahead..ahead + width);
-                        for (k, &v) in row[c..c + width].iter().enumerate() {
-                            tile[k * pr + r] = v;
-                        }
-                    }
+                    transpose(row_spectra, (sc, c), tile, (pr, 0), (rows, width));
                     for (column, kernel) in tile.chunks_mut(pr).zip(spectrum[c * pr..].chunks(pr)) {
                         column[rows..].fill(Complex::default());
                         fwd.process_with_scratch(column, &mut s.fft);
@@ -264,27 +267,26 @@ impl<T: Sample> ConvolutionBuffers<T> {
             });
     }
 
-    fn inverse_rows(&mut self, layout: Layout, plans: &Plans<T>, out: &mut [f64]) {
+    fn inverse_rows(&mut self, layout: Layout, plans: &Plans<T>, out: &mut [f64], threads: usize) {
         let (cols, pr, sc) = (layout.cols, layout.padded_rows, layout.spectrum_cols());
-        let rpc = self.rows_per_chunk(layout);
+        let rpc = Self::rows_per_chunk(layout, threads);
         let nyquist_is_real = layout.padded_cols % 2 == 0;
         let inv = &plans.row_inverse;
         let columns = &self.column_spectra;
         out.par_chunks_mut(cols * rpc)
             .enumerate()
-            .zip(self.scratch.par_iter_mut())
+            .zip(self.scratch[..threads].par_iter_mut())
             .for_each(|((chunk_index, out_rows), s)| {
                 for (tile_index, out_tile) in out_rows.chunks_mut(cols * TILE).enumerate() {
                     let r0 = chunk_index * rpc + tile_index * TILE;
                     let tile_rows = out_tile.len() / cols;
-                    for c in 0..sc {
-                        let ahead = (c + PREFETCH_AHEAD) * pr + r0;
-                        prefetch_read(columns, ahead..ahead + tile_rows);
-                        let column = &columns[c * pr + r0..c * pr + r0 + tile_rows];
-                        for (t, v) in column.iter().enumerate() {
-                            s.spectrum_rows[t * sc + c] = *v;
-                        }
-                    }
+                    transpose(
+                        columns,
+                        (pr, r0),
+                        &mut s.spectrum_rows,
+                        (sc, 0),
+                        (sc, tile_rows),
+                    );
                     for (t, out_row) in out_tile.chunks_mut(cols).enumerate() {
                         let spectrum = &mut s.spectrum_rows[t * sc..(t + 1) * sc];
                         // The kernel and input are real: these bins are real up to rounding.
@@ -298,6 +300,51 @@ impl<T: Sample> ConvolutionBuffers<T> {
                     }
                 }
             });
+    }
+}
+
+/// Source lines moved together by [`transpose`].
+const BLOCK: usize = 4;
+
+dispatch_avx2! {
+    /// dst[k · dst_stride + dst_at + i] = src[i · src_stride + src_at + k] for `shape` =
+    /// (`lines`, `run`): source lines i and elements k of each, with the strides and offsets of
+    /// `src_layout` and `dst_layout`: one tile's gather between row-major and
+    /// column-major spectra. [`BLOCK`] source lines at a time, so each destination line gets
+    /// whole runs of BLOCK elements (one 32-byte store of f32 bins, where the element-by-element
+    /// copy made four scattered ones), each source line asked for [`PREFETCH_AHEAD`] lines
+    /// ahead.
+    fn transpose<E: Copy>(
+        src: &[E],
+        src_layout: (usize, usize),
+        dst: &mut [E],
+        dst_layout: (usize, usize),
+        shape: (usize, usize),
+    ) {
+        let ((src_stride, src_at), (dst_stride, dst_at)) = (src_layout, dst_layout);
+        let (lines, run) = shape;
+        let line = |i: usize| &src[i * src_stride + src_at..i * src_stride + src_at + run];
+        let blocked = lines / BLOCK * BLOCK;
+        for i0 in (0..blocked).step_by(BLOCK) {
+            for i in i0..i0 + BLOCK {
+                let ahead = (i + PREFETCH_AHEAD) * src_stride + src_at;
+                prefetch_read(src, ahead..ahead + run);
+            }
+            let block: [&[E]; BLOCK] = std::array::from_fn(|b| line(i0 + b));
+            for k in 0..run {
+                let at = k * dst_stride + dst_at + i0;
+                for (d, source) in dst[at..at + BLOCK].iter_mut().zip(block) {
+                    *d = source[k];
+                }
+            }
+        }
+        for i in blocked..lines {
+            let ahead = (i + PREFETCH_AHEAD) * src_stride + src_at;
+            prefetch_read(src, ahead..ahead + run);
+            for (k, &v) in line(i).iter().enumerate() {
+                dst[k * dst_stride + dst_at + i] = v;
+            }
+        }
     }
 }
 
@@ -331,6 +378,70 @@ dispatch_avx2! {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The blocked transpose against its definition, on shapes with lines left over after
+    /// the blocks and offsets inside longer lines.
+    #[test]
+    fn transpose_moves_every_element_where_its_definition_says() {
+        for (lines, run) in [(1, 1), (3, 8), (4, 8), (9, 5), (13, 8)] {
+            let (src_stride, src_at, dst_stride, dst_at) = (run + 3, 2, lines + 5, 1);
+            let src: Vec<usize> = (0..lines * src_stride).collect();
+            let mut dst = vec![usize::MAX; run * dst_stride];
+            transpose(
+                &src,
+                (src_stride, src_at),
+                &mut dst,
+                (dst_stride, dst_at),
+                (lines, run),
+            );
+            for (j, &v) in dst.iter().enumerate() {
+                let (k, i) = (j / dst_stride, (j % dst_stride).wrapping_sub(dst_at));
+                let expected = if i < lines {
+                    src[i * src_stride + src_at + k]
+                } else {
+                    usize::MAX
+                };
+                assert_eq!(v, expected, "{lines} x {run}, destination {j}");
+            }
+        }
+    }
+
+    /// out for a pseudo-random input and spectrum, spread over `threads`.
+    fn convolved_on<T: Sample>(layout: Layout, threads: usize) -> Vec<f64> {
+        let plans = Plans::<T>::new(layout);
+        let spectrum: Vec<T> = (0..layout.spectrum_cols() * layout.padded_rows)
+            .map(|k| T::from_double(((k * 31) % 17) as f64 / 17.0))
+            .collect();
+        let input: Vec<f64> = (0..layout.rows * layout.cols)
+            .map(|k| ((k * 7919) % 101) as f64 / 101.0)
+            .collect();
+        let mut out = vec![0.0; input.len()];
+        ConvolutionBuffers::new(layout, &plans, 3).convolve(
+            layout,
+            &plans,
+            &spectrum,
+            (&input, &mut out),
+            threads,
+        );
+        out
+    }
+
+    /// Every row and column is transformed alone, so the convolution is the same to the bit
+    /// on one, two or three threads (a `CoreShare` changes the count between convolutions).
+    #[test]
+    fn a_convolution_is_the_same_to_the_bit_on_any_number_of_threads() {
+        let layout = Layout::padded(37, 29);
+        for threads in [2, 3] {
+            assert_eq!(
+                convolved_on::<f64>(layout, threads),
+                convolved_on::<f64>(layout, 1)
+            );
+            assert_eq!(
+                convolved_on::<f32>(layout, threads),
+                convolved_on::<f32>(layout, 1)
+            );
+        }
+    }
 
     #[test]
     fn fast_lengths_are_smooth_and_even() {
