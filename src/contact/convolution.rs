@@ -13,6 +13,7 @@ use rustfft::num_complex::Complex;
 
 use super::kernel::square_cell_influence_m;
 
+mod real_rows;
 mod transforms;
 
 use transforms::{ConvolutionBuffers, Layout, Plans, Scratch};
@@ -148,17 +149,15 @@ impl HalfSpaceKernel {
         let mut transposed = vec![Complex::default(); sc * pr];
         for i in 0..pr {
             let a = wrapped(i, pr);
-            for (j, v) in scratch.real.iter_mut().enumerate() {
-                *v = self.quarter[a * self.quarter_cols + wrapped(j, pc)];
+            let at = |j: usize| self.quarter[a * self.quarter_cols + wrapped(j, pc)];
+            for (j, v) in scratch.packed_row.iter_mut().enumerate() {
+                *v = Complex::new(at(2 * j), at(2 * j + 1));
             }
-            self.plans
-                .row_forward
-                .process_with_scratch(
-                    &mut scratch.real,
-                    &mut scratch.spectrum_rows[..sc],
-                    &mut scratch.fft,
-                )
-                .expect("buffer lengths are fixed at construction");
+            self.plans.row.forward(
+                &mut scratch.packed_row,
+                &mut scratch.spectrum_rows[..sc],
+                &mut scratch.fft,
+            );
             for (c, v) in scratch.spectrum_rows[..sc].iter().enumerate() {
                 transposed[c * pr + i] = *v;
             }

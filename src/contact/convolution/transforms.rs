@@ -3,8 +3,8 @@
 //! (half the memory traffic and twice the SIMD width; see `Tolerance::single_precision_search`
 //! for why that keeps the f64 accuracy).
 //!
-//! Rows are transformed (real to complex) skipping the padding rows and the rows that are all
-//! zero; columns (complex) are gathered in tiles and each is transformed, multiplied by the
+//! Rows are transformed (real to complex, `convolution/real_rows.rs`) skipping the padding rows
+//! and the rows that are all zero; columns (complex) are gathered in tiles and each is transformed, multiplied by the
 //! kernel's real spectrum and transformed back while it is in L1; the inverse row
 //! transforms skip the rows that are not needed. Rows and column groups are split across
 //! rayon's threads, one scratch set per thread, allocated once. Every row and column is
@@ -13,10 +13,10 @@
 use std::sync::Arc;
 
 use rayon::prelude::*;
-use realfft::{ComplexToReal, RealFftPlanner, RealToComplex};
 use rustfft::num_complex::Complex;
 use rustfft::{Fft, FftNum, FftPlanner};
 
+use super::real_rows::RealRowTransform;
 use crate::simd::{dispatch_avx2, prefetch_read};
 
 /// Rows or columns moved together in the transposes, to keep reads and writes in cache lines.
@@ -116,28 +116,26 @@ impl Layout {
 
 /// The FFT plans of one layout in one sample type.
 pub(crate) struct Plans<T: Sample> {
-    pub row_forward: Arc<dyn RealToComplex<T>>,
-    pub row_inverse: Arc<dyn ComplexToReal<T>>,
+    pub row: RealRowTransform<T>,
     pub column_forward: Arc<dyn Fft<T>>,
     pub column_inverse: Arc<dyn Fft<T>>,
 }
 
 impl<T: Sample> Plans<T> {
     pub fn new(layout: Layout) -> Self {
-        let mut real_planner = RealFftPlanner::<T>::new();
         let mut planner = FftPlanner::<T>::new();
         Plans {
-            row_forward: real_planner.plan_fft_forward(layout.padded_cols),
-            row_inverse: real_planner.plan_fft_inverse(layout.padded_cols),
+            row: RealRowTransform::new(layout.padded_cols, &mut planner),
             column_forward: planner.plan_fft_forward(layout.padded_rows),
             column_inverse: planner.plan_fft_inverse(layout.padded_rows),
         }
     }
 }
 
-/// Per-thread scratch: a padded real row, a tile of spectrum rows and the FFT scratch.
+/// Per-thread scratch: a padded real row (packed two samples to a complex value), a tile of
+/// spectrum rows and the FFT scratch.
 pub(crate) struct Scratch<T: Sample> {
-    pub real: Vec<T>,
+    pub packed_row: Vec<Complex<T>>,
     pub spectrum_rows: Vec<Complex<T>>,
     pub fft: Vec<Complex<T>>,
 }
@@ -145,8 +143,7 @@ pub(crate) struct Scratch<T: Sample> {
 impl<T: Sample> Scratch<T> {
     pub fn new(layout: Layout, plans: &Plans<T>) -> Self {
         let fft_len = [
-            plans.row_forward.get_scratch_len(),
-            plans.row_inverse.get_scratch_len(),
+            plans.row.scratch_len(),
             plans.column_forward.get_inplace_scratch_len(),
             plans.column_inverse.get_inplace_scratch_len(),
         ]
@@ -154,7 +151,7 @@ impl<T: Sample> Scratch<T> {
         .max()
         .unwrap_or(0);
         Scratch {
-            real: vec![T::default(); layout.padded_cols],
+            packed_row: vec![Complex::default(); layout.padded_cols / 2],
             spectrum_rows: vec![Complex::default(); TILE * layout.spectrum_cols()],
             fft: vec![Complex::default(); fft_len],
         }
@@ -215,7 +212,7 @@ impl<T: Sample> ConvolutionBuffers<T> {
             layout.spectrum_cols(),
             Self::rows_per_chunk(layout, threads),
         );
-        let fwd = &plans.row_forward;
+        let transform = &plans.row;
         self.row_spectra
             .par_chunks_mut(sc * rpc)
             .zip(input.par_chunks(cols * rpc))
@@ -226,10 +223,10 @@ impl<T: Sample> ConvolutionBuffers<T> {
                         spectrum.fill(Complex::default());
                         continue;
                     }
-                    narrow(&mut s.real[..cols], row);
-                    s.real[cols..].fill(T::default());
-                    fwd.process_with_scratch(&mut s.real, spectrum, &mut s.fft)
-                        .expect("buffer lengths are fixed at construction");
+                    let used = cols.div_ceil(2);
+                    narrow(&mut s.packed_row[..used], row);
+                    s.packed_row[used..].fill(Complex::default());
+                    transform.forward(&mut s.packed_row, spectrum, &mut s.fft);
                 }
             });
     }
@@ -271,7 +268,7 @@ impl<T: Sample> ConvolutionBuffers<T> {
         let (cols, pr, sc) = (layout.cols, layout.padded_rows, layout.spectrum_cols());
         let rpc = Self::rows_per_chunk(layout, threads);
         let nyquist_is_real = layout.padded_cols % 2 == 0;
-        let inv = &plans.row_inverse;
+        let transform = &plans.row;
         let columns = &self.column_spectra;
         out.par_chunks_mut(cols * rpc)
             .enumerate()
@@ -294,9 +291,8 @@ impl<T: Sample> ConvolutionBuffers<T> {
                         if nyquist_is_real {
                             spectrum[sc - 1].im = T::default();
                         }
-                        inv.process_with_scratch(spectrum, &mut s.real, &mut s.fft)
-                            .expect("buffer lengths are fixed at construction");
-                        widen(out_row, &s.real[..cols]);
+                        transform.inverse(spectrum, &mut s.packed_row, &mut s.fft);
+                        widen(out_row, &s.packed_row);
                     }
                 }
             });
@@ -349,10 +345,16 @@ dispatch_avx2! {
 }
 
 dispatch_avx2! {
-    /// dst = src in the pipeline's sample type.
-    fn narrow<T: Sample>(dst: &mut [T], src: &[f64]) {
-        for (d, &v) in dst.iter_mut().zip(src) {
-            *d = T::from_double(v);
+    /// dst = src in the pipeline's sample type, packed two samples to a complex value (the
+    /// last one's imaginary part zero if `src` is odd).
+    fn narrow<T: Sample>(dst: &mut [Complex<T>], src: &[f64]) {
+        let pairs = src.chunks_exact(2);
+        let odd = pairs.remainder();
+        for (d, pair) in dst.iter_mut().zip(pairs) {
+            *d = Complex::new(T::from_double(pair[0]), T::from_double(pair[1]));
+        }
+        if let [last] = odd {
+            dst[src.len() / 2] = Complex::new(T::from_double(*last), T::default());
         }
     }
 }
@@ -367,10 +369,17 @@ dispatch_avx2! {
 }
 
 dispatch_avx2! {
-    /// dst = src in f64.
-    fn widen<T: Sample>(dst: &mut [f64], src: &[T]) {
-        for (d, &v) in dst.iter_mut().zip(src) {
-            *d = v.to_double();
+    /// dst = the samples packed two to a complex value in `src`, in f64 (as many as `dst`
+    /// holds).
+    fn widen<T: Sample>(dst: &mut [f64], src: &[Complex<T>]) {
+        let last_pair = dst.len() / 2;
+        let mut pairs = dst.chunks_exact_mut(2);
+        for (d, v) in (&mut pairs).zip(src) {
+            d[0] = v.re.to_double();
+            d[1] = v.im.to_double();
+        }
+        if let [last] = pairs.into_remainder() {
+            *last = src[last_pair].re.to_double();
         }
     }
 }
