@@ -147,18 +147,17 @@ impl HalfSpaceKernel {
         let wrapped = |k: usize, n: usize| k.min(n - k);
         let mut scratch = Scratch::new(layout, &self.plans);
         let mut transposed = vec![Complex::default(); sc * pr];
+        let mut bins = vec![Complex::default(); sc];
         for i in 0..pr {
             let a = wrapped(i, pr);
             let at = |j: usize| self.quarter[a * self.quarter_cols + wrapped(j, pc)];
             for (j, v) in scratch.packed_row.iter_mut().enumerate() {
                 *v = Complex::new(at(2 * j), at(2 * j + 1));
             }
-            self.plans.row.forward(
-                &mut scratch.packed_row,
-                &mut scratch.spectrum_rows[..sc],
-                &mut scratch.fft,
-            );
-            for (c, v) in scratch.spectrum_rows[..sc].iter().enumerate() {
+            self.plans
+                .row
+                .forward(&mut scratch.packed_row, &mut bins, &mut scratch.fft);
+            for (c, v) in bins.iter().enumerate() {
                 transposed[c * pr + i] = *v;
             }
         }

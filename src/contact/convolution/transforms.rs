@@ -133,10 +133,10 @@ impl<T: Sample> Plans<T> {
 }
 
 /// Per-thread scratch: a padded real row (packed two samples to a complex value), a tile of
-/// spectrum rows and the FFT scratch.
+/// TILE padded columns and the FFT scratch.
 pub(crate) struct Scratch<T: Sample> {
     pub packed_row: Vec<Complex<T>>,
-    pub spectrum_rows: Vec<Complex<T>>,
+    pub tile: Vec<Complex<T>>,
     pub fft: Vec<Complex<T>>,
 }
 
@@ -152,16 +152,16 @@ impl<T: Sample> Scratch<T> {
         .unwrap_or(0);
         Scratch {
             packed_row: vec![Complex::default(); layout.padded_cols / 2],
-            spectrum_rows: vec![Complex::default(); TILE * layout.spectrum_cols()],
+            tile: vec![Complex::default(); TILE * layout.padded_rows],
             fft: vec![Complex::default(); fft_len],
         }
     }
 }
 
-/// The work arrays of one convolution pipeline.
+/// The work arrays of one convolution pipeline: the spectra of the grid's rows, which the
+/// column stage overwrites with the convolved spectra, and each thread's scratch.
 pub(crate) struct ConvolutionBuffers<T: Sample> {
     row_spectra: Vec<Complex<T>>,
-    column_spectra: Vec<Complex<T>>,
     scratch: Vec<Scratch<T>>,
 }
 
@@ -170,18 +170,16 @@ impl<T: Sample> ConvolutionBuffers<T> {
         let sc = layout.spectrum_cols();
         ConvolutionBuffers {
             row_spectra: vec![Complex::default(); layout.rows * sc],
-            column_spectra: vec![Complex::default(); sc * layout.padded_rows],
             scratch: (0..threads.max(1))
                 .map(|_| Scratch::new(layout, plans))
                 .collect(),
         }
     }
 
-    /// Bytes held for a layout, per thread count.
+    /// Bytes held for a layout (the row spectra; the scratch per thread is a few rows).
     pub fn memory_estimate_bytes(layout: Layout) -> u64 {
         let sample = std::mem::size_of::<T>() as u64;
-        let sc = layout.spectrum_cols() as u64;
-        2 * sample * (layout.padded_rows as u64 * sc + layout.rows as u64 * sc)
+        2 * sample * layout.rows as u64 * layout.spectrum_cols() as u64
     }
 
     /// out = IFFT(FFT(input) · spectrum) on the padded grid, first rows × cols kept, spread
@@ -231,6 +229,10 @@ impl<T: Sample> ConvolutionBuffers<T> {
             });
     }
 
+    /// Each thread takes a range of bins of every row spectrum, TILE at a time: gathered into
+    /// its tile (each row's TILE bins are one cache line, read once), each column transformed,
+    /// multiplied and transformed back in L1, and the first `rows` values scattered back over
+    /// the lines the gather just read, which are still in cache.
     fn columns_multiply(
         &mut self,
         layout: Layout,
@@ -240,105 +242,108 @@ impl<T: Sample> ConvolutionBuffers<T> {
     ) {
         let (rows, pr, sc) = (layout.rows, layout.padded_rows, layout.spectrum_cols());
         let cols_per_chunk = sc.div_ceil(threads);
-        let row_spectra = &self.row_spectra;
+        let mut ranges: Vec<Vec<&mut [Complex<T>]>> =
+            (0..threads).map(|_| Vec::with_capacity(rows)).collect();
+        for row in self.row_spectra.chunks_mut(sc) {
+            let mut rest = row;
+            for range in ranges.iter_mut() {
+                let (head, tail) = rest.split_at_mut(cols_per_chunk.min(rest.len()));
+                range.push(head);
+                rest = tail;
+            }
+        }
         let (fwd, inv) = (&plans.column_forward, &plans.column_inverse);
-        self.column_spectra
-            .par_chunks_mut(pr * cols_per_chunk)
+        ranges
+            .into_par_iter()
             .enumerate()
             .zip(self.scratch[..threads].par_iter_mut())
-            .for_each(|((chunk_index, columns), s)| {
+            .for_each(|((chunk_index, mut lines), s)| {
                 let c0 = chunk_index * cols_per_chunk;
-                // TILE columns at a time: each row's TILE bins are one cache line, read once;
-                // then each column is transformed, multiplied and transformed back in L1.
-                for (tile_index, tile) in columns.chunks_mut(pr * TILE).enumerate() {
-                    let c = c0 + tile_index * TILE;
-                    let width = tile.len() / pr;
-                    transpose(row_spectra, (sc, c), tile, (pr, 0), (rows, width));
+                let width_here = lines.first().map_or(0, |line| line.len());
+                for t0 in (0..width_here).step_by(TILE) {
+                    let width = TILE.min(width_here - t0);
+                    let tile = &mut s.tile[..width * pr];
+                    gather_tile(&lines, t0, tile, pr);
+                    let c = c0 + t0;
                     for (column, kernel) in tile.chunks_mut(pr).zip(spectrum[c * pr..].chunks(pr)) {
                         column[rows..].fill(Complex::default());
                         fwd.process_with_scratch(column, &mut s.fft);
                         scale(column, kernel);
                         inv.process_with_scratch(column, &mut s.fft);
                     }
+                    scatter_tile(tile, pr, &mut lines, t0);
                 }
             });
     }
 
     fn inverse_rows(&mut self, layout: Layout, plans: &Plans<T>, out: &mut [f64], threads: usize) {
-        let (cols, pr, sc) = (layout.cols, layout.padded_rows, layout.spectrum_cols());
+        let (cols, sc) = (layout.cols, layout.spectrum_cols());
         let rpc = Self::rows_per_chunk(layout, threads);
         let nyquist_is_real = layout.padded_cols % 2 == 0;
         let transform = &plans.row;
-        let columns = &self.column_spectra;
-        out.par_chunks_mut(cols * rpc)
-            .enumerate()
+        self.row_spectra
+            .par_chunks_mut(sc * rpc)
+            .zip(out.par_chunks_mut(cols * rpc))
             .zip(self.scratch[..threads].par_iter_mut())
-            .for_each(|((chunk_index, out_rows), s)| {
-                for (tile_index, out_tile) in out_rows.chunks_mut(cols * TILE).enumerate() {
-                    let r0 = chunk_index * rpc + tile_index * TILE;
-                    let tile_rows = out_tile.len() / cols;
-                    transpose(
-                        columns,
-                        (pr, r0),
-                        &mut s.spectrum_rows,
-                        (sc, 0),
-                        (sc, tile_rows),
-                    );
-                    for (t, out_row) in out_tile.chunks_mut(cols).enumerate() {
-                        let spectrum = &mut s.spectrum_rows[t * sc..(t + 1) * sc];
-                        // The kernel and input are real: these bins are real up to rounding.
-                        spectrum[0].im = T::default();
-                        if nyquist_is_real {
-                            spectrum[sc - 1].im = T::default();
-                        }
-                        transform.inverse(spectrum, &mut s.packed_row, &mut s.fft);
-                        widen(out_row, &s.packed_row);
+            .for_each(|((spectra, out_rows), s)| {
+                for (spectrum, out_row) in spectra.chunks_mut(sc).zip(out_rows.chunks_mut(cols)) {
+                    // The kernel and input are real: these bins are real up to rounding.
+                    spectrum[0].im = T::default();
+                    if nyquist_is_real {
+                        spectrum[sc - 1].im = T::default();
                     }
+                    transform.inverse(spectrum, &mut s.packed_row, &mut s.fft);
+                    widen(out_row, &s.packed_row);
                 }
             });
     }
 }
 
-/// Source lines moved together by [`transpose`].
+/// Lines moved together by [`gather_tile`].
 const BLOCK: usize = 4;
 
 dispatch_avx2! {
-    /// dst[k · dst_stride + dst_at + i] = src[i · src_stride + src_at + k] for `shape` =
-    /// (`lines`, `run`): source lines i and elements k of each, with the strides and offsets of
-    /// `src_layout` and `dst_layout`: one tile's gather between row-major and
-    /// column-major spectra. [`BLOCK`] source lines at a time, so each destination line gets
-    /// whole runs of BLOCK elements (one 32-byte store of f32 bins, where the element-by-element
-    /// copy made four scattered ones), each source line asked for [`PREFETCH_AHEAD`] lines
-    /// ahead.
-    fn transpose<E: Copy>(
-        src: &[E],
-        src_layout: (usize, usize),
-        dst: &mut [E],
-        dst_layout: (usize, usize),
-        shape: (usize, usize),
-    ) {
-        let ((src_stride, src_at), (dst_stride, dst_at)) = (src_layout, dst_layout);
-        let (lines, run) = shape;
-        let line = |i: usize| &src[i * src_stride + src_at..i * src_stride + src_at + run];
-        let blocked = lines / BLOCK * BLOCK;
-        for i0 in (0..blocked).step_by(BLOCK) {
-            for i in i0..i0 + BLOCK {
-                let ahead = (i + PREFETCH_AHEAD) * src_stride + src_at;
-                prefetch_read(src, ahead..ahead + run);
+    /// tile[k · pr + i] = lines[i][t0 + k] for every line i and the tile's tile.len() / pr
+    /// columns k: one tile's gather from the row spectra. [`BLOCK`] lines at a time, so each
+    /// tile column gets whole runs of BLOCK values (one 32-byte store of f32 bins, where the
+    /// value-by-value copy made four scattered ones), each line asked for [`PREFETCH_AHEAD`]
+    /// lines ahead.
+    fn gather_tile<E: Copy>(lines: &[&mut [E]], t0: usize, tile: &mut [E], pr: usize) {
+        let width = tile.len() / pr;
+        let prefetch = |i: usize| {
+            if let Some(line) = lines.get(i + PREFETCH_AHEAD) {
+                prefetch_read(line, t0..t0 + width);
             }
-            let block: [&[E]; BLOCK] = std::array::from_fn(|b| line(i0 + b));
-            for k in 0..run {
-                let at = k * dst_stride + dst_at + i0;
-                for (d, source) in dst[at..at + BLOCK].iter_mut().zip(block) {
-                    *d = source[k];
+        };
+        let blocked = lines.len() / BLOCK * BLOCK;
+        for i0 in (0..blocked).step_by(BLOCK) {
+            (i0..i0 + BLOCK).for_each(prefetch);
+            let block: [&[E]; BLOCK] = std::array::from_fn(|b| &lines[i0 + b][t0..t0 + width]);
+            for k in 0..width {
+                let at = k * pr + i0;
+                for (d, line) in tile[at..at + BLOCK].iter_mut().zip(block) {
+                    *d = line[k];
                 }
             }
         }
-        for i in blocked..lines {
-            let ahead = (i + PREFETCH_AHEAD) * src_stride + src_at;
-            prefetch_read(src, ahead..ahead + run);
-            for (k, &v) in line(i).iter().enumerate() {
-                dst[k * dst_stride + dst_at + i] = v;
+        for (i, line) in lines.iter().enumerate().skip(blocked) {
+            prefetch(i);
+            for (k, &v) in line[t0..t0 + width].iter().enumerate() {
+                tile[k * pr + i] = v;
+            }
+        }
+    }
+}
+
+dispatch_avx2! {
+    /// lines[i][t0 + k] = tile[k · pr + i]: the tile's first lines.len() values of each column
+    /// back into the row spectra, one line's run at a time (its lines are in cache from the
+    /// gather).
+    fn scatter_tile<E: Copy>(tile: &[E], pr: usize, lines: &mut [&mut [E]], t0: usize) {
+        let width = tile.len() / pr;
+        for (i, line) in lines.iter_mut().enumerate() {
+            for (k, d) in line[t0..t0 + width].iter_mut().enumerate() {
+                *d = tile[k * pr + i];
             }
         }
     }
@@ -388,29 +393,33 @@ dispatch_avx2! {
 mod tests {
     use super::*;
 
-    /// The blocked transpose against its definition, on shapes with lines left over after
-    /// the blocks and offsets inside longer lines.
+    /// The blocked gather against its definition, on line counts with lines left over after
+    /// the blocks and tiles inside longer lines, and the scatter putting every value back.
     #[test]
-    fn transpose_moves_every_element_where_its_definition_says() {
-        for (lines, run) in [(1, 1), (3, 8), (4, 8), (9, 5), (13, 8)] {
-            let (src_stride, src_at, dst_stride, dst_at) = (run + 3, 2, lines + 5, 1);
-            let src: Vec<usize> = (0..lines * src_stride).collect();
-            let mut dst = vec![usize::MAX; run * dst_stride];
-            transpose(
-                &src,
-                (src_stride, src_at),
-                &mut dst,
-                (dst_stride, dst_at),
-                (lines, run),
-            );
-            for (j, &v) in dst.iter().enumerate() {
-                let (k, i) = (j / dst_stride, (j % dst_stride).wrapping_sub(dst_at));
-                let expected = if i < lines {
-                    src[i * src_stride + src_at + k]
+    fn a_tile_is_gathered_and_scattered_where_its_definition_says() {
+        for (count, width) in [(1, 1), (3, 8), (4, 8), (9, 5), (13, 8)] {
+            let (len, t0, pr) = (width + 3, 2, count + 5);
+            let mut rows: Vec<Vec<usize>> = (0..count)
+                .map(|i| (0..len).map(|j| i * len + j).collect())
+                .collect();
+            let mut lines: Vec<&mut [usize]> = rows.iter_mut().map(|r| &mut r[..]).collect();
+            let mut tile = vec![usize::MAX; width * pr];
+            gather_tile(&lines, t0, &mut tile, pr);
+            for (j, &v) in tile.iter().enumerate() {
+                let (k, i) = (j / pr, j % pr);
+                let expected = if i < count {
+                    i * len + t0 + k
                 } else {
                     usize::MAX
                 };
-                assert_eq!(v, expected, "{lines} x {run}, destination {j}");
+                assert_eq!(v, expected, "{count} x {width}, tile value {j}");
+            }
+            for line in lines.iter_mut() {
+                line[t0..t0 + width].fill(0);
+            }
+            scatter_tile(&tile, pr, &mut lines, t0);
+            for (i, row) in rows.iter().enumerate() {
+                assert!(row.iter().enumerate().all(|(j, &v)| v == i * len + j));
             }
         }
     }
