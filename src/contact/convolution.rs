@@ -9,6 +9,7 @@
 use std::sync::Arc;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
+use rayon::prelude::*;
 use rustfft::num_complex::Complex;
 
 use super::kernel::square_cell_influence_m;
@@ -25,7 +26,7 @@ const PARALLEL_MIN_CELLS: usize = 40_000;
 /// Kernels kept by [`HalfSpaceKernel::shared`].
 const CACHED_KERNELS: usize = 6;
 /// Larger kernels (grids finer than about 1.5 mm on the paper's plate) are not kept.
-const MAX_CACHED_KERNEL_BYTES: u64 = 96 << 20;
+const MAX_CACHED_KERNEL_BYTES: u64 = 48 << 20;
 
 type KernelKey = (usize, usize, u64);
 static KERNELS: std::sync::Mutex<Vec<(KernelKey, Arc<HalfSpaceKernel>)>> =
@@ -52,7 +53,9 @@ impl HalfSpaceKernel {
     pub fn new(rows: usize, cols: usize, spacing_m: f64) -> Arc<Self> {
         let layout = Layout::padded(rows, cols);
         let (quarter_rows, quarter_cols) = (layout.padded_rows / 2 + 1, layout.padded_cols / 2 + 1);
+        // Each coefficient is a few logarithms: a twentieth of a 10 mm curve on one core.
         let quarter = (0..quarter_rows * quarter_cols)
+            .into_par_iter()
             .map(|k| {
                 let (a, b) = ((k / quarter_cols) as f64, (k % quarter_cols) as f64);
                 square_cell_influence_m(b * spacing_m, a * spacing_m, spacing_m)
@@ -479,6 +482,16 @@ mod tests {
         assert_eq!(share.part_of(2), 2);
         drop(second);
         assert_eq!(share.part_of(2), 2);
+    }
+
+    /// The paper's plate (1.0 m × 1.8 m): kernels are kept down to 1.5 mm, not at 1.4 mm.
+    #[test]
+    fn kernels_are_kept_down_to_about_a_1_5_mm_grid() {
+        let fits = |rows, cols| {
+            HalfSpaceKernel::memory_estimate_bytes(rows, cols) <= MAX_CACHED_KERNEL_BYTES
+        };
+        assert!(fits(455, 818) && fits(667, 1200));
+        assert!(!fits(714, 1286));
     }
 
     #[test]
