@@ -3,12 +3,13 @@
 //! (half the memory traffic and twice the SIMD width; see `Tolerance::single_precision_search`
 //! for why that keeps the f64 accuracy).
 //!
-//! Rows are transformed (real to complex, `convolution/real_rows.rs`) skipping the padding rows
-//! and the rows that are all zero; columns (complex) are gathered in tiles and each is transformed, multiplied by the
-//! kernel's real spectrum and transformed back while it is in L1; the inverse row
-//! transforms skip the rows that are not needed. Rows and column groups are split across
-//! rayon's threads, one scratch set per thread, allocated once. Every row and column is
-//! transformed alone, so the result does not depend on how many threads share the work.
+//! Rows are transformed (real to complex, `convolution/real_rows.rs`) skipping the padding
+//! rows and the rows that are all zero; columns (complex) are gathered in tiles and each is
+//! transformed, multiplied by the kernel's real spectrum and transformed back while it is in
+//! L1, and written back over the row spectra; the inverse row transforms read those in place
+//! and skip the rows that are not needed. Rows and column ranges are split across rayon's
+//! threads, one scratch set per thread, allocated once. Every row and column is transformed
+//! alone, so the result does not depend on how many threads share the work.
 
 use std::sync::Arc;
 
