@@ -135,6 +135,20 @@ fn restore_partners<T: Copy>(bins: &mut [Complex<T>], pairs: usize, reversed: &[
     }
 }
 
+/// Of a pair of bins (a, b) and its twiddle w: a + b, a − b and the real and imaginary parts
+/// of the twiddled terms both passes combine them with (realfft's operations in its order).
+#[inline(always)]
+fn pair_terms<T: FftNum>(
+    a: Complex<T>,
+    b: Complex<T>,
+    twiddle: Complex<T>,
+) -> (Complex<T>, Complex<T>, T, T) {
+    let (sum, diff) = (a + b, a - b);
+    let (re_sum, im_sum) = (sum * twiddle.re, sum * twiddle.im);
+    let (re_diff, im_diff) = (diff * twiddle.re, diff * twiddle.im);
+    (sum, diff, re_sum.im + im_diff.re, im_sum.im - re_diff.re)
+}
+
 dispatch_avx2! {
     /// The forward pass on the pairs (k, N/2 − k), k = 1 … below N/4, with the partners in
     /// `scratch` (as realfft: sum and difference of the pair, twiddled by w_k / 2).
@@ -147,13 +161,8 @@ dispatch_avx2! {
             .zip(scratch[..pairs].iter_mut())
             .zip(twiddles)
         {
-            let sum = *out + *out_rev;
-            let diff = *out - *out_rev;
-            let (re_sum, im_sum) = (sum * twiddle.re, sum * twiddle.im);
-            let (re_diff, im_diff) = (diff * twiddle.re, diff * twiddle.im);
+            let (sum, diff, twiddled_re, twiddled_im) = pair_terms(*out, *out_rev, *twiddle);
             let (half_sum_re, half_diff_im) = (half * sum.re, half * diff.im);
-            let twiddled_re = re_sum.im + im_diff.re;
-            let twiddled_im = im_sum.im - re_diff.re;
             *out = Complex::new(half_sum_re + twiddled_re, half_diff_im + twiddled_im);
             *out_rev = Complex::new(half_sum_re - twiddled_re, twiddled_im - half_diff_im);
         }
@@ -171,12 +180,7 @@ dispatch_avx2! {
             .zip(scratch[..pairs].iter_mut())
             .zip(twiddles)
         {
-            let sum = *input + *input_rev;
-            let diff = *input - *input_rev;
-            let (re_sum, im_sum) = (sum * twiddle.re, sum * twiddle.im);
-            let (re_diff, im_diff) = (diff * twiddle.re, diff * twiddle.im);
-            let twiddled_re = re_sum.im + im_diff.re;
-            let twiddled_im = im_sum.im - re_diff.re;
+            let (sum, diff, twiddled_re, twiddled_im) = pair_terms(*input, *input_rev, *twiddle);
             *input = Complex::new(sum.re - twiddled_re, diff.im - twiddled_im);
             *input_rev = Complex::new(sum.re + twiddled_re, -twiddled_im - diff.im);
         }
