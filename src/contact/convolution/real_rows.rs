@@ -33,28 +33,19 @@ impl<T: FftNum> RealRowTransform<T> {
             len >= 2 && len % 2 == 0,
             "real rows of even length, got {len}"
         );
-        let twiddle = |k: usize| {
-            let angle = -2.0 * std::f64::consts::PI / len as f64 * k as f64;
-            (angle.cos(), angle.sin())
-        };
-        let twiddle_count = len.div_ceil(4);
-        let half = T::from_f64(0.5).expect("0.5 is a sample");
         let sample = |v: f64| T::from_f64(v).expect("a twiddle is a sample");
+        let twiddles: Vec<Complex<T>> = (1..len.div_ceil(4))
+            .map(|k| {
+                let angle = -2.0 * std::f64::consts::PI / len as f64 * k as f64;
+                Complex::new(sample(angle.cos()), sample(angle.sin()))
+            })
+            .collect();
+        let half = sample(0.5);
         RealRowTransform {
             forward: planner.plan_fft_forward(len / 2),
             inverse: planner.plan_fft_inverse(len / 2),
-            forward_twiddles: (1..twiddle_count)
-                .map(|k| {
-                    let (re, im) = twiddle(k);
-                    Complex::new(sample(re), sample(im)) * half
-                })
-                .collect(),
-            inverse_twiddles: (1..twiddle_count)
-                .map(|k| {
-                    let (re, im) = twiddle(k);
-                    Complex::new(sample(re), sample(im)).conj()
-                })
-                .collect(),
+            forward_twiddles: twiddles.iter().map(|w| *w * half).collect(),
+            inverse_twiddles: twiddles.iter().map(|w| w.conj()).collect(),
         }
     }
 

@@ -20,12 +20,12 @@ use rustfft::{Fft, FftNum, FftPlanner};
 use super::real_rows::RealRowTransform;
 use crate::simd::{dispatch_avx2, prefetch_read};
 
-/// Rows or columns moved together in the transposes, to keep reads and writes in cache lines.
+/// Columns moved together in a tile, to keep the reads of each row spectrum in cache lines.
 const TILE: usize = 8;
-/// How many rows (or columns) ahead the transposes ask for the cache lines they will read.
-/// Each reads one tile's bins from every row (column), a page or more apart at 2.2 mm, a
-/// stride the hardware prefetchers do not follow: asked 24 ahead, the two transposes take
-/// about half the time (docs/physics.md, round 8); 3, 6 and 12 gain less, 40 and 64 no more.
+/// How many rows ahead the tile gather asks for the cache lines it will read. It reads one
+/// tile's bins from every row spectrum, a page or more apart at 2.2 mm, a stride the hardware
+/// prefetchers do not follow: asked 24 ahead, the transposes took about half the time
+/// (docs/physics.md, round 8); 3, 6 and 12 gained less, 40 and 64 no more.
 const PREFETCH_AHEAD: usize = 24;
 
 /// A floating-point sample the pipeline runs in, converted from and to f64 at its ends.
@@ -202,7 +202,7 @@ impl<T: Sample> ConvolutionBuffers<T> {
     }
 
     fn rows_per_chunk(layout: Layout, threads: usize) -> usize {
-        layout.rows.div_ceil(threads).div_ceil(TILE) * TILE
+        layout.rows.div_ceil(threads)
     }
 
     fn forward_rows(&mut self, layout: Layout, plans: &Plans<T>, input: &[f64], threads: usize) {
@@ -280,7 +280,6 @@ impl<T: Sample> ConvolutionBuffers<T> {
     fn inverse_rows(&mut self, layout: Layout, plans: &Plans<T>, out: &mut [f64], threads: usize) {
         let (cols, sc) = (layout.cols, layout.spectrum_cols());
         let rpc = Self::rows_per_chunk(layout, threads);
-        let nyquist_is_real = layout.padded_cols % 2 == 0;
         let transform = &plans.row;
         self.row_spectra
             .par_chunks_mut(sc * rpc)
@@ -288,11 +287,10 @@ impl<T: Sample> ConvolutionBuffers<T> {
             .zip(self.scratch[..threads].par_iter_mut())
             .for_each(|((spectra, out_rows), s)| {
                 for (spectrum, out_row) in spectra.chunks_mut(sc).zip(out_rows.chunks_mut(cols)) {
-                    // The kernel and input are real: these bins are real up to rounding.
+                    // The kernel and input are real, and the rows even: these bins are real up to
+                    // rounding.
                     spectrum[0].im = T::default();
-                    if nyquist_is_real {
-                        spectrum[sc - 1].im = T::default();
-                    }
+                    spectrum[sc - 1].im = T::default();
                     transform.inverse(spectrum, &mut s.packed_row, &mut s.fft);
                     widen(out_row, &s.packed_row);
                 }
