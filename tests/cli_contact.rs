@@ -91,6 +91,13 @@ fn curve_out_preset_surface_and_timing() {
     ] {
         assert!(err.contains(needle), "'{needle}' not in {err}");
     }
+    // The report fits an 80-column terminal (the grid lines were 100 characters wide).
+    for line in err.lines() {
+        assert!(
+            line.chars().count() <= 80,
+            "wider than 80 columns: '{line}'"
+        );
+    }
     assert!(stdout(&out).is_empty());
     let written = std::fs::read_to_string(&out_csv).unwrap();
     assert!(written.starts_with("displacement_m,force_n,contact_fraction\n"));

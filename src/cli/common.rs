@@ -367,7 +367,8 @@ pub fn timing_line(stage: &str, detail: &str, elapsed: Duration) {
     );
 }
 
-/// `--timing` lines for the grids of a contact computation.
+/// `--timing` lines for the grids of a contact computation: each grid's size and time, and
+/// under it the work done there (two lines, so the report fits 80 columns).
 pub fn timing_levels(levels: &[LevelStats]) {
     let n = levels.len();
     for (k, level) in levels.iter().enumerate() {
@@ -379,15 +380,16 @@ pub fn timing_levels(levels: &[LevelStats]) {
         timing_line(
             stage,
             &format!(
-                "{} x {} @ {:.2} mm, {} solves, {} CG iterations, {} FFT convolutions",
+                "{} x {} @ {:.2} mm",
                 level.rows,
                 level.cols,
-                level.spacing_m * 1e3,
-                level.solves,
-                level.iterations,
-                level.convolutions
+                level.spacing_m * 1e3
             ),
             level.elapsed,
+        );
+        eprintln!(
+            "  {:<14} {} solves, {} CG iterations, {} FFT convolutions",
+            "", level.solves, level.iterations, level.convolutions
         );
     }
 }
