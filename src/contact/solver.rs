@@ -115,8 +115,11 @@ pub struct SolveReport {
 /// update u ← u − τ K t cannot accumulate.
 const EXACT_DEFLECTION_EVERY: usize = 50;
 /// Up to this many truncated cells are corrected by adding their influence columns directly;
-/// more cost less as one FFT convolution.
-const MAX_DIRECT_CORRECTIONS: usize = 24;
+/// more cost less as one FFT convolution. Both costs grow with the grid's cells, so the
+/// bound holds on every grid. Measured on the paper-reference curves (callgrind, whole
+/// process; fine FFT convolutions), 100 against 24: 10 mm 843 → 835 M instructions and
+/// 274 → 263 convolutions, 5 mm 3.72 → 3.67 G and 330 → 303, 2.2 mm 481 → 428 convolutions.
+const MAX_DIRECT_CORRECTIONS: usize = 100;
 /// Grids with at least this many cells spread direct corrections over rayon's threads.
 const PARALLEL_CORRECTION_CELLS: usize = 128 * 128;
 
