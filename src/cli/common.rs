@@ -367,6 +367,15 @@ pub fn timing_line(stage: &str, detail: &str, elapsed: Duration) {
     );
 }
 
+/// "1 solve", "2 solves": a count with its noun.
+fn counted(count: usize, noun: &str) -> String {
+    if count == 1 {
+        format!("1 {noun}")
+    } else {
+        format!("{count} {noun}s")
+    }
+}
+
 /// `--timing` lines for the grids of a contact computation: each grid's size and time, and
 /// under it the work done there (two lines, so the report fits 80 columns).
 pub fn timing_levels(levels: &[LevelStats]) {
@@ -388,8 +397,11 @@ pub fn timing_levels(levels: &[LevelStats]) {
             level.elapsed,
         );
         eprintln!(
-            "  {:<14} {} solves, {} CG iterations, {} FFT convolutions",
-            "", level.solves, level.iterations, level.convolutions
+            "  {:<14} {}, {}, {}",
+            "",
+            counted(level.solves, "solve"),
+            counted(level.iterations, "CG iteration"),
+            counted(level.convolutions, "FFT convolution")
         );
     }
 }
