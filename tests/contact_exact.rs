@@ -128,9 +128,22 @@ fn a_patch_at_the_edge_carries_the_same_force_as_at_the_centre() {
             .collect();
         Surface::new(rows, cols, spacing, heights).unwrap()
     };
-    let centre = solve_at(&patch(27, 37), 1e-4).force_n;
-    let corner = solve_at(&patch(0, 0), 1e-4).force_n;
-    let edge = solve_at(&patch(27, 74), 1e-4).force_n;
+    // Converged far below 1e-9: the two-level preconditioner's blocks sit differently on
+    // the three patches, so their iterations (and a 1e-6 solve's last digits) differ.
+    let tight = Tolerance {
+        pressure_change: 1e-12,
+        gap: 1e-12,
+        ..Tolerance::default()
+    };
+    let solve = |surface: &Surface| {
+        forces_at_displacements(surface, E_STAR, &[1e-4], &tight, &Monitor::none())
+            .unwrap()
+            .reports[0]
+            .force_n
+    };
+    let centre = solve(&patch(27, 37));
+    let corner = solve(&patch(0, 0));
+    let edge = solve(&patch(27, 74));
     assert!(
         relative_error(corner, centre) < 1e-9,
         "{corner} vs {centre}"

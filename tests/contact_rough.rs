@@ -134,6 +134,7 @@ fn preconditioned_and_plain_iterations_agree() {
     for preconditioner in [
         Preconditioner::InverseStencil,
         Preconditioner::EdgeCorrectedStencil,
+        Preconditioner::TwoLevel,
     ] {
         let (p, report, _) = solve_reporting(&surface, 6e-4, &tight(preconditioner));
         assert!((report.force_n - plain.force_n).abs() < 1e-8 * plain.force_n);

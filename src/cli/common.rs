@@ -396,12 +396,19 @@ pub fn timing_levels(levels: &[LevelStats]) {
             ),
             level.elapsed,
         );
+        let convolutions = if level.coarse_convolutions > 0 {
+            format!(
+                "{} + {} coarse convolutions",
+                level.convolutions, level.coarse_convolutions
+            )
+        } else {
+            counted(level.convolutions, "FFT convolution")
+        };
         eprintln!(
-            "  {:<14} {}, {}, {}",
+            "  {:<14} {}, {}, {convolutions}",
             "",
             counted(level.solves, "solve"),
             counted(level.iterations, "CG iteration"),
-            counted(level.convolutions, "FFT convolution")
         );
     }
 }

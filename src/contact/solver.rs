@@ -31,6 +31,7 @@ use crate::simd::dispatch_avx2;
 use crate::surface::Surface;
 
 mod anchor;
+mod deflation;
 mod precondition;
 mod start;
 
@@ -45,6 +46,9 @@ pub enum Preconditioner {
     /// The same stencil corrected at the edges of the free set by a Schur complement
     /// (`solver/precondition.rs`): 9–13 % fewer iterations on the paper-reference curves.
     EdgeCorrectedStencil,
+    /// The edge-corrected stencil plus a coarse correction with one unknown per block of the
+    /// free set (`solver/deflation.rs`), on grids at least two blocks across.
+    TwoLevel,
 }
 
 /// Convergence settings of the contact solver.
@@ -77,7 +81,7 @@ impl Default for Tolerance {
             pressure_change: 1e-6,
             gap: 1e-6,
             max_iterations: 5000,
-            preconditioner: Preconditioner::EdgeCorrectedStencil,
+            preconditioner: Preconditioner::TwoLevel,
             single_precision_search: false,
         }
     }
@@ -103,8 +107,11 @@ pub struct SolveReport {
     pub contact_fraction: f64,
     /// Conjugate-gradient iterations.
     pub iterations: usize,
-    /// Operator applications by FFT.
+    /// Operator applications by FFT on the solver's grid.
     pub convolutions: usize,
+    /// Convolutions on the two-level preconditioner's coarse grid (`solver/deflation.rs`),
+    /// with a sixteenth of the cells.
+    pub coarse_convolutions: usize,
     /// Final rms contact-set gap relative to d.
     pub gap_residual: f64,
     /// Final rms(Δp)/rms(p).
@@ -150,6 +157,10 @@ pub struct ContactSolver {
     /// The edge-corrected stencil's band (`solver/precondition.rs`): cached while the free
     /// set stays the same.
     band: precondition::Band,
+    /// The coarse space of the two-level preconditioner: rebuilt when the free set changes.
+    deflation: Option<deflation::BlockDeflation>,
+    /// The coarse convolutions before the current solve (for its report).
+    coarse_convolutions_at_start: usize,
     anchor: anchor::Anchor,
 }
 
@@ -169,6 +180,7 @@ impl ContactSolver {
         );
         let n = surface.rows() * surface.cols();
         let stencil = kernel.inverse_stencil();
+        let deflation = deflation::BlockDeflation::for_grid(&kernel, surface.spacing_m());
         ContactSolver {
             gap0_m: surface.initial_gap_m(),
             cell_area_m2: surface.cell_area_m2(),
@@ -187,6 +199,8 @@ impl ContactSolver {
             response: vec![0.0; n],
             truncated: Vec::new(),
             band: precondition::Band::new((surface.rows(), surface.cols()), &stencil),
+            deflation,
+            coarse_convolutions_at_start: 0,
             anchor: anchor::Anchor::new(n),
         }
     }
@@ -194,7 +208,12 @@ impl ContactSolver {
     /// Memory the solver needs for a `rows × cols` grid, in bytes.
     pub fn memory_estimate_bytes(rows: usize, cols: usize) -> u64 {
         HalfSpaceKernel::memory_estimate_bytes(rows, cols)
-            + (rows * cols) as u64 * (11 * 8 + 1 + precondition::Band::BYTES_PER_CELL)
+            + (rows * cols) as u64
+                * (11 * 8
+                    + 1
+                    + precondition::Band::BYTES_PER_CELL
+                    + deflation::BlockDeflation::BYTES_PER_CELL)
+            + deflation::BlockDeflation::coarse_memory_estimate_bytes(rows, cols)
     }
 
     /// The largest initial gap max(h) − min(h), in m.
@@ -236,6 +255,7 @@ impl ContactSolver {
         assert_eq!(scaled_pressure.len(), self.cells());
         let p = scaled_pressure;
         p.iter_mut().for_each(|v| *v = v.max(0.0));
+        self.coarse_convolutions_at_start = self.coarse_convolutions();
         if d_m <= 0.0 {
             p.fill(0.0);
             self.deflection.fill(0.0);
@@ -284,6 +304,7 @@ impl ContactSolver {
     ) -> Result<SolveReport> {
         // A previous solve on this solver may have left directions behind (see the gap pass).
         self.direction.fill(0.0);
+        self.coarse_convolutions_at_start = self.coarse_convolutions();
         let single = tolerance.single_precision_search;
         if single {
             self.anchor_here(p);
@@ -396,6 +417,9 @@ impl ContactSolver {
         self.free_cells = count;
         if self.free[..count] != self.previous_free[..self.previous_free_cells] {
             self.band.invalidate();
+            if let Some(deflation) = &mut self.deflation {
+                deflation.current = false;
+            }
         }
         // The search direction is zero outside the free set after every gap pass, including
         // the passes no direction follows (the exact recheck before convergence and a solve's
@@ -449,8 +473,10 @@ impl ContactSolver {
     /// z = M r on the free set, in the same pass as the sums z·r and z·r_old of the
     /// Polak–Ribière β. Returns them.
     fn precondition(&mut self, kind: Preconditioner) -> (f64, f64) {
-        if kind == Preconditioner::EdgeCorrectedStencil {
-            return self.precondition_edge_corrected();
+        match kind {
+            Preconditioner::TwoLevel => return self.precondition_two_level(),
+            Preconditioner::EdgeCorrectedStencil => return self.precondition_edge_corrected(),
+            Preconditioner::None | Preconditioner::InverseStencil => {}
         }
         let (rows, cols) = (self.rows(), self.cols());
         let s = &self.stencil;
@@ -459,9 +485,7 @@ impl ContactSolver {
         for &k in &self.free[..self.free_cells] {
             let z = match kind {
                 Preconditioner::None => r[k],
-                Preconditioner::InverseStencil | Preconditioner::EdgeCorrectedStencil => {
-                    stencil_at(s, r, (rows, cols), k)
-                }
+                _ => stencil_at(s, r, (rows, cols), k),
             };
             self.preconditioned[k] = z;
             rz += z * r[k];
@@ -542,9 +566,15 @@ impl ContactSolver {
             contact_fraction: in_contact as f64 / self.cells() as f64,
             iterations,
             convolutions,
+            coarse_convolutions: self.coarse_convolutions() - self.coarse_convolutions_at_start,
             gap_residual,
             pressure_change,
         }
+    }
+
+    /// Coarse-grid convolutions of the two-level preconditioner on this solver so far.
+    fn coarse_convolutions(&self) -> usize {
+        self.deflation.as_ref().map_or(0, |d| d.coarse_convolutions)
     }
 
     /// The gap g0 − d + K p / E* for a solved scaled pressure (for checks and maps).

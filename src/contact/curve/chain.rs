@@ -65,6 +65,8 @@ pub struct LevelStats {
     pub iterations: usize,
     /// FFT convolutions summed over the solves.
     pub convolutions: usize,
+    /// Convolutions on the two-level preconditioner's coarse grid, summed over the solves.
+    pub coarse_convolutions: usize,
     /// Wall time spent on this grid.
     pub elapsed: Duration,
 }
@@ -78,6 +80,7 @@ impl LevelStats {
             solves: 0,
             iterations: 0,
             convolutions: 0,
+            coarse_convolutions: 0,
             elapsed: Duration::ZERO,
         }
     }
@@ -86,12 +89,14 @@ impl LevelStats {
         self.solves += 1;
         self.iterations += report.iterations;
         self.convolutions += report.convolutions;
+        self.coarse_convolutions += report.coarse_convolutions;
     }
 
     pub(super) fn absorb(&mut self, other: &LevelStats) {
         self.solves += other.solves;
         self.iterations += other.iterations;
         self.convolutions += other.convolutions;
+        self.coarse_convolutions += other.coarse_convolutions;
     }
 }
 

@@ -370,6 +370,7 @@ mod tests {
                 contact_fraction: 0.5,
                 iterations: 9,
                 convolutions: 10,
+                coarse_convolutions: 0,
                 gap_residual: 0.0,
                 pressure_change: 0.0,
             })

@@ -85,6 +85,7 @@ mod tests {
             contact_fraction,
             iterations: 9,
             convolutions: 10,
+            coarse_convolutions: 0,
             gap_residual: 0.0,
             pressure_change: 0.0,
         }
