@@ -36,8 +36,10 @@ const COARSE_FACTOR: usize = 4;
 /// K̃ is exact between cells at most this many cells apart along each axis.
 const NEAR_RADIUS: usize = 2;
 const NEAR_WIDTH: usize = 2 * NEAR_RADIUS + 1;
-/// The blocks' side, in m, rounded to whole coarse cells, and at least this many coarse cells
-/// (coarser grids have few cells per spot and gain little).
+/// The blocks' side, in m, rounded to whole coarse cells, and at least this many coarse cells:
+/// on a planning grid 0.1 m is a coarse cell or two, and E would get an unknown per few cells
+/// (measured on the 20 mm planning grid: blocks of one coarse cell factored 211 unknowns at a
+/// time, 50 ms a curve, for a stage of 25 ms).
 const BLOCK_SIDE_M: f64 = 0.1;
 const MIN_BLOCK_COARSE: usize = 4;
 /// Beyond neighbouring blocks K(d) is taken as K(D, 0) D / |d| (a point load; |d| in cells)
@@ -87,8 +89,7 @@ pub(super) struct BlockDeflation {
     coarse_deflection: Vec<f64>,
     /// r on the free list while the stencil works on r − K̃ V y.
     saved_residual: Vec<f64>,
-    /// Times E was assembled and factored, and coarse convolutions (for the report).
-    pub(super) rebuilds: usize,
+    /// Coarse convolutions so far (for the solve reports).
     pub(super) coarse_convolutions: usize,
 }
 
@@ -258,7 +259,6 @@ impl BlockDeflation {
             coarse_pressure: vec![0.0; coarse_cells],
             coarse_deflection: vec![0.0; coarse_cells],
             saved_residual: Vec::new(),
-            rebuilds: 0,
             coarse_convolutions: 0,
             grid,
         })
@@ -267,7 +267,6 @@ impl BlockDeflation {
     /// Bring the sums up to the free set `free` (flags `is_free`), then number its unknowns
     /// and assemble and factor E; `fine` is the fine kernel.
     pub(super) fn rebuild(&mut self, free: &[usize], is_free: &[u8], fine: &HalfSpaceKernel) {
-        self.rebuilds += 1;
         self.follow_free_set(is_free);
         self.number_unknowns(free);
         self.factor = Cholesky::new(self.coarse_matrix(fine));
