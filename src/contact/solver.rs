@@ -14,6 +14,9 @@
 //! the reciprocal of the kernel spectrum, truncated to its 3 × 3 core: on this problem the core
 //! gives the same iteration counts as the full FFT inverse at a tiny fraction of its cost, and
 //! keeps the count almost independent of the grid (measured: 82 → 43 iterations at 2.2 mm).
+//! By default a coarse correction with one unknown per 0.1 m block of the free set settles
+//! how the load is shared across the plate on top of it (`solver/deflation.rs`: 284 → 169
+//! iterations on the 5 mm paper-reference curve).
 //!
 //! Convergence criterion (both must hold, on an exactly recomputed deflection, or with
 //! single-precision search on the deflection carried from an exact start, `solver::anchor`):
