@@ -23,15 +23,13 @@ fn axisymmetric(half: usize, spacing: f64, f: impl Fn(f64) -> f64) -> Surface {
 }
 
 fn solve_at(surface: &Surface, d: f64) -> SolveReport {
-    forces_at_displacements(
-        surface,
-        E_STAR,
-        &[d],
-        &Tolerance::default(),
-        &Monitor::none(),
-    )
-    .unwrap()
-    .reports[0]
+    solve_with(surface, d, &Tolerance::default())
+}
+
+fn solve_with(surface: &Surface, d: f64, tolerance: &Tolerance) -> SolveReport {
+    forces_at_displacements(surface, E_STAR, &[d], tolerance, &Monitor::none())
+        .unwrap()
+        .reports[0]
 }
 
 fn relative_error(got: f64, exact: f64) -> f64 {
@@ -135,12 +133,7 @@ fn a_patch_at_the_edge_carries_the_same_force_as_at_the_centre() {
         gap: 1e-12,
         ..Tolerance::default()
     };
-    let solve = |surface: &Surface| {
-        forces_at_displacements(surface, E_STAR, &[1e-4], &tight, &Monitor::none())
-            .unwrap()
-            .reports[0]
-            .force_n
-    };
+    let solve = |surface: &Surface| solve_with(surface, 1e-4, &tight).force_n;
     let centre = solve(&patch(27, 37));
     let corner = solve(&patch(0, 0));
     let edge = solve(&patch(27, 74));

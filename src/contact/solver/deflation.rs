@@ -310,7 +310,7 @@ impl BlockDeflation {
         let delta = if entering { 1.0 } else { -1.0 };
         let (i0, j0) = (k / g.cols, k % g.cols);
         let (b0i, b0j) = (g.row_block[i0], g.col_block[j0]);
-        let b0 = b0i * g.block_cols + b0j;
+        let b0 = g.block_of(i0, j0);
         if entering {
             self.members[k] = 1;
         }
@@ -483,12 +483,13 @@ impl BlockDeflation {
             .zip(self.coarse_count.chunks_exact(g.coarse_cols))
             .enumerate()
         {
-            let block_row = (ci / g.block_coarse) * g.block_cols;
+            let block_row = g.row_block[ci * COARSE_FACTOR] * g.block_cols;
             for (cj, (p, &m)) in pressure.iter_mut().zip(count).enumerate() {
                 *p = if m == 0.0 {
                     0.0
                 } else {
-                    let unknown = self.unknown_of_block[block_row + cj / g.block_coarse];
+                    let unknown =
+                        self.unknown_of_block[block_row + g.col_block[cj * COARSE_FACTOR]];
                     scale * m * y[unknown as usize]
                 };
             }
@@ -619,6 +620,20 @@ mod tests {
             .collect()
     }
 
+    fn new_deflation(fine: &HalfSpaceKernel) -> BlockDeflation {
+        BlockDeflation::for_grid(fine, SPACING_M).expect("three blocks across")
+    }
+
+    /// The fine kernel and a deflation built on the last of `steps` evolving sets, with that
+    /// set's free list and flags.
+    fn built_on_set(steps: usize) -> (Arc<HalfSpaceKernel>, BlockDeflation, Vec<usize>, Vec<u8>) {
+        let fine = fine_kernel();
+        let mut d = new_deflation(&fine);
+        let (free, flags) = evolving_sets(steps).pop().expect("at least one step");
+        d.rebuild(&free, &flags, &fine);
+        (fine, d, free, flags)
+    }
+
     /// K̃(x, y) of the module doc, for cells x and y.
     fn k_tilde(fine: &HalfSpaceKernel, coarse: &HalfSpaceKernel, x: usize, y: usize) -> f64 {
         let (xi, xj, yi, yj) = (x / COLS, x % COLS, y / COLS, y % COLS);
@@ -641,13 +656,13 @@ mod tests {
     #[test]
     fn the_sums_kept_cell_by_cell_equal_a_fresh_build() {
         let fine = fine_kernel();
-        let mut kept = BlockDeflation::for_grid(&fine, SPACING_M).expect("three blocks across");
+        let mut kept = new_deflation(&fine);
         let sets = evolving_sets(6);
         for (free, flags) in &sets {
             kept.rebuild(free, flags, &fine);
         }
         let (free, flags) = &sets[sets.len() - 1];
-        let mut fresh = BlockDeflation::for_grid(&fine, SPACING_M).expect("three blocks across");
+        let mut fresh = new_deflation(&fine);
         fresh.rebuild(free, flags, &fine);
         let scale = fine.influence(0, 0) * (BLOCK_SIDE_M / SPACING_M).powi(2);
         let close = |a: f64, b: f64| (a - b).abs() <= 1e-12 * scale;
@@ -676,10 +691,8 @@ mod tests {
 
     #[test]
     fn the_coarse_matrix_is_v_transpose_k_tilde_v_between_neighbours_and_near_k_beyond() {
-        let fine = fine_kernel();
-        let mut d = BlockDeflation::for_grid(&fine, SPACING_M).expect("three blocks across");
-        let (free, flags) = &evolving_sets(3)[2];
-        d.rebuild(free, flags, &fine);
+        let (fine, d, free, _) = built_on_set(3);
+        let free = &free;
         let e = d.coarse_matrix(&fine);
         let coarse = d.coarse.kernel().clone();
         let n = d.unknown_blocks.len();
@@ -716,10 +729,8 @@ mod tests {
 
     #[test]
     fn the_coarse_response_is_k_tilde_v_y_for_y_solving_e() {
-        let fine = fine_kernel();
-        let mut d = BlockDeflation::for_grid(&fine, SPACING_M).expect("three blocks across");
-        let (free, flags) = &evolving_sets(2)[1];
-        d.rebuild(free, flags, &fine);
+        let (fine, mut d, free, _) = built_on_set(2);
+        let free = &free;
         let mut rng = ChaCha8Rng::seed_from_u64(5);
         let mut residual = vec![0.0; ROWS * COLS];
         for &k in free {
