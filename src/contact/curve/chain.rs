@@ -154,7 +154,9 @@ impl Chain {
     /// Solve at `d_m`, starting from `start` if given, else from the extrapolation
     /// p(k) ≈ p(k−1) + r [p(k−1) − p(k−2)], r = (d_k − d_{k−1}) / (d_{k−1} − d_{k−2}), whose
     /// deflection is extrapolated the same way when both solutions' deflections are known
-    /// (one convolution fewer per step).
+    /// (one convolution fewer per step). After a single solution the start is that solution
+    /// rescaled to its energy minimum at `d_m` (`ContactSolver::solve_rescaled`), again without
+    /// a convolution when its deflection is known.
     pub(super) fn solve_next(
         &mut self,
         d_m: f64,
@@ -197,6 +199,16 @@ impl Chain {
                     }
                     self.solve_from_current(d_m, contact_modulus_pa, tolerance, monitor)?
                 }
+            }
+            (None, [.., b]) if self.deflections[1].belongs_to(*b, &self.previous) => {
+                self.solver.solve_rescaled(
+                    d_m,
+                    (&self.previous, &self.deflections[1].deflection_m),
+                    &mut self.current,
+                    contact_modulus_pa,
+                    tolerance,
+                    monitor,
+                )?
             }
             (None, _) => {
                 self.current.copy_from_slice(&self.previous);

@@ -35,6 +35,46 @@ impl ContactSolver {
         self.iterate(d_m, p, convolutions, contact_modulus_pa, tolerance, monitor)
     }
 
+    /// Solve at `d_m` from one earlier solution (p₁, u₁ = K p₁) at another displacement,
+    /// rescaled to the minimum of the energy ½ s² p₁ᵀK p₁ + s p₁ᵀ(g0 − d) along it:
+    /// p = s p₁ with s = −p₁ᵀ(g0 − d) / p₁ᵀu₁ (kept at 1 where that is not positive), whose
+    /// deflection is s u₁ without a convolution. `scaled_pressure` receives the solution.
+    pub fn solve_rescaled(
+        &mut self,
+        d_m: f64,
+        previous: (&[f64], &[f64]),
+        scaled_pressure: &mut [f64],
+        contact_modulus_pa: f64,
+        tolerance: &Tolerance,
+        monitor: &Monitor,
+    ) -> Result<SolveReport> {
+        let n = self.cells();
+        let (p1, u1) = previous;
+        assert!(scaled_pressure.len() == n && p1.len() == n && u1.len() == n);
+        let p = scaled_pressure;
+        if d_m <= 0.0 {
+            return self.solve(d_m, p, contact_modulus_pa, tolerance, monitor);
+        }
+        let s = self.energy_scale(d_m, p1, u1);
+        for (((p, u), &p1), &u1) in p.iter_mut().zip(&mut self.deflection).zip(p1).zip(u1) {
+            *p = s * p1.max(0.0);
+            *u = s * u1;
+        }
+        self.iterate(d_m, p, 0, contact_modulus_pa, tolerance, monitor)
+    }
+
+    /// s = −pᵀ(g0 − d) / pᵀu, the scale minimising the energy along p ≥ 0 with u = K p; 1 where
+    /// that is not a positive finite number.
+    fn energy_scale(&self, d_m: f64, p: &[f64], u: &[f64]) -> f64 {
+        let (mut pkp, mut pg) = (0.0, 0.0);
+        for ((&p, &u), &g0) in p.iter().zip(u).zip(&self.gap0_m) {
+            pkp += p * u;
+            pg += p * (g0 - d_m);
+        }
+        let s = -pg / pkp;
+        if s.is_finite() && s > 0.0 { s } else { 1.0 }
+    }
+
     /// p = max(0, p₁ + r (p₁ − p₀)) into `p` and its exact deflection into `self.deflection`.
     /// Returns the convolutions used.
     fn extrapolated_start(&mut self, start: &Extrapolation, p: &mut [f64]) -> usize {
@@ -141,6 +181,40 @@ mod tests {
                 assert!((a - b).abs() <= 1e-12 * scale, "{name}: {a} vs {b}");
             }
         }
+    }
+
+    /// On a flat surface the plate touches every cell and p grows in proportion to d, so the
+    /// solution at d₁ rescaled to its energy minimum at d₂ is already the solution there. The
+    /// solve then costs what any exact start costs on the all-f64 path (one update finds the
+    /// change negligible, one convolution rechecks the gap), where the unscaled start needs
+    /// several more.
+    #[test]
+    fn a_rescaled_start_on_a_flat_plate_is_the_solution() {
+        let surface = Surface::flat(24, 30, 0.01).unwrap();
+        let mut solver = ContactSolver::new(&surface);
+        let tolerance = Tolerance::default();
+        let (d1_m, d2_m) = (1e-4, 3e-4);
+        let mut p1 = vec![0.0; surface.rows() * surface.cols()];
+        let first = solver
+            .solve(d1_m, &mut p1, 1e8, &tolerance, &Monitor::none())
+            .unwrap();
+        let u1 = solver.deflection().to_vec();
+        let mut p = vec![0.0; p1.len()];
+        let rescaled = solver
+            .solve_rescaled(d2_m, (&p1, &u1), &mut p, 1e8, &tolerance, &Monitor::none())
+            .unwrap();
+        assert_eq!((rescaled.iterations, rescaled.convolutions), (2, 2));
+        let expected_n = first.force_n * d2_m / d1_m;
+        assert!(
+            (rescaled.force_n / expected_n - 1.0).abs() < 1e-9,
+            "{} against {expected_n}",
+            rescaled.force_n
+        );
+        let mut unscaled = p1.clone();
+        let plain = solver
+            .solve(d2_m, &mut unscaled, 1e8, &tolerance, &Monitor::none())
+            .unwrap();
+        assert!(plain.iterations > rescaled.iterations + 2, "{plain:?}");
     }
 
     /// Little-endian f64 values stored under tests/data.
