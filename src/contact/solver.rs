@@ -133,6 +133,15 @@ const MAX_DIRECT_CORRECTIONS: usize = 100;
 /// Grids with at least this many cells spread direct corrections over rayon's threads.
 const PARALLEL_CORRECTION_CELLS: usize = 128 * 128;
 
+/// `n` copies of `value`, written now: `vec!` of zeros maps the shared zero page lazily, and
+/// the first write after a read of it then copies the page and flushes it from every core's
+/// TLB (an interprocessor interrupt per page, costly in a VM).
+pub(super) fn written<T: Clone>(value: T, n: usize) -> Vec<T> {
+    let mut v = Vec::with_capacity(n);
+    v.resize(n, value);
+    v
+}
+
 /// A contact problem on one grid: the surface's initial gap, the half-space operator and the
 /// work buffers of the iteration, allocated once.
 pub struct ContactSolver {
@@ -189,17 +198,17 @@ impl ContactSolver {
             cell_area_m2: surface.cell_area_m2(),
             operator: HalfSpaceOperator::new(kernel, threads),
             stencil,
-            deflection: vec![0.0; n],
-            free: vec![0; n],
+            deflection: written(0.0, n),
+            free: written(0, n),
             free_cells: 0,
-            previous_free: vec![0; n],
+            previous_free: written(0, n),
             previous_free_cells: 0,
-            is_free: vec![0; n],
-            residual: vec![0.0; n],
-            previous_residual: vec![0.0; n],
-            preconditioned: vec![0.0; n],
-            direction: vec![0.0; n],
-            response: vec![0.0; n],
+            is_free: written(0, n),
+            residual: written(0.0, n),
+            previous_residual: written(0.0, n),
+            preconditioned: written(0.0, n),
+            direction: written(0.0, n),
+            response: written(0.0, n),
             truncated: Vec::new(),
             band: precondition::Band::new((surface.rows(), surface.cols()), &stencil),
             deflation,

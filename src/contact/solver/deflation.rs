@@ -29,6 +29,7 @@
 
 use nalgebra::{Cholesky, DMatrix, DVector, Dyn};
 
+use super::written;
 use crate::contact::convolution::{HalfSpaceKernel, HalfSpaceOperator, Threads};
 
 /// Fine cells per coarse cell along each axis.
@@ -240,9 +241,9 @@ impl BlockDeflation {
             near_weights: near_weights(fine, &coarse_kernel),
             coarse: HalfSpaceOperator::new(coarse_kernel, Threads::One),
             current: false,
-            members: vec![0; rows * cols],
+            members: written(0, rows * cols),
             changed: Vec::new(),
-            near_sums: vec![[0.0; 4]; rows * cols],
+            near_sums: written([0.0; 4], rows * cols),
             block_cells: vec![0.0; blocks],
             block_row_sum: vec![0.0; blocks],
             block_col_sum: vec![0.0; blocks],

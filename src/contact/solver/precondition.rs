@@ -12,7 +12,7 @@
 //! neighbours sum to 0.79 of its centre, all negative), so z = M r with M symmetric positive
 //! definite on C, whatever the shape of C.
 
-use super::{ContactSolver, stencil_at};
+use super::{ContactSolver, stencil_at, written};
 
 /// s₀ / d_f on band cells where the dominance bound does not bind. The exact band solve would
 /// give about 1; the band's own neighbours (outside the band) make the true correction larger.
@@ -66,14 +66,14 @@ impl Band {
             })
             .collect();
         Band {
-            cells: vec![0; rows * cols],
+            cells: written(0, rows * cols),
             count: 0,
             inverse_diagonal: Vec::new(),
             inverse_diagonal_by_mask,
-            masks: vec![0; rows * cols],
-            flags: vec![0; rows * cols],
+            masks: written(0, rows * cols),
+            flags: written(0, rows * cols),
             on_border,
-            smoothed: vec![0.0; rows * cols],
+            smoothed: written(0.0, rows * cols),
             current: false,
         }
     }
