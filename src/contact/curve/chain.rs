@@ -10,8 +10,11 @@ use crate::error::Result;
 use crate::monitor::Monitor;
 use crate::surface::Surface;
 
-/// The curves' bound on rms(Δp)/rms(p): loose enough that the gap criterion binds.
-const CURVE_PRESSURE_CHANGE: f64 = 1e-5;
+/// The curves' bound on rms(Δp)/rms(p). With the two-level preconditioner at 1e-5 it, not
+/// the gap criterion, decided the last iteration of most solves; at 2e-5 the forces of the
+/// paper-reference curves stay within 9.1e-7, 7.7e-7 and 1.34e-6 of a 1e-10 solve at 10, 5
+/// and 2.2 mm (1.4e-7, 4.5e-7 and 9.2e-7 at 1e-5), docs/physics.md, round 12.
+const CURVE_PRESSURE_CHANGE: f64 = 2e-5;
 /// The curves' bound on the contact-set gap and the overlap, relative to d: it sets the force
 /// error, about 1.3 × this against a 1e-10 solve (docs/physics.md, "Convergence").
 const CURVE_GAP: f64 = 1e-6;
