@@ -8,9 +8,10 @@
 //!    (the interpolant through the others predicts it).
 //! 2. **Solve on the requested grid** at the planned displacements, split into one contiguous
 //!    chain per core (one chain with its transforms on all cores on large grids). Each chain
-//!    starts from the coarse pressure at its first displacement, prolonged bilinearly to the
-//!    fine grid (the coarse-to-fine path), and warm-starts every later step by linear
-//!    extrapolation in d from its last two solutions, pressure and deflection alike.
+//!    starts from the overlap the coarse deflection at its first displacement, prolonged
+//!    bilinearly, leaves on the fine surface (the coarse-to-fine path), rescales its first
+//!    solution for its second step, and warm-starts every later step by linear extrapolation
+//!    in d from its last two solutions, pressure and deflection alike.
 //! 3. **Extend**: if the fine grid is softer than the coarse one and the last force is still
 //!    below the maximum, keep stepping until it is exceeded.
 //!
@@ -26,7 +27,7 @@ use std::time::Instant;
 
 use rayon::prelude::*;
 
-use super::convolution::{CoreShare, HalfSpaceKernel, Threads};
+use super::convolution::{CoreShare, HalfSpaceKernel, HalfSpaceOperator, Threads};
 use super::force_displacement::ForceDisplacement;
 use super::solver::{SolveReport, Tolerance};
 use crate::error::{Error, Result, number_text, require_positive};
@@ -149,24 +150,41 @@ fn prolong(
     out
 }
 
-/// The start of a fine chain at planned step `k`: the planning grid's pressure there,
-/// prolonged, and zero wherever the rigid plate does not reach the surface (g0 ≥ d), where no
-/// cell can be in contact (measured on the paper reference: the first step of the lowest
-/// chain 6 → 4 iterations at 10 mm, 6 → 2 at 5 mm; a chain starting at a tenth of the load
-/// one fewer).
-fn prolonged_start(surface: &Surface, plan: &CurvePlan, k: usize) -> Vec<f64> {
-    let d_m = plan.displacements_m[k];
+/// The start of a fine chain at planned step `k`: the overlap the planning grid's deflection
+/// K_c p_c leaves on the fine surface ([`overlap_start`]).
+fn planned_start(surface: &Surface, plan: &CurvePlan, k: usize) -> Vec<f64> {
+    let coarse = &plan.coarse_surface;
+    let kernel = HalfSpaceKernel::shared(coarse.rows(), coarse.cols(), coarse.spacing_m());
+    let mut deflection_m = vec![0.0; coarse.rows() * coarse.cols()];
+    HalfSpaceOperator::new(kernel, Threads::One)
+        .apply(&plan.scaled_pressures[k], &mut deflection_m);
+    overlap_start(
+        surface,
+        (&deflection_m, coarse.cols(), plan.factor),
+        plan.displacements_m[k],
+    )
+}
+
+/// The shape of a fine solve's start from a solution on a grid coarsened by `factor`: the
+/// rigid overlap its deflection u_c leaves on the fine surface, w = max(0, d − g0 − P u_c)
+/// with P the bilinear prolongation ([`Chain::solve_next`] scales it to its energy minimum).
+/// It is zero wherever the rigid plate does not reach the surface (g0 ≥ d) and wherever the
+/// coarse deflection already lifts the surface clear. The coarse pressure prolonged instead
+/// spreads each coarse cell's load over all its fine cells: on the paper reference the first
+/// solve of the upper chain started on 7,105 cells at 10 mm for 1,230 in contact, and took
+/// 10 iterations and 15 convolutions against 8 and 10 from the overlap (docs/physics.md,
+/// round 12).
+fn overlap_start(surface: &Surface, coarse: (&[f64], usize, usize), d_m: f64) -> Vec<f64> {
+    let (coarse_deflection_m, coarse_cols, factor) = coarse;
     let mut start = prolong(
-        &plan.scaled_pressures[k],
-        plan.coarse_surface.cols(),
-        plan.factor,
+        coarse_deflection_m,
+        coarse_cols,
+        factor,
         surface.rows(),
         surface.cols(),
     );
-    for (p, g0) in start.iter_mut().zip(surface.initial_gap_m()) {
-        if g0 >= d_m {
-            *p = 0.0;
-        }
+    for (w, g0) in start.iter_mut().zip(surface.initial_gap_m()) {
+        *w = (d_m - g0 - *w).max(0.0);
     }
     start
 }
@@ -471,7 +489,7 @@ fn solve_fine_chains(
         .map(|(range, _sharer)| {
             let threads = Threads::Shared(share.clone());
             let mut chain = Chain::new(surface, kernel.clone(), threads);
-            let start = prolonged_start(surface, plan, range.start);
+            let start = planned_start(surface, plan, range.start);
             let mut solved: Vec<(f64, SolveReport)> = Vec::with_capacity(range.len());
             for k in range.clone() {
                 let first = (k == range.start).then_some(&start[..]);
@@ -573,12 +591,10 @@ pub fn forces_at_displacements(
         )?;
         coarse.stats.elapsed = started.elapsed();
         levels.push(coarse.stats.clone());
-        Some(prolong(
-            &coarse.current,
-            coarse_surface.cols(),
-            factor,
-            surface.rows(),
-            surface.cols(),
+        Some(overlap_start(
+            surface,
+            (coarse.solver.deflection(), coarse_surface.cols(), factor),
+            displacements_m[0],
         ))
     } else {
         None
@@ -611,4 +627,78 @@ pub fn forces_at_displacements(
         levels,
         final_scaled_pressure: chain.current,
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::contact::solver::ContactSolver;
+    use crate::surface::{PaperProfile, paper_profile};
+
+    const E_STAR: f64 = 363e6;
+
+    /// A chain starting at the middle planned step of the paper-reference curve at 10 mm
+    /// (planned on 40 mm cells): the overlap left by the coarse deflection lies on the cells
+    /// the solution touches and at most a quarter more (measured: 353 for 335), where the
+    /// coarse pressure prolonged covers at least twice as many (916), and the solve from it
+    /// takes fewer convolutions (8 against 11) to the same force.
+    #[test]
+    fn the_planned_start_lies_on_the_contact_and_saves_convolutions() {
+        let surface = paper_profile(PaperProfile::C, 1, 100, 180, 0.01, 0.01, 1e-3).unwrap();
+        let options = CurveOptions::default();
+        let plan = plan_curve(&surface, E_STAR, &options, &Monitor::none()).unwrap();
+        assert_eq!(plan.factor, 4);
+        let k = plan.displacements_m.len() / 2;
+        let d_m = plan.displacements_m[k];
+        let support = |p: &[f64]| p.iter().filter(|&&v| v > 0.0).count();
+        let mut solver = ContactSolver::new(&surface);
+        let mut overlap = planned_start(&surface, &plan, k);
+        let from_overlap = solver
+            .solve_from_shape(
+                d_m,
+                &mut overlap,
+                E_STAR,
+                &options.tolerance,
+                &Monitor::none(),
+            )
+            .unwrap();
+        let mut prolonged = prolong(
+            &plan.scaled_pressures[k],
+            plan.coarse_surface.cols(),
+            plan.factor,
+            surface.rows(),
+            surface.cols(),
+        );
+        for (p, g0) in prolonged.iter_mut().zip(surface.initial_gap_m()) {
+            if g0 >= d_m {
+                *p = 0.0;
+            }
+        }
+        let prolonged_cells = support(&prolonged);
+        let from_prolonged = solver
+            .solve_from_shape(
+                d_m,
+                &mut prolonged,
+                E_STAR,
+                &options.tolerance,
+                &Monitor::none(),
+            )
+            .unwrap();
+        let contact_cells = support(&overlap);
+        let overlap_cells = support(&planned_start(&surface, &plan, k));
+        eprintln!(
+            "{contact_cells} cells touch; overlap start {overlap_cells} cells, {from_overlap:?}; \
+             prolonged {prolonged_cells} cells, {from_prolonged:?}"
+        );
+        assert!(
+            4 * overlap_cells <= 5 * contact_cells,
+            "{overlap_cells} cells"
+        );
+        assert!(
+            prolonged_cells >= 2 * contact_cells,
+            "{prolonged_cells} cells"
+        );
+        assert!(from_overlap.convolutions < from_prolonged.convolutions);
+        assert!((from_overlap.force_n / from_prolonged.force_n - 1.0).abs() < 2e-6);
+    }
 }

@@ -154,7 +154,8 @@ impl Chain {
         ContactSolver::memory_estimate_bytes(rows, cols) + (rows * cols) as u64 * 6 * 8
     }
 
-    /// Solve at `d_m`, starting from `start` if given, else from the extrapolation
+    /// Solve at `d_m`, starting from the pressure shape `start` if given (scaled to its energy
+    /// minimum, `ContactSolver::solve_from_shape`), else from the extrapolation
     /// p(k) ≈ p(k−1) + r [p(k−1) − p(k−2)], r = (d_k − d_{k−1}) / (d_{k−1} − d_{k−2}), whose
     /// deflection is extrapolated the same way when both solutions' deflections are known
     /// (one convolution fewer per step). After a single solution the start is that solution
@@ -176,7 +177,13 @@ impl Chain {
         let report = match (start, &self.history[..]) {
             (Some(start), _) => {
                 self.current.copy_from_slice(start);
-                self.solve_from_current(d_m, contact_modulus_pa, tolerance, monitor)?
+                self.solver.solve_from_shape(
+                    d_m,
+                    &mut self.current,
+                    contact_modulus_pa,
+                    tolerance,
+                    monitor,
+                )?
             }
             (None, [.., a, b]) => {
                 let ratio = (d_m - b) / (b - a);

@@ -33,7 +33,7 @@ fn predicted_step_costs(plan_reports: &[SolveReport], displacements_m: &[f64]) -
 
 /// Split the planned steps into at most `chains` contiguous ranges whose largest predicted
 /// cost is smallest ([`predicted_step_costs`]), each chain after the first paying its first
-/// step twice (a start from the prolonged planning-grid pressure takes about twice the work of
+/// step twice (a start from the planning grid takes about twice the work of
 /// an extrapolated one). The split depends on the plan only, not on timing.
 pub(super) fn balanced_ranges(
     plan_reports: &[SolveReport],

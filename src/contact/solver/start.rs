@@ -101,21 +101,42 @@ impl ContactSolver {
         }
     }
 
-    /// Start from the rigid overlap w = max(0, d − g0), scaled by s = (w·w)/(w·Kw) so that it
-    /// minimises the elastic energy along w; `self.deflection` receives its deflection s K w.
-    /// Returns the convolutions used.
+    /// Solve at `d_m` from the pressure shape w ≥ 0 in `scaled_pressure` (negative entries are
+    /// treated as 0), scaled to the energy minimum along it (`scaled_start`): one convolution
+    /// for its deflection. `scaled_pressure` receives the solution.
+    pub fn solve_from_shape(
+        &mut self,
+        d_m: f64,
+        scaled_pressure: &mut [f64],
+        contact_modulus_pa: f64,
+        tolerance: &Tolerance,
+        monitor: &Monitor,
+    ) -> Result<SolveReport> {
+        assert_eq!(scaled_pressure.len(), self.cells());
+        let p = scaled_pressure;
+        p.iter_mut().for_each(|v| *v = v.max(0.0));
+        if d_m <= 0.0 || p.iter().all(|&v| v == 0.0) {
+            return self.solve(d_m, p, contact_modulus_pa, tolerance, monitor);
+        }
+        let convolutions = self.scaled_start(d_m, p);
+        self.iterate(d_m, p, convolutions, contact_modulus_pa, tolerance, monitor)
+    }
+
+    /// Start from the rigid overlap w = max(0, d − g0) scaled to its energy minimum
+    /// (`scaled_start`, where s = (w·w)/(w·Kw)). Returns the convolutions used.
     pub(super) fn cold_start(&mut self, d_m: f64, scaled_pressure: &mut [f64]) -> usize {
         for (p, g0) in scaled_pressure.iter_mut().zip(&self.gap0_m) {
             *p = (d_m - g0).max(0.0);
         }
+        self.scaled_start(d_m, scaled_pressure)
+    }
+
+    /// The shape w ≥ 0 in `scaled_pressure` scaled by the `energy_scale` s of w and K w, so that
+    /// it minimises the energy along w; `self.deflection` receives its deflection s K w (0 for
+    /// a shape without energy). Returns the convolutions used.
+    fn scaled_start(&mut self, d_m: f64, scaled_pressure: &mut [f64]) -> usize {
         self.operator.apply(scaled_pressure, &mut self.deflection);
-        let ww: f64 = scaled_pressure.iter().map(|w| w * w).sum();
-        let wkw: f64 = scaled_pressure
-            .iter()
-            .zip(&self.deflection)
-            .map(|(w, k)| w * k)
-            .sum();
-        let s = if wkw > 0.0 { ww / wkw } else { 0.0 };
+        let s = self.energy_scale(d_m, scaled_pressure, &self.deflection);
         scaled_pressure.iter_mut().for_each(|p| *p *= s);
         self.deflection.iter_mut().for_each(|u| *u *= s);
         1
