@@ -160,7 +160,9 @@ fn planned_start(surface: &Surface, plan: &CurvePlan, k: usize) -> Vec<f64> {
         .apply(&plan.scaled_pressures[k], &mut deflection_m);
     overlap_start(
         surface,
-        (&deflection_m, coarse.cols(), plan.factor),
+        &deflection_m,
+        coarse.cols(),
+        plan.factor,
         plan.displacements_m[k],
     )
 }
@@ -174,8 +176,13 @@ fn planned_start(surface: &Surface, plan: &CurvePlan, k: usize) -> Vec<f64> {
 /// solve of the upper chain started on 7,105 cells at 10 mm for 1,230 in contact, and took
 /// 10 iterations and 15 convolutions against 8 and 10 from the overlap (docs/physics.md,
 /// round 12).
-fn overlap_start(surface: &Surface, coarse: (&[f64], usize, usize), d_m: f64) -> Vec<f64> {
-    let (coarse_deflection_m, coarse_cols, factor) = coarse;
+fn overlap_start(
+    surface: &Surface,
+    coarse_deflection_m: &[f64],
+    coarse_cols: usize,
+    factor: usize,
+    d_m: f64,
+) -> Vec<f64> {
     let mut start = prolong(
         coarse_deflection_m,
         coarse_cols,
@@ -593,7 +600,9 @@ pub fn forces_at_displacements(
         levels.push(coarse.stats.clone());
         Some(overlap_start(
             surface,
-            (coarse.solver.deflection(), coarse_surface.cols(), factor),
+            coarse.solver.deflection(),
+            coarse_surface.cols(),
+            factor,
             displacements_m[0],
         ))
     } else {

@@ -35,10 +35,11 @@ impl ContactSolver {
         self.iterate(d_m, p, convolutions, contact_modulus_pa, tolerance, monitor)
     }
 
-    /// Solve at `d_m` from one earlier solution (p₁, u₁ = K p₁) at another displacement,
+    /// Solve at `d_m` from one earlier solution (p₁ ≥ 0, u₁ = K p₁) at another displacement,
     /// rescaled to the minimum of the energy ½ s² p₁ᵀK p₁ + s p₁ᵀ(g0 − d) along it:
-    /// p = s p₁ with s = −p₁ᵀ(g0 − d) / p₁ᵀu₁ (kept at 1 where that is not positive), whose
-    /// deflection is s u₁ without a convolution. `scaled_pressure` receives the solution.
+    /// p = s p₁ with s = −p₁ᵀ(g0 − d) / p₁ᵀu₁ (0 where that is not positive: the iteration
+    /// then starts from zero pressure), whose deflection is s u₁ without a convolution.
+    /// `scaled_pressure` receives the solution.
     pub fn solve_rescaled(
         &mut self,
         d_m: f64,
@@ -57,14 +58,14 @@ impl ContactSolver {
         }
         let s = self.energy_scale(d_m, p1, u1);
         for (((p, u), &p1), &u1) in p.iter_mut().zip(&mut self.deflection).zip(p1).zip(u1) {
-            *p = s * p1.max(0.0);
+            *p = s * p1;
             *u = s * u1;
         }
         self.iterate(d_m, p, 0, contact_modulus_pa, tolerance, monitor)
     }
 
-    /// s = −pᵀ(g0 − d) / pᵀu, the scale minimising the energy along p ≥ 0 with u = K p; 1 where
-    /// that is not a positive finite number.
+    /// s = −pᵀ(g0 − d) / pᵀu, the scale minimising the energy along p ≥ 0 with u = K p; 0 where
+    /// no positive scale lowers the energy (p lies where the gap is open) or p is 0.
     fn energy_scale(&self, d_m: f64, p: &[f64], u: &[f64]) -> f64 {
         let (mut pkp, mut pg) = (0.0, 0.0);
         for ((&p, &u), &g0) in p.iter().zip(u).zip(&self.gap0_m) {
@@ -72,7 +73,7 @@ impl ContactSolver {
             pg += p * (g0 - d_m);
         }
         let s = -pg / pkp;
-        if s.is_finite() && s > 0.0 { s } else { 1.0 }
+        if s.is_finite() { s.max(0.0) } else { 0.0 }
     }
 
     /// p = max(0, p₁ + r (p₁ − p₀)) into `p` and its exact deflection into `self.deflection`.
@@ -132,8 +133,8 @@ impl ContactSolver {
     }
 
     /// The shape w ≥ 0 in `scaled_pressure` scaled by the `energy_scale` s of w and K w, so that
-    /// it minimises the energy along w; `self.deflection` receives its deflection s K w (0 for
-    /// a shape without energy). Returns the convolutions used.
+    /// it minimises the energy along w; `self.deflection` receives its deflection s K w.
+    /// Returns the convolutions used.
     fn scaled_start(&mut self, d_m: f64, scaled_pressure: &mut [f64]) -> usize {
         self.operator.apply(scaled_pressure, &mut self.deflection);
         let s = self.energy_scale(d_m, scaled_pressure, &self.deflection);
@@ -236,6 +237,53 @@ mod tests {
             .solve(d2_m, &mut unscaled, 1e8, &tolerance, &Monitor::none())
             .unwrap();
         assert!(plain.iterations > rescaled.iterations + 2, "{plain:?}");
+    }
+
+    /// A solution whose pressure lies only where the gap at the new displacement is open has
+    /// no positive scale that lowers the energy: the rescaled start is zero pressure, and the
+    /// solve finds the contact where the surface is high (here a raised stripe that the
+    /// earlier solution, at a depth reaching the low part, also pressed).
+    #[test]
+    fn a_rescaled_start_with_nothing_to_scale_starts_from_zero() {
+        let (rows, cols) = (20, 24);
+        // Columns 0..8 stand 1 mm higher than the rest.
+        let heights_m = (0..rows * cols)
+            .map(|k| if k % cols < 8 { 1e-3 } else { 0.0 })
+            .collect();
+        let surface = Surface::new(rows, cols, 0.01, heights_m).unwrap();
+        let mut solver = ContactSolver::new(&surface);
+        let tolerance = Tolerance::default();
+        let mut p1 = vec![0.0; rows * cols];
+        solver
+            .solve(2e-3, &mut p1, 1e8, &tolerance, &Monitor::none())
+            .unwrap();
+        // Keep only the low part's pressure: at d = 0.5 mm that part is 0.5 mm clear.
+        let mut low_only = p1.clone();
+        low_only
+            .iter_mut()
+            .enumerate()
+            .filter(|(k, _)| k % cols < 8)
+            .for_each(|(_, p)| *p = 0.0);
+        let mut u = vec![0.0; rows * cols];
+        solver.operator.apply(&low_only, &mut u);
+        assert_eq!(solver.energy_scale(5e-4, &low_only, &u), 0.0);
+        let mut p = vec![0.0; rows * cols];
+        let rescaled = solver
+            .solve_rescaled(
+                5e-4,
+                (&low_only, &u),
+                &mut p,
+                1e8,
+                &tolerance,
+                &Monitor::none(),
+            )
+            .unwrap();
+        let mut cold = vec![0.0; rows * cols];
+        let reference = solver
+            .solve(5e-4, &mut cold, 1e8, &tolerance, &Monitor::none())
+            .unwrap();
+        assert!(p.iter().enumerate().all(|(k, &v)| k % cols < 8 || v == 0.0));
+        assert!((rescaled.force_n / reference.force_n - 1.0).abs() < 1e-6);
     }
 
     /// Little-endian f64 values stored under tests/data.
