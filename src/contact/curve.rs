@@ -641,7 +641,7 @@ pub fn forces_at_displacements(
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::contact::solver::ContactSolver;
+    use crate::contact::solver::{ContactSolver, WarmStart};
     use crate::surface::{PaperProfile, paper_profile};
 
     const E_STAR: f64 = 363e6;
@@ -663,8 +663,9 @@ mod tests {
         let mut solver = ContactSolver::new(&surface);
         let mut overlap = planned_start(&surface, &plan, k);
         let from_overlap = solver
-            .solve_from_shape(
+            .solve_from(
                 d_m,
+                WarmStart::Shape,
                 &mut overlap,
                 E_STAR,
                 &options.tolerance,
@@ -685,8 +686,9 @@ mod tests {
         }
         let prolonged_cells = support(&prolonged);
         let from_prolonged = solver
-            .solve_from_shape(
+            .solve_from(
                 d_m,
+                WarmStart::Shape,
                 &mut prolonged,
                 E_STAR,
                 &options.tolerance,

@@ -696,6 +696,19 @@ fn stencil_at(s: &[f64; 9], r: &[f64], (rows, cols): (usize, usize), k: usize) -
     acc
 }
 
+/// How a warm-started solve begins (`ContactSolver::solve_from`, `solver/start.rs`).
+pub enum WarmStart<'a> {
+    /// The pressure shape w ≥ 0 given in the solve's pressure (negative entries are treated as
+    /// 0), scaled to the energy minimum along it: one convolution for its deflection.
+    Shape,
+    /// One earlier solution (p₁ ≥ 0, its deflection u₁ = K p₁) at another displacement,
+    /// rescaled to the energy minimum at the new one: no convolution.
+    Rescaled(&'a [f64], &'a [f64]),
+    /// The linear extrapolation of two earlier solutions: no convolution unless many cells
+    /// are clipped at p = 0.
+    Extrapolated(Extrapolation<'a>),
+}
+
 /// Two solutions of a chain to extrapolate from: (scaled pressure, its deflection) at
 /// the older and the previous displacement, and r = (d − d₁)/(d₁ − d₀).
 pub struct Extrapolation<'a> {

@@ -5,7 +5,7 @@ use std::sync::Arc;
 use std::time::{Duration, Instant};
 
 use crate::contact::convolution::{HalfSpaceKernel, Threads};
-use crate::contact::solver::{ContactSolver, Extrapolation, SolveReport, Tolerance};
+use crate::contact::solver::{ContactSolver, Extrapolation, SolveReport, Tolerance, WarmStart};
 use crate::error::Result;
 use crate::monitor::Monitor;
 use crate::surface::Surface;
@@ -155,11 +155,11 @@ impl Chain {
     }
 
     /// Solve at `d_m`, starting from the pressure shape `start` if given (scaled to its energy
-    /// minimum, `ContactSolver::solve_from_shape`), else from the extrapolation
+    /// minimum, `WarmStart::Shape`), else from the extrapolation
     /// p(k) ≈ p(k−1) + r [p(k−1) − p(k−2)], r = (d_k − d_{k−1}) / (d_{k−1} − d_{k−2}), whose
     /// deflection is extrapolated the same way when both solutions' deflections are known
     /// (one convolution fewer per step). After a single solution the start is that solution
-    /// rescaled to its energy minimum at `d_m` (`ContactSolver::solve_rescaled`), again without
+    /// rescaled to its energy minimum at `d_m` (`WarmStart::Rescaled`), again without
     /// a convolution when its deflection is known.
     pub(super) fn solve_next(
         &mut self,
@@ -177,8 +177,9 @@ impl Chain {
         let report = match (start, &self.history[..]) {
             (Some(start), _) => {
                 self.current.copy_from_slice(start);
-                self.solver.solve_from_shape(
+                self.solver.solve_from(
                     d_m,
+                    WarmStart::Shape,
                     &mut self.current,
                     contact_modulus_pa,
                     tolerance,
@@ -194,9 +195,9 @@ impl Chain {
                         previous: (&self.previous, &previous.deflection_m),
                         ratio,
                     };
-                    self.solver.solve_extrapolated(
+                    self.solver.solve_from(
                         d_m,
-                        &extrapolation,
+                        WarmStart::Extrapolated(extrapolation),
                         &mut self.current,
                         contact_modulus_pa,
                         tolerance,
@@ -211,9 +212,9 @@ impl Chain {
                 }
             }
             (None, [.., b]) if self.deflections[1].belongs_to(*b, &self.previous) => {
-                self.solver.solve_rescaled(
+                self.solver.solve_from(
                     d_m,
-                    (&self.previous, &self.deflections[1].deflection_m),
+                    WarmStart::Rescaled(&self.previous, &self.deflections[1].deflection_m),
                     &mut self.current,
                     contact_modulus_pa,
                     tolerance,

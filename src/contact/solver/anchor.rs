@@ -54,7 +54,7 @@ impl ContactSolver {
 mod tests {
     use super::*;
     use crate::contact::solver::tests::spots;
-    use crate::contact::solver::{Extrapolation, Tolerance};
+    use crate::contact::solver::{Extrapolation, Tolerance, WarmStart};
     use crate::contact::{CurveOptions, compute_curve};
     use crate::monitor::Monitor;
     use crate::surface::{PaperProfile, Surface, paper_profile};
@@ -148,7 +148,14 @@ mod tests {
                     previous: (p1, u1),
                     ratio: (d_m - d[k - 1]) / (d[k - 1] - d[k - 2]),
                 };
-                solver.solve_extrapolated(d_m, &start, &mut p, 363e6, &options.tolerance, &monitor)
+                solver.solve_from(
+                    d_m,
+                    WarmStart::Extrapolated(start),
+                    &mut p,
+                    363e6,
+                    &options.tolerance,
+                    &monitor,
+                )
             } else {
                 solver.solve(d_m, &mut p, 363e6, &options.tolerance, &monitor)
             }

@@ -1,67 +1,67 @@
-//! The starts of a solve: a cold start from the rigid overlap, and a warm start by linear
-//! extrapolation of two earlier solutions whose exact deflections are known.
+//! The starts of a solve: a cold start from the rigid overlap, and the warm starts
+//! (`WarmStart`): a pressure shape scaled to its energy minimum, an earlier solution rescaled
+//! the same way, and the linear extrapolation of two earlier solutions whose exact deflections
+//! are known.
 
-use super::{ContactSolver, Extrapolation, MAX_DIRECT_CORRECTIONS, SolveReport, Tolerance};
+use super::{
+    ContactSolver, Extrapolation, MAX_DIRECT_CORRECTIONS, SolveReport, Tolerance, WarmStart,
+};
 use crate::error::Result;
 use crate::monitor::Monitor;
 
 impl ContactSolver {
-    /// Solve at `d_m` from the linear extrapolation p = max(0, p₁ + r (p₁ − p₀)) of two
-    /// solutions whose exact deflections u₀ = K p₀, u₁ = K p₁ are known. K is linear, so the
-    /// start's deflection is u₁ + r (u₁ − u₀) without a convolution, corrected by the
-    /// influence columns of the cells where the extrapolation is clipped at p = 0 (by one
-    /// convolution if there are many). `scaled_pressure` receives the solution.
-    pub fn solve_extrapolated(
+    /// Solve at `d_m` from `start` (`WarmStart`); `scaled_pressure` holds the shape of a
+    /// `WarmStart::Shape` on entry and receives the solution.
+    pub fn solve_from(
         &mut self,
         d_m: f64,
-        start: &Extrapolation,
+        start: WarmStart<'_>,
         scaled_pressure: &mut [f64],
         contact_modulus_pa: f64,
         tolerance: &Tolerance,
         monitor: &Monitor,
     ) -> Result<SolveReport> {
         let n = self.cells();
-        assert!(
-            scaled_pressure.len() == n
-                && [start.older, start.previous]
-                    .iter()
-                    .all(|(p, u)| p.len() == n && u.len() == n)
-        );
+        assert_eq!(scaled_pressure.len(), n);
         let p = scaled_pressure;
-        if d_m <= 0.0 {
+        let shape_is_empty = || p.iter().all(|&v| v <= 0.0);
+        if d_m <= 0.0 || (matches!(start, WarmStart::Shape) && shape_is_empty()) {
+            p.fill(0.0);
             return self.solve(d_m, p, contact_modulus_pa, tolerance, monitor);
         }
-        let convolutions = self.extrapolated_start(start, p);
+        let convolutions = match start {
+            WarmStart::Shape => {
+                p.iter_mut().for_each(|v| *v = v.max(0.0));
+                self.scaled_start(d_m, p)
+            }
+            WarmStart::Rescaled(p1, u1) => {
+                assert!(p1.len() == n && u1.len() == n);
+                self.rescaled_start(d_m, (p1, u1), p);
+                0
+            }
+            WarmStart::Extrapolated(extrapolation) => {
+                assert!(
+                    [extrapolation.older, extrapolation.previous]
+                        .iter()
+                        .all(|(p, u)| p.len() == n && u.len() == n)
+                );
+                self.extrapolated_start(&extrapolation, p)
+            }
+        };
         self.iterate(d_m, p, convolutions, contact_modulus_pa, tolerance, monitor)
     }
 
-    /// Solve at `d_m` from one earlier solution (p₁ ≥ 0, u₁ = K p₁) at another displacement,
-    /// rescaled to the minimum of the energy ½ s² p₁ᵀK p₁ + s p₁ᵀ(g0 − d) along it:
-    /// p = s p₁ with s = −p₁ᵀ(g0 − d) / p₁ᵀu₁ (0 where that is not positive: the iteration
-    /// then starts from zero pressure), whose deflection is s u₁ without a convolution.
-    /// `scaled_pressure` receives the solution.
-    pub fn solve_rescaled(
-        &mut self,
-        d_m: f64,
-        previous: (&[f64], &[f64]),
-        scaled_pressure: &mut [f64],
-        contact_modulus_pa: f64,
-        tolerance: &Tolerance,
-        monitor: &Monitor,
-    ) -> Result<SolveReport> {
-        let n = self.cells();
+    /// p = s p₁ and its deflection s u₁ from one earlier solution (p₁ ≥ 0, u₁ = K p₁) at
+    /// another displacement, with s the `energy_scale` at `d_m`: the minimum of
+    /// ½ s² p₁ᵀK p₁ + s p₁ᵀ(g0 − d) (0 where no positive scale lowers it, a start from zero
+    /// pressure).
+    fn rescaled_start(&mut self, d_m: f64, previous: (&[f64], &[f64]), p: &mut [f64]) {
         let (p1, u1) = previous;
-        assert!(scaled_pressure.len() == n && p1.len() == n && u1.len() == n);
-        let p = scaled_pressure;
-        if d_m <= 0.0 {
-            return self.solve(d_m, p, contact_modulus_pa, tolerance, monitor);
-        }
         let s = self.energy_scale(d_m, p1, u1);
         for (((p, u), &p1), &u1) in p.iter_mut().zip(&mut self.deflection).zip(p1).zip(u1) {
             *p = s * p1;
             *u = s * u1;
         }
-        self.iterate(d_m, p, 0, contact_modulus_pa, tolerance, monitor)
     }
 
     /// s = −pᵀ(g0 − d) / pᵀu, the scale minimising the energy along p ≥ 0 with u = K p; 0 where
@@ -76,8 +76,10 @@ impl ContactSolver {
         if s.is_finite() { s.max(0.0) } else { 0.0 }
     }
 
-    /// p = max(0, p₁ + r (p₁ − p₀)) into `p` and its exact deflection into `self.deflection`.
-    /// Returns the convolutions used.
+    /// p = max(0, p₁ + r (p₁ − p₀)) into `p` and its exact deflection into `self.deflection`:
+    /// K is linear, so that is u₁ + r (u₁ − u₀) without a convolution, corrected by the
+    /// influence columns of the cells where the extrapolation is clipped at p = 0 (by one
+    /// convolution if there are many). Returns the convolutions used.
     fn extrapolated_start(&mut self, start: &Extrapolation, p: &mut [f64]) -> usize {
         let r = start.ratio;
         let ((p0, u0), (p1, u1)) = (start.older, start.previous);
@@ -100,27 +102,6 @@ impl ContactSolver {
             self.add_truncation_corrections();
             0
         }
-    }
-
-    /// Solve at `d_m` from the pressure shape w ≥ 0 in `scaled_pressure` (negative entries are
-    /// treated as 0), scaled to the energy minimum along it (`scaled_start`): one convolution
-    /// for its deflection. `scaled_pressure` receives the solution.
-    pub fn solve_from_shape(
-        &mut self,
-        d_m: f64,
-        scaled_pressure: &mut [f64],
-        contact_modulus_pa: f64,
-        tolerance: &Tolerance,
-        monitor: &Monitor,
-    ) -> Result<SolveReport> {
-        assert_eq!(scaled_pressure.len(), self.cells());
-        let p = scaled_pressure;
-        p.iter_mut().for_each(|v| *v = v.max(0.0));
-        if d_m <= 0.0 || p.iter().all(|&v| v == 0.0) {
-            return self.solve(d_m, p, contact_modulus_pa, tolerance, monitor);
-        }
-        let convolutions = self.scaled_start(d_m, p);
-        self.iterate(d_m, p, convolutions, contact_modulus_pa, tolerance, monitor)
     }
 
     /// Start from the rigid overlap w = max(0, d − g0) scaled to its energy minimum
@@ -223,7 +204,14 @@ mod tests {
         let u1 = solver.deflection().to_vec();
         let mut p = vec![0.0; p1.len()];
         let rescaled = solver
-            .solve_rescaled(d2_m, (&p1, &u1), &mut p, 1e8, &tolerance, &Monitor::none())
+            .solve_from(
+                d2_m,
+                WarmStart::Rescaled(&p1, &u1),
+                &mut p,
+                1e8,
+                &tolerance,
+                &Monitor::none(),
+            )
             .unwrap();
         assert_eq!((rescaled.iterations, rescaled.convolutions), (2, 2));
         let expected_n = first.force_n * d2_m / d1_m;
@@ -269,9 +257,9 @@ mod tests {
         assert_eq!(solver.energy_scale(5e-4, &low_only, &u), 0.0);
         let mut p = vec![0.0; rows * cols];
         let rescaled = solver
-            .solve_rescaled(
+            .solve_from(
                 5e-4,
-                (&low_only, &u),
+                WarmStart::Rescaled(&low_only, &u),
                 &mut p,
                 1e8,
                 &tolerance,
