@@ -4,7 +4,7 @@
 
 use std::sync::Arc;
 
-use vibrocontact::contact::{CurveRun, ForceDisplacement, Tolerance, forces_at_displacements};
+use vibrocontact::contact::{CurveOptions, CurveRun, ForceDisplacement, forces_at_displacements};
 use vibrocontact::dynamics::Decoupling;
 use vibrocontact::dynamics::winkler::static_force_n;
 use vibrocontact::error::{Error, Result};
@@ -168,7 +168,9 @@ fn curve_points(run: &CurveRun) -> Vec<(f64, f64)> {
         .collect()
 }
 
-/// The pressure under the plate at `load_n`, from one solve at the curve's displacement for it.
+/// The pressure under the plate at `load_n`, from one solve at the curve's displacement for it,
+/// to the curves' criterion (its force within 2e-6 of a 1e-10 solve, about a quarter fewer
+/// convolutions than single solves' 1e-6 in f64).
 fn contact_map(
     surface: &Surface,
     run: &CurveRun,
@@ -179,7 +181,13 @@ fn contact_map(
     let d = run
         .curve
         .displacement_carrying("contact map load", load_n)?;
-    let solved = forces_at_displacements(surface, e_star, &[d], &Tolerance::default(), monitor)?;
+    let solved = forces_at_displacements(
+        surface,
+        e_star,
+        &[d],
+        &CurveOptions::default().tolerance,
+        monitor,
+    )?;
     Ok(ContactMap {
         rows: surface.rows(),
         cols: surface.cols(),
