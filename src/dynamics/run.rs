@@ -4,6 +4,7 @@
 //! automatic dampings.
 
 use std::cell::Cell;
+use std::sync::Arc;
 
 use super::controller::actuator::{Actuation, GroundForceLoop};
 use super::controller::{ControlReport, ControlSpec, PhaseReference};
@@ -12,6 +13,7 @@ use super::integrator::{Rk4, System, offset};
 use super::sweep::{Drive, Sweep};
 use crate::error::{Error, Result};
 use crate::monitor::Monitor;
+use unit_sweep::UnitSweep;
 
 /// Integration steps per output sample used when a scenario does not say
 /// (docs/model.md#winkler-multispring: the step must be well below the shortest period; see
@@ -104,15 +106,29 @@ struct Driven<'a, M: ContactModel> {
     /// The last force computed, (t in s, F in N): RK4 asks for the force twice at t + h/2 and
     /// again at the next step's start, t + h, and each costs a sine (NaN: none yet).
     last_force: Cell<(f64, f64)>,
+    /// The open-loop drive's unit sweep at the times asked, shared with the other levels
+    /// (`run/unit_sweep.rs`), and the entry due next.
+    unit_sweep: Option<(Arc<UnitSweep>, Cell<usize>)>,
 }
 
 impl<'a, M: ContactModel> Driven<'a, M> {
-    fn new(model: &'a M, drive: &'a Drive, actuation: Option<Actuation>) -> Self {
+    fn new(
+        model: &'a M,
+        drive: &'a Drive,
+        actuation: Option<Actuation>,
+        steps_per_sample: usize,
+    ) -> Self {
+        let unit_sweep = actuation
+            .is_none()
+            .then(|| UnitSweep::shared(drive.sweep(), steps_per_sample))
+            .flatten()
+            .map(|table| (table, Cell::new(0)));
         Driven {
             model,
             drive,
             actuation,
             last_force: Cell::new((f64::NAN, 0.0)),
+            unit_sweep,
         }
     }
 
@@ -123,11 +139,34 @@ impl<'a, M: ContactModel> Driven<'a, M> {
             return last_n;
         }
         let force_n = match &self.actuation {
-            None => self.drive.force_n(t_s),
+            None => self.open_loop_force_n(t_s),
             Some(a) => a.force_n(self.drive.sweep(), t_s),
         };
         self.last_force.set((t_s, force_n));
         force_n
+    }
+
+    /// L · F_max · s(t), with s(t) from the shared table when it holds `t_s` next (always, in
+    /// the order `integrate` asks; the unit tests fail on any other).
+    fn open_loop_force_n(&self, t_s: f64) -> f64 {
+        let Some((table, next)) = &self.unit_sweep else {
+            return self.drive.force_n(t_s);
+        };
+        match table.at(next.get(), t_s) {
+            Some(unit) => {
+                next.set(next.get() + 1);
+                self.drive.force_of_unit_n(unit)
+            }
+            None => {
+                #[cfg(test)]
+                panic!(
+                    "drive asked at t = {t_s} s, not the shared table's entry {}",
+                    next.get()
+                );
+                #[cfg(not(test))]
+                self.drive.force_n(t_s)
+            }
+        }
     }
 
     /// Hold the controller's new command from here on.
@@ -445,6 +484,7 @@ fn integrate<M: ContactModel>(
             model,
             drive,
             control.as_ref().map(GroundForceLoop::actuation),
+            steps_per_sample,
         ),
         rk: Rk4::new(model.dimension()),
         step_s: sweep.sample_interval_s() / steps_per_sample as f64,
@@ -561,6 +601,8 @@ fn ground_force_loop<M: ContactModel>(model: &M, drive: &Drive) -> Result<Option
 }
 
 mod damping_search;
+mod unit_sweep;
+
 pub use damping_search::{AutoDamping, smallest_keeping_contact};
 
 #[cfg(test)]

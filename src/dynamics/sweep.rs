@@ -312,7 +312,12 @@ impl Drive {
     /// The open-loop F_d(t) in N (under ground-force control the run's controller makes the
     /// force).
     pub fn force_n(&self, t_s: f64) -> f64 {
-        self.amplitude_n * self.sweep.signal(t_s)
+        self.force_of_unit_n(self.sweep.signal(t_s))
+    }
+
+    /// The open-loop force L · F_max · s in N for a value s of the unit sweep.
+    pub fn force_of_unit_n(&self, unit: f64) -> f64 {
+        self.amplitude_n * unit
     }
 }
 
