@@ -26,7 +26,7 @@ impl ContactSolver {
         let p = scaled_pressure;
         let shape_is_empty = || p.iter().all(|&v| v <= 0.0);
         if d_m <= 0.0 || (matches!(start, WarmStart::Shape) && shape_is_empty()) {
-            p.fill(0.0);
+            // `solve` zeroes the pressure at d ≤ 0 and starts cold from an empty shape.
             return self.solve(d_m, p, contact_modulus_pa, tolerance, monitor);
         }
         let convolutions = match start {

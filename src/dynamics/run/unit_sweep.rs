@@ -64,8 +64,9 @@ impl UnitSweep {
             if k + 1 == samples {
                 break;
             }
+            // t_s + 0 · h is t_s itself, the first step's start, as the integrator takes it.
             for j in 0..steps_per_sample {
-                let start_s = if j == 0 { t_s } else { t_s + j as f64 * step_s };
+                let start_s = t_s + j as f64 * step_s;
                 push(start_s);
                 push(start_s + half_s);
                 push(start_s + step_s);
