@@ -22,6 +22,11 @@
 //! single-precision search on the deflection carried from an exact start, `solver::anchor`):
 //! - the rms of the last pressure update is at most `pressure_change` × rms pressure, and
 //! - the rms gap over the contact set, and any overlap outside it, are at most `gap` × d.
+//!
+//! With the two-level preconditioner the reported force is that of one more preconditioned
+//! step from the solution, sized without a convolution (`ContactSolver::force_correction`):
+//! it carries a fraction of the solution's force error, so a tolerance may give looser
+//! bounds for those solves (`Tolerance::corrected`, the curves' default).
 
 use rayon::prelude::*;
 
@@ -74,6 +79,19 @@ pub struct Tolerance {
     /// 1e-7 (`tests/contact_speed.rs`), but the f32 rounding is not translation invariant, so
     /// two solves of shifted copies of a problem no longer agree to rounding.
     pub single_precision_search: bool,
+    /// Looser bounds for the solves whose force is corrected (`SolveReport::force_n`: the
+    /// two-level preconditioner with its coarse space, on grids at least 32 cells across);
+    /// None keeps `pressure_change` and `gap` there too.
+    pub corrected: Option<CorrectedBounds>,
+}
+
+/// The bounds (as in [`Tolerance`]) a solve with a corrected force stops at.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct CorrectedBounds {
+    /// Bound on rms(Δp) / rms(p) of the last update.
+    pub pressure_change: f64,
+    /// Bound on the rms contact-set gap and the largest overlap, relative to d.
+    pub gap: f64,
 }
 
 impl Default for Tolerance {
@@ -86,16 +104,21 @@ impl Default for Tolerance {
             max_iterations: 5000,
             preconditioner: Preconditioner::TwoLevel,
             single_precision_search: false,
+            corrected: None,
         }
     }
 }
 
 impl Tolerance {
-    /// The same settings with both criteria at least `bound` (never tighter than before).
+    /// The same settings with every criterion at least `bound` (never tighter than before).
     pub fn loosened_to(&self, bound: f64) -> Tolerance {
         Tolerance {
             pressure_change: self.pressure_change.max(bound),
             gap: self.gap.max(bound),
+            corrected: self.corrected.map(|c| CorrectedBounds {
+                pressure_change: c.pressure_change.max(bound),
+                gap: c.gap.max(bound),
+            }),
             ..*self
         }
     }
@@ -104,7 +127,9 @@ impl Tolerance {
 /// How a solve ended.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SolveReport {
-    /// Total force F = Σ p ΔxΔy in N.
+    /// Total force in N: F = E* ΔxΔy Σ p, or with the two-level preconditioner
+    /// E* ΔxΔy Σ max(0, p − M r), the pressure sum after one more preconditioned step from the
+    /// solution p (`ContactSolver::force_correction`), which carries a fraction of the error.
     pub force_n: f64,
     /// Share of cells with p > 0.
     pub contact_fraction: f64,
@@ -271,7 +296,7 @@ impl ContactSolver {
         if d_m <= 0.0 {
             p.fill(0.0);
             self.deflection.fill(0.0);
-            return Ok(self.report(p, contact_modulus_pa, 0, 0, 0.0, 0.0));
+            return Ok(self.report((p, 0.0), contact_modulus_pa, 0, 0, 0.0, 0.0));
         }
         let mut convolutions = 0;
         let cold = p.iter().all(|&v| v == 0.0);
@@ -329,17 +354,19 @@ impl ContactSolver {
         let mut rz_old = 0.0;
         let mut change = f64::INFINITY;
         let mut gap_residual = f64::INFINITY;
+        let bounds = self.bounds(tolerance);
         for iteration in 0..=tolerance.max_iterations {
             monitor.check()?;
             let state = self.gap_and_residual(d_m, p, pending_step.take());
             gap_residual = state.rms_contact_gap / d_m;
-            let converged = change <= tolerance.pressure_change
-                && gap_residual <= tolerance.gap
-                && -state.worst_overlap <= tolerance.gap * d_m;
+            let converged = change <= bounds.pressure_change
+                && gap_residual <= bounds.gap
+                && -state.worst_overlap <= bounds.gap * d_m;
             if converged || state.free_cells == 0 {
                 if exact || single {
+                    let correction = self.force_correction(p, tolerance.preconditioner);
                     return Ok(self.report(
-                        p,
+                        (p, correction),
                         contact_modulus_pa,
                         iteration,
                         convolutions,
@@ -386,7 +413,7 @@ impl ContactSolver {
             solver: "contact solver (bound-constrained CG)",
             iterations: tolerance.max_iterations,
             residual: gap_residual.max(change),
-            tolerance: tolerance.gap.min(tolerance.pressure_change),
+            tolerance: bounds.gap.min(bounds.pressure_change),
             context: format!(" at displacement {d_m:.6e} m"),
         })
     }
@@ -562,16 +589,53 @@ impl ContactSolver {
         }
     }
 
+    /// Whether a solve with `kind` corrects its force: only the two-level preconditioner with
+    /// its coarse space approximates (K_C)⁻¹ well enough (the stencils alone, with or without
+    /// the edge correction, make the force worse, `tests::the_corrected_force_carries_a_fraction_of_the_error`).
+    fn corrects_force(&self, kind: Preconditioner) -> bool {
+        kind == Preconditioner::TwoLevel && self.deflation.is_some()
+    }
+
+    /// The bounds this solver stops at under `tolerance`.
+    fn bounds(&self, tolerance: &Tolerance) -> CorrectedBounds {
+        match tolerance.corrected {
+            Some(corrected) if self.corrects_force(tolerance.preconditioner) => corrected,
+            _ => CorrectedBounds {
+                pressure_change: tolerance.pressure_change,
+                gap: tolerance.gap,
+            },
+        }
+    }
+
+    /// The change of Σ p that one more preconditioned step of unit length,
+    /// p ← max(0, p − M r) on the free set, would make: M approximates (K_C)⁻¹, so the step
+    /// needs no convolution to be sized, and it removes most of the force error the last
+    /// iterate still has (docs/model.md#the-corrected-force). Call it on the residual of the
+    /// solution's gap pass; 0 where the preconditioner does not correct (`corrects_force`)
+    /// and on an empty free set.
+    fn force_correction(&mut self, p: &[f64], kind: Preconditioner) -> f64 {
+        if self.free_cells == 0 || !self.corrects_force(kind) {
+            return 0.0;
+        }
+        self.precondition(kind);
+        self.free[..self.free_cells]
+            .iter()
+            .map(|&k| (p[k] - self.preconditioned[k]).max(0.0) - p[k])
+            .sum()
+    }
+
+    /// The report of a solution `scaled_pressure` whose pressure sum is corrected by
+    /// `correction` (`force_correction`) in the force.
     fn report(
         &self,
-        scaled_pressure: &[f64],
+        (scaled_pressure, correction): (&[f64], f64),
         contact_modulus_pa: f64,
         iterations: usize,
         convolutions: usize,
         gap_residual: f64,
         pressure_change: f64,
     ) -> SolveReport {
-        let sum: f64 = scaled_pressure.iter().sum();
+        let sum = scaled_pressure.iter().sum::<f64>() + correction;
         let in_contact = scaled_pressure.iter().filter(|&&p| p > 0.0).count();
         SolveReport {
             force_n: sum * contact_modulus_pa * self.cell_area_m2,
@@ -781,5 +845,54 @@ mod tests {
             );
         }
         assert!(flags.contains(&0) && flags.contains(&1));
+    }
+
+    /// The force is the pressure sum after one more preconditioned step (`force_correction`).
+    /// Stopped early on a rough surface, with the two-level preconditioner that sum is at least
+    /// three times closer to the force of a 1e-10 solve than the solution's own pressure sum
+    /// (measured: 3.6–57 times); with the edge-corrected stencil alone the same step would make
+    /// the force worse at larger loads (measured: up to 8 times), so it reports Σ p.
+    #[test]
+    fn the_corrected_force_carries_a_fraction_of_the_error() {
+        use crate::surface::{PaperProfile, paper_profile};
+        let surface = paper_profile(PaperProfile::B, 1, 48, 86, 1.0 / 48.0, 0.01, 1e-3).unwrap();
+        let mut solver = ContactSolver::new(&surface);
+        let area_m2 = solver.cell_area_m2;
+        let mut force = |d_m: f64, tolerance: Tolerance| {
+            let mut p = vec![0.0; surface.rows() * surface.cols()];
+            let report = solver
+                .solve(d_m, &mut p, 1.0, &tolerance, &Monitor::none())
+                .unwrap();
+            (report.force_n, p.iter().sum::<f64>() * area_m2)
+        };
+        for preconditioner in [
+            Preconditioner::TwoLevel,
+            Preconditioner::EdgeCorrectedStencil,
+        ] {
+            for d_m in [1e-4, 3e-4, 6e-4, 1.2e-3, 2e-3] {
+                let bounds = |pressure_change, gap| Tolerance {
+                    pressure_change,
+                    gap,
+                    preconditioner,
+                    ..Tolerance::default()
+                };
+                let (reference, _) = force(d_m, bounds(1e-10, 1e-10));
+                let (corrected, plain) = force(d_m, bounds(1.0, 3e-4));
+                let error = |f: f64| (f / reference - 1.0).abs();
+                let (corrected, plain) = (error(corrected), error(plain));
+                if preconditioner == Preconditioner::TwoLevel {
+                    assert!(
+                        plain > 1e-6,
+                        "d {d_m:e}: the loose solve is {plain:.1e} off"
+                    );
+                    assert!(
+                        corrected < plain / 3.0,
+                        "d {d_m:e}: corrected {corrected:.2e}, plain {plain:.2e}"
+                    );
+                } else {
+                    assert_eq!(corrected, plain, "d {d_m:e}");
+                }
+            }
+        }
     }
 }

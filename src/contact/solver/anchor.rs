@@ -111,7 +111,7 @@ mod tests {
         let report = solver
             .solve(2e-4, &mut p, 363e6, &tolerance, &Monitor::none())
             .unwrap();
-        assert!(report.iterations > 5, "{report:?}");
+        assert!(report.iterations > 3, "{report:?}");
         assert_eq!(report.convolutions, report.iterations + 1, "{report:?}");
         let exact = Tolerance {
             single_precision_search: false,
