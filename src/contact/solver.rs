@@ -610,14 +610,17 @@ impl ContactSolver {
     /// The change of Σ p that one more preconditioned step of unit length,
     /// p ← max(0, p − M r) on the free set, would make: M approximates (K_C)⁻¹, so the step
     /// needs no convolution to be sized, and it removes most of the force error the last
-    /// iterate still has (docs/model.md#the-corrected-force). Call it on the residual of the
-    /// solution's gap pass; 0 where the preconditioner does not correct (`corrects_force`)
-    /// and on an empty free set.
+    /// iterate still has (docs/model.md, "The corrected force"). Call it on the residual of
+    /// the solution's gap pass; 0 where the preconditioner does not correct (`corrects_force`,
+    /// or E without a factor, where M is the stencil alone) and on an empty free set.
     fn force_correction(&mut self, p: &[f64], kind: Preconditioner) -> f64 {
         if self.free_cells == 0 || !self.corrects_force(kind) {
             return 0.0;
         }
         self.precondition(kind);
+        if !self.deflation.as_ref().is_some_and(|d| d.is_factored()) {
+            return 0.0;
+        }
         self.free[..self.free_cells]
             .iter()
             .map(|&k| (p[k] - self.preconditioned[k]).max(0.0) - p[k])

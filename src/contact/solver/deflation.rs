@@ -458,6 +458,11 @@ impl BlockDeflation {
         e
     }
 
+    /// Whether E of the current free set has a factor (the coarse correction applies).
+    pub(super) fn is_factored(&self) -> bool {
+        self.factor.is_some()
+    }
+
     /// y = E⁻¹ Vᵀ r and r ← r − K̃ V y on the free set, keeping r. False (and r untouched) if
     /// E could not be factored.
     pub(super) fn subtract_coarse_response(
