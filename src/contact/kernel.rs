@@ -39,51 +39,29 @@ const QUADRATURE_FROM_CELLS: f64 = 10.0;
 pub fn square_cell_influence_m(x_m: f64, y_m: f64, spacing_m: f64) -> f64 {
     let half_m = 0.5 * spacing_m;
     let integral_m = if x_m.abs().max(y_m.abs()) >= QUADRATURE_FROM_CELLS * spacing_m {
-        gauss_square_integral_m::<4>(x_m, y_m, half_m)
+        gauss_square_integral_m(x_m, y_m, half_m, &GAUSS_LEGENDRE_4)
     } else {
         love_rectangle_integral_m(x_m, y_m, half_m, half_m)
     };
     integral_m / std::f64::consts::PI
 }
 
-/// Gauss–Legendre nodes and weights on [−1, 1] for 4 and 12 points.
-fn gauss_legendre<const N: usize>() -> [(f64, f64); N] {
-    const FOUR: [(f64, f64); 4] = [
-        (-0.861_136_311_594_052_6, 0.347_854_845_137_453_9),
-        (-0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
-        (0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
-        (0.861_136_311_594_052_6, 0.347_854_845_137_453_9),
-    ];
-    const TWELVE: [(f64, f64); 12] = [
-        (-0.981_560_634_246_719_3, 0.047_175_336_386_511_83),
-        (-0.904_117_256_370_474_9, 0.106_939_325_995_318_4),
-        (-0.769_902_674_194_304_7, 0.160_078_328_543_346_2),
-        (-0.587_317_954_286_617_4, 0.203_167_426_723_065_9),
-        (-0.367_831_498_998_180_2, 0.233_492_536_538_354_8),
-        (-0.125_233_408_511_468_9, 0.249_147_045_813_402_8),
-        (0.125_233_408_511_468_9, 0.249_147_045_813_402_8),
-        (0.367_831_498_998_180_2, 0.233_492_536_538_354_8),
-        (0.587_317_954_286_617_4, 0.203_167_426_723_065_9),
-        (0.769_902_674_194_304_7, 0.160_078_328_543_346_2),
-        (0.904_117_256_370_474_9, 0.106_939_325_995_318_4),
-        (0.981_560_634_246_719_3, 0.047_175_336_386_511_83),
-    ];
-    std::array::from_fn(|k| match N {
-        4 => FOUR[k],
-        12 => TWELVE[k],
-        _ => unreachable!("no {N}-point rule"),
-    })
-}
+/// The 4-point Gauss–Legendre rule on [−1, 1]: (node, weight).
+const GAUSS_LEGENDRE_4: [(f64, f64); 4] = [
+    (-0.861_136_311_594_052_6, 0.347_854_845_137_453_9),
+    (-0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
+    (0.339_981_043_584_856_3, 0.652_145_154_862_546_1),
+    (0.861_136_311_594_052_6, 0.347_854_845_137_453_9),
+];
 
-/// ∫∫ over the square |ξ|, |η| ≤ `half_m` of dξ dη / √((x − ξ)² + (y − η)²) by the N × N-point
-/// Gauss–Legendre rule: for a point at distance r from the square's centre the integrand is
-/// analytic within r of it, so the error falls as (half / 2r)^(2N).
-fn gauss_square_integral_m<const N: usize>(x_m: f64, y_m: f64, half_m: f64) -> f64 {
-    let rule = gauss_legendre::<N>();
+/// ∫∫ over the square |ξ|, |η| ≤ `half_m` of dξ dη / √((x − ξ)² + (y − η)²) by the product of
+/// the N-point Gauss–Legendre `rule` with itself: for a point at distance r from the square's
+/// centre the integrand is analytic within r of it, so the error falls as (half / 2r)^(2N).
+fn gauss_square_integral_m(x_m: f64, y_m: f64, half_m: f64, rule: &[(f64, f64)]) -> f64 {
     let mut sum = 0.0;
-    for &(s, ws) in &rule {
+    for &(s, ws) in rule {
         let dx = x_m - half_m * s;
-        for &(t, wt) in &rule {
+        for &(t, wt) in rule {
             let dy = y_m - half_m * t;
             sum += ws * wt / (dx * dx + dy * dy).sqrt();
         }
@@ -124,6 +102,22 @@ mod tests {
     /// f64 rounding there) to 1e-12 relative, and the closed form to 1e-10 out to 400 cells,
     /// where its corner terms cancel to a part in 10⁵; at the switch the two forms meet to
     /// 1e-12.
+    /// The 12-point Gauss–Legendre rule on [−1, 1], the reference for the 4-point one.
+    const GAUSS_LEGENDRE_12: [(f64, f64); 12] = [
+        (-0.981_560_634_246_719_3, 0.047_175_336_386_511_83),
+        (-0.904_117_256_370_474_9, 0.106_939_325_995_318_4),
+        (-0.769_902_674_194_304_7, 0.160_078_328_543_346_2),
+        (-0.587_317_954_286_617_4, 0.203_167_426_723_065_9),
+        (-0.367_831_498_998_180_2, 0.233_492_536_538_354_8),
+        (-0.125_233_408_511_468_9, 0.249_147_045_813_402_8),
+        (0.125_233_408_511_468_9, 0.249_147_045_813_402_8),
+        (0.367_831_498_998_180_2, 0.233_492_536_538_354_8),
+        (0.587_317_954_286_617_4, 0.203_167_426_723_065_9),
+        (0.769_902_674_194_304_7, 0.160_078_328_543_346_2),
+        (0.904_117_256_370_474_9, 0.106_939_325_995_318_4),
+        (0.981_560_634_246_719_3, 0.047_175_336_386_511_83),
+    ];
+
     #[test]
     fn far_cells_are_integrated_by_quadrature() {
         let h = 0.0022;
@@ -138,8 +132,8 @@ mod tests {
             (300, 300),
         ] {
             let (x, y) = (i as f64 * h, j as f64 * h);
-            let four = gauss_square_integral_m::<4>(x, y, 0.5 * h);
-            let twelve = gauss_square_integral_m::<12>(x, y, 0.5 * h);
+            let four = gauss_square_integral_m(x, y, 0.5 * h, &GAUSS_LEGENDRE_4);
+            let twelve = gauss_square_integral_m(x, y, 0.5 * h, &GAUSS_LEGENDRE_12);
             let closed = love_rectangle_integral_m(x, y, 0.5 * h, 0.5 * h);
             assert!(
                 (four / twelve - 1.0).abs() < 1e-12,

@@ -13,4 +13,4 @@ pub use curve::{
     compute_curve, forces_at_displacements, plan_curve, planning_spacing_m, solve_planned,
 };
 pub use force_displacement::ForceDisplacement;
-pub use solver::{ContactSolver, CorrectedBounds, Preconditioner, SolveReport, Tolerance};
+pub use solver::{ContactSolver, Preconditioner, SolveReport, StopBounds, Tolerance};

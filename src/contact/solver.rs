@@ -82,12 +82,12 @@ pub struct Tolerance {
     /// Looser bounds for the solves whose force is corrected (`SolveReport::force_n`: the
     /// two-level preconditioner with its coarse space, on grids at least 32 cells across);
     /// None keeps `pressure_change` and `gap` there too.
-    pub corrected: Option<CorrectedBounds>,
+    pub corrected: Option<StopBounds>,
 }
 
-/// The bounds (as in [`Tolerance`]) a solve with a corrected force stops at.
+/// The bounds a solve stops at (as in [`Tolerance`]): its own, or `Tolerance::corrected`.
 #[derive(Debug, Clone, Copy, PartialEq)]
-pub struct CorrectedBounds {
+pub struct StopBounds {
     /// Bound on rms(Δp) / rms(p) of the last update.
     pub pressure_change: f64,
     /// Bound on the rms contact-set gap and the largest overlap, relative to d.
@@ -115,7 +115,7 @@ impl Tolerance {
         Tolerance {
             pressure_change: self.pressure_change.max(bound),
             gap: self.gap.max(bound),
-            corrected: self.corrected.map(|c| CorrectedBounds {
+            corrected: self.corrected.map(|c| StopBounds {
                 pressure_change: c.pressure_change.max(bound),
                 gap: c.gap.max(bound),
             }),
@@ -597,10 +597,10 @@ impl ContactSolver {
     }
 
     /// The bounds this solver stops at under `tolerance`.
-    fn bounds(&self, tolerance: &Tolerance) -> CorrectedBounds {
+    fn bounds(&self, tolerance: &Tolerance) -> StopBounds {
         match tolerance.corrected {
             Some(corrected) if self.corrects_force(tolerance.preconditioner) => corrected,
-            _ => CorrectedBounds {
+            _ => StopBounds {
                 pressure_change: tolerance.pressure_change,
                 gap: tolerance.gap,
             },

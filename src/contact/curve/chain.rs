@@ -6,16 +6,17 @@ use std::time::{Duration, Instant};
 
 use crate::contact::convolution::{HalfSpaceKernel, Threads};
 use crate::contact::solver::{
-    ContactSolver, CorrectedBounds, Extrapolation, SolveReport, Tolerance, WarmStart,
+    ContactSolver, Extrapolation, SolveReport, StopBounds, Tolerance, WarmStart,
 };
 use crate::error::Result;
 use crate::monitor::Monitor;
 use crate::surface::Surface;
 
-/// The curves' bound on rms(Δp)/rms(p) where the force is not corrected. With the two-level preconditioner at 1e-5 it, not
-/// the gap criterion, decided the last iteration of most solves; at 2e-5 the forces of the
-/// paper-reference curves stay within 9.1e-7, 7.7e-7 and 1.34e-6 of a 1e-10 solve at 10, 5
-/// and 2.2 mm (1.4e-7, 4.5e-7 and 9.2e-7 at 1e-5), docs/physics.md, round 12.
+/// The curves' bound on rms(Δp)/rms(p) where the force is not corrected. With the two-level
+/// preconditioner at 1e-5 it, not the gap criterion, decided the last iteration of most
+/// solves; at 2e-5 the forces of the paper-reference curves stayed within 9.1e-7, 7.7e-7 and
+/// 1.34e-6 of a 1e-10 solve at 10, 5 and 2.2 mm (1.4e-7, 4.5e-7 and 9.2e-7 at 1e-5),
+/// docs/physics.md, round 12.
 const CURVE_PRESSURE_CHANGE: f64 = 2e-5;
 /// The curves' bound on the contact-set gap and the overlap, relative to d, where the force is
 /// not corrected: it sets the force error, about 1.3 × this against a 1e-10 solve
@@ -26,10 +27,10 @@ const CURVE_GAP: f64 = 1e-6;
 /// its coarse space, `SolveReport::force_n`). The correction leaves a fraction of the error,
 /// so the gap may be looser, and the pressure change is then only a guard against stopping
 /// while the pressure still moves (at 2e-5 it decided most solves' last iteration). The
-/// paper-reference forces stay within 6.8e-7, 7.6e-7 and 1.52e-6 of a 1e-10 solve at 10, 5 and
-/// 2.2 mm, against 9.1e-7, 7.7e-7 and 1.33e-6 uncorrected at the bounds above, with 15, 17
-/// and 13 % fewer fine iterations (docs/physics.md, round 13).
-const CORRECTED_BOUNDS: CorrectedBounds = CorrectedBounds {
+/// paper-reference forces stay within 5.0e-7, 7.6e-7 and 1.52e-6 of a 1e-10 solve at 10, 5 and
+/// 2.2 mm, against 9.1e-7, 7.7e-7 and 1.33e-6 uncorrected at the bounds above, with 18, 18
+/// and 15 % fewer fine iterations (docs/physics.md, round 13).
+const CORRECTED_BOUNDS: StopBounds = StopBounds {
     pressure_change: 1e-3,
     gap: 4e-6,
 };

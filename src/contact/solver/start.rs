@@ -186,6 +186,28 @@ mod tests {
         }
     }
 
+    /// A solve at `d_m` from `previous` (a solution and its deflection) rescaled
+    /// (`WarmStart::Rescaled`), E* = 1e8 Pa: its report and pressure.
+    fn rescaled_solve(
+        solver: &mut ContactSolver,
+        d_m: f64,
+        (p1, u1): (&[f64], &[f64]),
+        tolerance: &Tolerance,
+    ) -> (SolveReport, Vec<f64>) {
+        let mut p = vec![0.0; p1.len()];
+        let report = solver
+            .solve_from(
+                d_m,
+                WarmStart::Rescaled(p1, u1),
+                &mut p,
+                1e8,
+                tolerance,
+                &Monitor::none(),
+            )
+            .unwrap();
+        (report, p)
+    }
+
     /// On a flat surface the plate touches every cell and p grows in proportion to d, so the
     /// solution at d₁ rescaled to its energy minimum at d₂ is already the solution there. The
     /// solve then costs what any exact start costs on the all-f64 path (one update finds the
@@ -202,17 +224,7 @@ mod tests {
             .solve(d1_m, &mut p1, 1e8, &tolerance, &Monitor::none())
             .unwrap();
         let u1 = solver.deflection().to_vec();
-        let mut p = vec![0.0; p1.len()];
-        let rescaled = solver
-            .solve_from(
-                d2_m,
-                WarmStart::Rescaled(&p1, &u1),
-                &mut p,
-                1e8,
-                &tolerance,
-                &Monitor::none(),
-            )
-            .unwrap();
+        let (rescaled, _) = rescaled_solve(&mut solver, d2_m, (&p1, &u1), &tolerance);
         assert_eq!((rescaled.iterations, rescaled.convolutions), (2, 2));
         let expected_n = first.force_n * d2_m / d1_m;
         assert!(
@@ -255,17 +267,7 @@ mod tests {
         let mut u = vec![0.0; rows * cols];
         solver.operator.apply(&low_only, &mut u);
         assert_eq!(solver.energy_scale(5e-4, &low_only, &u), 0.0);
-        let mut p = vec![0.0; rows * cols];
-        let rescaled = solver
-            .solve_from(
-                5e-4,
-                WarmStart::Rescaled(&low_only, &u),
-                &mut p,
-                1e8,
-                &tolerance,
-                &Monitor::none(),
-            )
-            .unwrap();
+        let (rescaled, p) = rescaled_solve(&mut solver, 5e-4, (&low_only, &u), &tolerance);
         let mut cold = vec![0.0; rows * cols];
         let reference = solver
             .solve(5e-4, &mut cold, 1e8, &tolerance, &Monitor::none())
